@@ -57,6 +57,18 @@ impl Axis {
         }
         (i, (x - xs[i]) / (xs[i + 1] - xs[i]))
     }
+
+    /// The segment `i` with `xs[i] ≤ x < xs[i + 1]`, for `xs[0] < x < xs[n − 1]`.
+    #[inline]
+    fn segment(&self, x: f64) -> usize {
+        let xs = &self.xs;
+        let b = (((x - self.x0) * self.inv_bucket_width) as usize).min(self.bucket_segment.len() - 1);
+        let mut i = self.bucket_segment[b] as usize;
+        while xs[i + 1] <= x {
+            i += 1;
+        }
+        i
+    }
 }
 
 /// A 1-D table `y(x)`, piecewise linear, clamped outside `[x_0, x_n]`.
@@ -64,6 +76,8 @@ impl Axis {
 pub struct Table1 {
     x: Axis,
     y: Vec<f64>,
+    /// Slope of each segment, `(y[i+1] − y[i])/(x[i+1] − x[i])` (one multiply per lookup).
+    slope: Vec<f64>,
 }
 
 impl Table1 {
@@ -85,7 +99,8 @@ impl Table1 {
                 return Err(ParamError::NotFinite { field: format!("{field}[{i}]") });
             }
         }
-        Ok(Self { x: Axis::new(field, x)?, y })
+        let slope = x.windows(2).zip(y.windows(2)).map(|(x, y)| (y[1] - y[0]) / (x[1] - x[0])).collect();
+        Ok(Self { x: Axis::new(field, x)?, y, slope })
     }
 
     /// A table holding one constant value.
@@ -93,6 +108,7 @@ impl Table1 {
         Self {
             x: Axis { xs: vec![0.0], x0: 0.0, inv_bucket_width: 0.0, bucket_segment: vec![0] },
             y: vec![value],
+            slope: Vec::new(),
         }
     }
 
@@ -107,10 +123,19 @@ impl Table1 {
     }
 
     /// Interpolates `y` at `x`, clamping outside the table.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> f64 {
-        let (i, f) = self.x.locate(x);
-        if f == 0.0 { self.y[i] } else { self.y[i] + f * (self.y[i + 1] - self.y[i]) }
+        let xs = &self.x.xs;
+        let n = xs.len();
+        // `!(x > x₀)` also holds for NaN: the first value, as `locate` gives.
+        if !(x > xs[0]) {
+            return self.y[0];
+        }
+        if x >= xs[n - 1] {
+            return self.y[n - 1];
+        }
+        let i = self.x.segment(x);
+        self.y[i] + self.slope[i] * (x - xs[i])
     }
 
     /// The smallest and largest value in the table.

@@ -532,7 +532,8 @@ fn pmsm_current_loops_recover_from_saturation_in_field_weakening() {
         let mut dev = [0.0f64; 10];
         let req = DriveRequest { torque_nm: torque, ..DriveRequest::default() };
         for k in 0..steps {
-            let (ns, cmd) = drive.control(&s, &x, &req, w, bus, (1e9, 1e9), dt);
+            let limits = drive.torque_limits_nm(w, bus);
+            let (ns, cmd) = drive.control(&s, &x, &req, w, bus, limits, (1e9, 1e9), dt);
             s = ns;
             rk4(&mut x, &|x| drive.evaluate(x, &cmd, w, bus).dx, dt);
             let e = (x[0] - s.current_ref_a[0]).abs().max((x[1] - s.current_ref_a[1]).abs());

@@ -88,7 +88,7 @@ pub struct Pack {
 ///
 /// `soc = 1 − extracted_ah/C` always holds for states made by [`Pack::initial_state`],
 /// [`Pack::state_at_soc`] and [`Pack::advance`]; Rint reads `soc`, Shepherd reads `extracted_ah`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PackState {
     /// State of charge, 1 full, 0 empty (may go below `soc_min`, and below 0 by one step).
     pub soc: f64,

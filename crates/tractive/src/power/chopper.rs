@@ -252,6 +252,7 @@ impl Chopper {
 
     /// The averaged chopper at `duty`, bus voltage `v_bus` and winding current `i_out`
     /// (motoring positive).
+    #[inline(always)]
     pub fn averaged(&self, duty: f64, v_bus: f64, i_out: f64) -> ChopperOutputs {
         let d = clamp_duty(duty);
         let blocked = self.topology == Topology::OneQuadrant && i_out < 0.0;
@@ -263,15 +264,12 @@ impl Chopper {
             self.diode_forward_v,
         );
         let j = i.abs();
-        // Conduction losses: (fraction on) × (threshold·|i| + r·i²).
-        let (p_switch, p_diode) = if i > 0.0 {
-            (d * (vs * j + rs * j * j), (1.0 - d) * (vd * j + rd * j * j))
-        } else if i < 0.0 {
-            ((1.0 - d) * (vs * j + rs * j * j), d * (vd * j + rd * j * j))
-        } else {
-            (0.0, 0.0)
-        };
-        let drop = if j > 0.0 { (p_switch + p_diode) / i } else { 0.0 };
+        // Conduction: (fraction on) × (threshold + r·|i|) per device, the losses that times |i|.
+        let (u_switch, u_diode) = (vs + rs * j, vd + rd * j);
+        let (f_switch, f_diode) = if i >= 0.0 { (d, 1.0 - d) } else { (1.0 - d, d) };
+        let (p_switch, p_diode) = (f_switch * u_switch * j, f_diode * u_diode * j);
+        // The mean drop opposes the current: (p_switch + p_diode)/i.
+        let drop = if i == 0.0 { 0.0 } else { (f_switch * u_switch + f_diode * u_diode).copysign(i) };
         let v_out = d * v_bus - drop;
         let i_bus = d * i;
         ChopperOutputs {
@@ -494,6 +492,7 @@ struct Piece {
 }
 
 /// The duty clamped to [0, 1]; NaN → 0.
+#[inline]
 fn clamp_duty(d: f64) -> f64 {
     if d.is_nan() { 0.0 } else { d.clamp(0.0, 1.0) }
 }

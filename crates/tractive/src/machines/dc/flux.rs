@@ -117,7 +117,7 @@ impl FluxConstant {
     }
 
     /// K at field current `i_f` (A), V·s/rad; odd in `i_f`.
-    #[inline]
+    #[inline(always)]
     pub fn k(&self, i_f: f64) -> f64 {
         let i = i_f.abs();
         let k = match self {
@@ -130,8 +130,8 @@ impl FluxConstant {
         if i_f < 0.0 { -k } else { k }
     }
 
-    /// A field current in `[0, max_field_current_a]` with `K(I_f) = k`, found by bisection (K
-    /// is continuous with K(0) = 0), or `None` when `k` lies outside `[0, K(max_field_current_a)]`.
+    /// A field current in `[0, max_field_current_a]` with `K(I_f) = k` ([`super::find_root`]; K is
+    /// continuous with K(0) = 0), or `None` when `k` lies outside `[0, K(max_field_current_a)]`.
     /// Where K is not monotone the root is one of several.
     pub fn field_current_for(&self, k: f64, max_field_current_a: f64) -> Option<f64> {
         if !(k.is_finite() && max_field_current_a.is_finite() && max_field_current_a >= 0.0 && k >= 0.0) {
@@ -144,15 +144,7 @@ impl FluxConstant {
         if k >= k_max {
             return Some(max_field_current_a);
         }
-        let (mut lo, mut hi) = (0.0, max_field_current_a);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if self.k(mid) < k { lo = mid } else { hi = mid }
-        }
-        Some(hi)
+        Some(super::find_root(|i| self.k(i) - k, 0.0, max_field_current_a))
     }
 }
 

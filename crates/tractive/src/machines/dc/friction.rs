@@ -66,14 +66,14 @@ impl Friction {
     }
 
     /// Friction torque at shaft speed `speed_radps`, N·m, positive when it opposes positive speed.
-    #[inline]
+    #[inline(always)]
     pub fn torque_nm(&self, speed_radps: f64) -> f64 {
         let (tc, b) = if speed_radps >= 0.0 {
             (self.forward_coulomb_nm, self.forward_viscous_nm_s_per_rad)
         } else {
             (self.reverse_coulomb_nm, self.reverse_viscous_nm_s_per_rad)
         };
-        tc * (speed_radps / self.smoothing_speed_radps).tanh() + b * speed_radps
+        tc * saturating_tanh(speed_radps / self.smoothing_speed_radps) + b * speed_radps
     }
 
     /// Friction loss `T_f·ω`, W, ≥ 0.
@@ -95,6 +95,13 @@ impl Friction {
     pub fn smoothing_speed_radps(&self) -> f64 {
         self.smoothing_speed_radps
     }
+}
+
+/// `tanh(s)`, with the libm call skipped where it is ±1 in double precision (|s| ≥ 19.1; the
+/// friction is then evaluated at the cost of a comparison, away from standstill).
+#[inline]
+fn saturating_tanh(s: f64) -> f64 {
+    if s.abs() >= 20.0 { s.signum() } else { s.tanh() }
 }
 
 #[cfg(test)]
@@ -128,6 +135,14 @@ mod tests {
         for k in -200..=200 {
             let w = k as f64 * 0.05;
             assert!(f.loss_w(w) >= 0.0, "{w}");
+        }
+    }
+
+    #[test]
+    fn the_shortcut_tanh_is_the_tanh() {
+        for s in [19.0, 19.5, 20.0, 20.5, 25.0, 100.0, 1e6, f64::INFINITY] {
+            assert_eq!(saturating_tanh(s), s.tanh(), "{s}");
+            assert_eq!(saturating_tanh(-s), (-s).tanh(), "{s}");
         }
     }
 

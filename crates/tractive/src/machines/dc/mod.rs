@@ -208,18 +208,54 @@ impl DcMachine {
     }
 }
 
-/// Bisection for a sign change of `f` in `[lo, hi]` (`f(lo)`, `f(hi)` of opposite sign or
-/// zero); returns the bracket end on the side of `hi`'s sign, to within rounding.
-pub(crate) fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let f_lo_neg = f(lo) < 0.0;
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid == lo || mid == hi {
+/// The root of `f` in the bracket `[lo, hi]` (`f(lo)`, `f(hi)` of opposite sign or zero; `hi`
+/// may lie below `lo`), to within rounding; returns the bracket end on the side of `hi`'s sign
+/// (or an exact zero). False position with the Illinois weighting — superlinear, about ten
+/// evaluations to double precision where bisection takes fifty — falling back to a bisection step
+/// whenever the bracket fails to halve over two steps.
+pub(crate) fn find_root(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    let (mut a, mut b) = (lo, hi);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if fb == 0.0 {
+        return b;
+    }
+    if fa == 0.0 {
+        return a;
+    }
+    let b_negative = fb < 0.0;
+    let mut last_side = 0i8;
+    let mut width_before = (b - a).abs() * 2.0;
+    for k in 0..200 {
+        let width = (b - a).abs();
+        let halving_failed = k % 2 == 0 && width > 0.5 * width_before;
+        if k % 2 == 0 {
+            width_before = width;
+        }
+        let secant = (a * fb - b * fa) / (fb - fa);
+        let (lo_end, hi_end) = (a.min(b), a.max(b));
+        let c = if halving_failed || !(secant > lo_end && secant < hi_end) { 0.5 * (a + b) } else { secant };
+        if c <= lo_end || c >= hi_end {
             break;
         }
-        if (f(mid) < 0.0) == f_lo_neg { lo = mid } else { hi = mid }
+        let fc = f(c);
+        if fc == 0.0 {
+            return c;
+        }
+        if (fc < 0.0) == b_negative {
+            (b, fb) = (c, fc);
+            if last_side == 1 {
+                fa *= 0.5;
+            }
+            last_side = 1;
+        } else {
+            (a, fa) = (c, fc);
+            if last_side == -1 {
+                fb *= 0.5;
+            }
+            last_side = -1;
+        }
     }
-    hi
+    b
 }
 
 /// Scans `f` from `from` towards `to` on `n` geometric steps and returns the first bracket

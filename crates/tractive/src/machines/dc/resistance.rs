@@ -108,6 +108,17 @@ impl ArmatureCircuit {
         }
     }
 
+    /// `(R_a(|i|), L_a(|i|))` from one lookup.
+    #[inline]
+    pub fn resistance_inductance(&self, i: f64) -> (f64, f64) {
+        let r = self.resistance_ohm(i);
+        let l = match self.inductance {
+            ArmatureInductance::Constant(l) => l,
+            ArmatureInductance::TimeConstant(tau) => tau * r,
+        };
+        (r, l)
+    }
+
     /// The resistive drop `R_a(|i|)·i`, V (odd in `i`).
     #[inline]
     pub fn drop_v(&self, i: f64) -> f64 {

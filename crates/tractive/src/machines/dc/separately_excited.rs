@@ -25,7 +25,7 @@
 
 use super::config::WoundFieldConfig;
 use super::{
-    DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, bisect, first_sign_change, flux::FluxConstant,
+    DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, find_root, first_sign_change, flux::FluxConstant,
     friction::Friction, resistance::ArmatureCircuit,
 };
 use crate::params::{self, ParamError};
@@ -82,27 +82,39 @@ impl SeparatelyExcited {
         x: &SeparatelyExcitedState,
         u: &SeparatelyExcitedInputs,
     ) -> SeparatelyExcitedState {
-        let (ia, i_f) = (x.armature_current_a, x.field_current_a);
-        let emf = self.flux.k(i_f) * u.speed_radps;
-        SeparatelyExcitedState {
-            armature_current_a: (u.armature_voltage_v - self.armature.drop_v(ia) - emf)
-                / self.armature.inductance_h(ia),
-            field_current_a: (u.field_voltage_v - self.field_resistance_ohm * i_f) / self.field_inductance_h,
-        }
+        self.evaluate(x, u).0
     }
 
     /// Torques, currents and the power balance at a state.
     #[inline]
     pub fn outputs(&self, x: &SeparatelyExcitedState, u: &SeparatelyExcitedInputs) -> DcOutputs {
+        self.evaluate(x, u).1
+    }
+
+    /// Derivatives and outputs together, with one look-up of R_a(i_a) and of K(i_f) (the dynamic
+    /// mode's right-hand side).
+    #[inline(always)]
+    pub fn evaluate(
+        &self,
+        x: &SeparatelyExcitedState,
+        u: &SeparatelyExcitedInputs,
+    ) -> (SeparatelyExcitedState, DcOutputs) {
         let (ia, i_f, w) = (x.armature_current_a, x.field_current_a, u.speed_radps);
         let k = self.flux.k(i_f);
+        let (r_a, l_a) = self.armature.resistance_inductance(ia);
         let emf = k * w;
-        let drop = self.armature.drop_v(ia);
+        let drop = r_a * ia;
         let te = k * ia;
         let tf = self.friction.torque_nm(w);
         let ts = te - tf;
         let field_drop = self.field_resistance_ohm * i_f;
-        DcOutputs {
+        // The voltages across the inductances, L·di/dt.
+        let (v_la, v_lf) = (u.armature_voltage_v - drop - emf, u.field_voltage_v - field_drop);
+        let d = SeparatelyExcitedState {
+            armature_current_a: v_la / l_a,
+            field_current_a: v_lf / self.field_inductance_h,
+        };
+        let o = DcOutputs {
             electromagnetic_torque_nm: te,
             friction_torque_nm: tf,
             shaft_torque_nm: ts,
@@ -117,10 +129,10 @@ impl SeparatelyExcited {
                 field_copper_loss_w: field_drop * i_f,
                 friction_loss_w: tf * w,
                 // L·i·di/dt of each winding, from the circuit equations without dividing by L.
-                magnetic_stored_rate_w: (u.armature_voltage_v - drop - emf) * ia
-                    + (u.field_voltage_v - field_drop) * i_f,
+                magnetic_stored_rate_w: v_la * ia + v_lf * i_f,
             },
-        }
+        };
+        (d, o)
     }
 
     /// Magnetic energy in the winding inductances, J: `∫L_a(s)·s ds + ½·L_f·i_f²`.
@@ -163,7 +175,7 @@ impl SeparatelyExcited {
         } else {
             // The strongest field that meets the voltage limit: the first root below full field.
             let (a, b) = first_sign_change(&excess, k_full, k_full * 1e-4, 400)?;
-            let k = bisect(excess, a, b);
+            let k = find_root(excess, a, b);
             (k, self.flux.field_current_for(k, i_f_full)?)
         };
         let ia = te / k;
@@ -296,7 +308,7 @@ viscous_nm_s_per_rad = 0.002
         }
         // Base speed at 20 N·m: V_a(full field) = V_max.
         let te = |w: f64| 20.0 + m.friction().torque_nm(w);
-        let w_base = bisect(|w| 0.02 * te(w) / k10 + k10 * w - 48.0, 1.0, 1000.0);
+        let w_base = find_root(|w| 0.02 * te(w) / k10 + k10 * w - 48.0, 1.0, 1000.0);
         let below = m.operating_point_for_torque(20.0, w_base * 0.999, &lim).unwrap();
         let above = m.operating_point_for_torque(20.0, w_base * 1.3, &lim).unwrap();
         assert!(!below.field_weakened && above.field_weakened);

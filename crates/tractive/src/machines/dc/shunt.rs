@@ -9,12 +9,12 @@
 //!
 //! Quasi-static inverse: the terminal voltage V in `(0, V_max]` with
 //! `R_a(i_a)·i_a + K(V/R_f)·ω = V`, `i_a = T_e/K(V/R_f)`; several voltages may satisfy it where K
-//! saturates, the lowest is taken (scan, then bisection). Field and armature cannot be set apart,
+//! saturates, the lowest is taken (scan, then a bracketed root search). Field and armature cannot be set apart,
 //! so there is no field weakening beyond what the supply voltage does.
 
 use super::config::WoundFieldConfig;
 use super::separately_excited::{SeparatelyExcited, SeparatelyExcitedInputs, SeparatelyExcitedState};
-use super::{DcInputs, DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, bisect, first_sign_change};
+use super::{DcInputs, DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, find_root, first_sign_change};
 use crate::params::ParamError;
 
 /// Validated parameters of a shunt-wound DC machine.
@@ -54,6 +54,14 @@ impl Shunt {
         o
     }
 
+    /// Derivatives and outputs together (one look-up of each table).
+    #[inline]
+    pub fn evaluate(&self, x: &ShuntState, u: &DcInputs) -> (ShuntState, DcOutputs) {
+        let (d, mut o) = self.machine.evaluate(x, &Self::inputs(u));
+        o.terminal_current_a = x.armature_current_a + x.field_current_a;
+        (d, o)
+    }
+
     /// Magnetic energy in both windings, J.
     pub fn magnetic_energy_j(&self, x: &ShuntState) -> f64 {
         self.machine.magnetic_energy_j(x)
@@ -85,7 +93,7 @@ impl Shunt {
         };
         let vmax = limits.max_voltage_v;
         let (a, b) = first_sign_change(&residual, vmax * 1e-4, vmax, 400)?;
-        let v = if a == b { a } else { bisect(residual, a, b) };
+        let v = if a == b { a } else { find_root(residual, a, b) };
         let i_f = v / rf;
         let k = m.flux().k(i_f);
         let ia = te / k;
@@ -98,7 +106,7 @@ impl Shunt {
             shaft_torque_nm: torque_nm,
             electromagnetic_torque_nm: te,
             // The voltage that balances the armature exactly at this field (equal to v to the
-            // bisection's resolution), so the power balance closes to rounding.
+            // root search's resolution), so the power balance closes to rounding.
             armature_voltage_v: drop + k * w,
             armature_current_a: ia,
             field_voltage_v: v,

@@ -192,6 +192,10 @@ pub(crate) fn feasible_fraction(
                 && (!generating || f == 0.0 || p_dc(f * (1.0 - 1e-6)).is_none_or(|q| p <= q))
         })
     };
+    // The whole request first: the common case, one evaluation (two when generating).
+    if ok(1.0) {
+        return Some(1.0);
+    }
     if !ok(0.0) {
         return None;
     }
@@ -288,8 +292,9 @@ impl Drive {
     }
 
     #[allow(clippy::too_many_arguments)]
-    /// One control step of `dt_s`: the commands for `req` at speed ω and bus voltage, with the DC
-    /// power the bus can deliver and take now (`(max discharge, max charge)`, W, both ≥ 0).
+    /// One control step of `dt_s`: the commands for `req` at speed ω and bus voltage, within the
+    /// torque envelope `(max, min)` ([`Self::torque_limits_nm`], as the VCU last saw it) and the
+    /// DC power the bus can deliver and take (`(max discharge, max charge)`, W, both ≥ 0).
     #[inline]
     pub fn control(
         &self,
@@ -298,11 +303,12 @@ impl Drive {
         req: &DriveRequest,
         speed_radps: f64,
         bus_voltage_v: f64,
+        torque_limits_nm: (f64, f64),
         dc_power_limits_w: (f64, f64),
         dt_s: f64,
     ) -> (DriveControlState, DriveCommand) {
-        let (max, min) = self.torque_limits_nm(speed_radps, bus_voltage_v);
-        let t = req.torque_nm.clamp(min, max);
+        let (max, min) = torque_limits_nm;
+        let t = req.torque_nm.clamp(min.min(0.0), max.max(0.0));
         match self {
             Drive::Map { machine, converter } => {
                 // A drive draws no more than the bus can give (or take): back the torque off.
@@ -334,7 +340,7 @@ impl Drive {
     }
 
     /// What the drive draws from the bus for states `x` and commands `cmd` at speed ω.
-    #[inline]
+    #[inline(always)]
     pub fn bus_demand(&self, x: &[f64; 2], cmd: &DriveCommand, speed_radps: f64) -> BusDemand {
         match self {
             Drive::Map { machine, converter } => {
@@ -348,7 +354,7 @@ impl Drive {
     }
 
     /// Derivatives and power balance at bus voltage `v_bus`.
-    #[inline]
+    #[inline(always)]
     pub fn evaluate(
         &self,
         x: &[f64; 2],

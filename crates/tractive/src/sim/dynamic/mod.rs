@@ -2,7 +2,9 @@
 //! speed trace, the VCU turns the pedals into torque requests, the drive's controller into
 //! converter commands; the plant — vehicle, windings, battery — integrates forward with a
 //! fixed-step RK4 (deterministic, as a real-time rig or an FMU's `do_step` needs; ADR 0005).
-//! Controllers run once per step and hold their outputs over it (zero-order hold).
+//! Controllers hold their outputs between updates (zero-order hold): the drive's current loops
+//! run every step, the driver and the VCU every [`VEHICLE_CONTROL_PERIOD_S`] (or every step when
+//! the step is longer).
 //!
 //! The same vehicle file as the quasi-static mode, the same loss models, the same time series
 //! and summary, and an energy audit that adds what the windings and RC elements store.
@@ -25,7 +27,7 @@ use super::step::{Limits, StepRecord};
 use super::summary::{RunTotals, Summary};
 use crate::battery::dynamic::StoreState;
 use crate::control::driver::{DriverInputs, DriverOutput, DriverState, PedalReversals};
-use crate::control::{Driver, Vcu, VcuInputs};
+use crate::control::{Driver, TorqueRequest, Vcu, VcuInputs};
 use crate::cycle::DriveCycle;
 use crate::params::{self, ParamError};
 use crate::table::Table1;
@@ -35,6 +37,11 @@ use crate::vehicle::Vehicle;
 /// little, so the quasi-static 0.01 m/s would count every step (EPA's dynamometer tolerance is
 /// ±2 mph ≈ 0.9 m/s; this is stricter).
 pub const DYNAMIC_TRACE_TOLERANCE_MPS: f64 = 0.5;
+
+/// How often the driver and the VCU run, s (1 kHz, a fast VCU; with a longer step, every step).
+/// Between updates their outputs — pedals, torque request — and the limits they saw are held;
+/// the drive's current loops run every step.
+pub const VEHICLE_CONTROL_PERIOD_S: f64 = 1e-3;
 
 /// How the plant is integrated over each control step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,6 +119,14 @@ pub struct Dynamic {
     driver_state: DriverState,
     drive_state: DriveControlState,
     pedals: DriverOutput,
+    /// The VCU's request, held between its updates.
+    request: TorqueRequest,
+    /// The drive's torque envelope `(max, min)` at the last vehicle-control update, N·m.
+    torque_limits_nm: (f64, f64),
+    /// `(max discharge, max charge)` the drive may draw from / return to the bus, W.
+    bus_power_limits_w: (f64, f64),
+    /// Time since the driver and VCU last ran, s (∞: never).
+    control_elapsed_s: f64,
     bus_voltage_v: f64,
     stats: RunStats,
     dyn_stats: DynamicStats,
@@ -165,6 +180,10 @@ impl Dynamic {
             time_s: 0.0,
             drive_state: DriveControlState::default(),
             pedals: DriverOutput::default(),
+            request: TorqueRequest::default(),
+            torque_limits_nm: (0.0, 0.0),
+            bus_power_limits_w: (0.0, 0.0),
+            control_elapsed_s: f64::INFINITY,
             bus_voltage_v: ocv,
             stats,
             dyn_stats: DynamicStats::default(),
@@ -236,8 +255,16 @@ impl Dynamic {
         self.finish_record()
     }
 
-    /// As [`Self::step`] without building the record (the hot loop between recorded samples).
-    fn advance(&mut self, v_ref: f64, v_preview: f64, v_ref_end: f64, grade_rad: f64, dt_s: f64) {
+    /// The driver, the VCU and the limits they see, when due (every [`VEHICLE_CONTROL_PERIOD_S`],
+    /// or every step when the step is longer): updates the held pedals, torque request and limits.
+    fn vehicle_control(&mut self, v_ref: f64, v_preview: f64, grade_rad: f64, aux_w: f64, dt_s: f64) {
+        let first = self.control_elapsed_s.is_infinite();
+        if !first && self.control_elapsed_s + 1e-12 < VEHICLE_CONTROL_PERIOD_S {
+            return;
+        }
+        // The driver integrates over the time its last output was held.
+        let hold_s = if first { dt_s } else { self.control_elapsed_s };
+        self.control_elapsed_s = 0.0;
         let veh = &self.vehicle;
         let v = self.x[SPEED];
         let r = veh.body.wheel_radius_m;
@@ -260,19 +287,21 @@ impl Dynamic {
             max_traction_force_n: (t_max * n * veh.driveline.efficiency_motoring / r).max(1e-9),
             max_brake_force_n: veh.brakes.max_force_n - t_min * n / (veh.driveline.efficiency_regen * r),
         };
-        let (ds, pedals) = self.driver.update(&self.driver_state, &inputs, dt_s);
+        let (ds, pedals) = self.driver.update(&self.driver_state, &inputs, hold_s);
         self.driver_state = ds;
         self.pedals = pedals;
         self.dyn_stats.reversals = self.dyn_stats.reversals.record(&pedals);
 
-        // VCU and drive control.
-        let req = self.vcu.split(
+        // VCU.
+        self.request = self.vcu.split(
             pedals.throttle,
             pedals.brake,
             &VcuInputs { speed_mps: v, soc, max_motor_torque_nm: t_max, min_motor_torque_nm: t_min },
         );
-        let xd = [self.x[DRIVE], self.x[DRIVE + 1]];
-        let aux = veh.auxiliaries.power_w(self.time_s + 0.5 * dt_s);
+        self.torque_limits_nm = (t_max, t_min);
+
+        // What the battery can deliver and take now; a small margin keeps it off its limit as the
+        // state moves until the next update.
         let (max_dis, max_chg) = match &veh.store {
             Some(st) => {
                 let s = StoreState::read(&self.x[BATTERY..BATTERY + 3]);
@@ -283,8 +312,24 @@ impl Dynamic {
                 (veh.battery.max_discharge_power_w(&pack), veh.battery.max_charge_power_w(&pack))
             }
         };
-        // A small margin keeps the battery off its limit within the step as the state moves.
-        let limits_w = (((max_dis - aux) * 0.999).max(0.0), ((max_chg + aux) * 0.999).max(0.0));
+        self.bus_power_limits_w =
+            (((max_dis - aux_w) * 0.999).max(0.0), ((max_chg + aux_w) * 0.999).max(0.0));
+    }
+
+    /// As [`Self::step`] without building the record (the hot loop between recorded samples).
+    fn advance(&mut self, v_ref: f64, v_preview: f64, v_ref_end: f64, grade_rad: f64, dt_s: f64) {
+        let aux = self.vehicle.auxiliaries.power_w(self.time_s + 0.5 * dt_s);
+        self.vehicle_control(v_ref, v_preview, grade_rad, aux, dt_s);
+        let veh = &self.vehicle;
+        let v = self.x[SPEED];
+        let w = v * veh.driveline.gear_ratio / veh.body.wheel_radius_m;
+        let soc = self.x[BATTERY];
+        let (t_max, _) = self.torque_limits_nm;
+        let pedals = self.pedals;
+        let req = self.request;
+
+        // Drive control (every step: the current loops).
+        let xd = [self.x[DRIVE], self.x[DRIVE + 1]];
         let (cs, cmd) = self.drive.control(
             &self.drive_state,
             &xd,
@@ -295,12 +340,19 @@ impl Dynamic {
             },
             w,
             self.bus_voltage_v,
-            limits_w,
+            self.torque_limits_nm,
+            self.bus_power_limits_w,
             dt_s,
         );
         self.drive_state = cs;
-        let held =
-            Held { cmd, friction_brake_torque_nm: req.friction_brake_torque_nm, auxiliary_w: aux, grade_rad };
+        let mut held = Held {
+            cmd,
+            friction_brake_torque_nm: req.friction_brake_torque_nm,
+            auxiliary_w: aux,
+            grade_rad,
+            ..Held::default()
+        };
+        held.sample_pack(veh, soc);
 
         // Plant.
         let x0 = self.x;
@@ -335,6 +387,7 @@ impl Dynamic {
             }
         };
         self.time_s += dt_s;
+        self.control_elapsed_s += dt_s;
         self.bus_voltage_v = start.battery_voltage_v;
         let end = &start;
 
@@ -393,7 +446,8 @@ impl Dynamic {
     /// The record of the step just taken, with the algebraic values at its end.
     fn finish_record(&mut self) -> &StepRecord {
         let veh = &self.vehicle;
-        let LastStep { held, limits, pedals, v_ref_end, grade_rad, dt_s } = self.last;
+        let LastStep { mut held, limits, pedals, v_ref_end, grade_rad, dt_s } = self.last;
+        held.sample_pack(veh, self.x[BATTERY]);
         let cmd = held.cmd;
         let mut scratch = [0.0; N];
         let end: Instant = rhs(veh, &self.drive, &held, &self.x, &mut scratch);

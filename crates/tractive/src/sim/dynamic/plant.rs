@@ -8,14 +8,15 @@
 //! vehicle stays put until the powertrain force less the brake exceeds the breakaway force
 //! (static friction + grade, 000); it never rolls backwards.
 //!
-//! Battery: at a fixed state a Thevenin source `V = a − b·I`. A power demand gives
+//! Battery: at a fixed state a Thevenin source `V = a − b·I`; a pack's `a`, `b` are sampled at the
+//! step's start and held over it ([`Held::sample_pack`]), a dynamic store's come from its states. A power demand gives
 //! `I = 2P/(a + √(a² − 4bP))` (limited at the pack's limits, as the quasi-static mode); a chopper's
 //! current demand `I_dc` with auxiliaries `P_aux` gives `V = ((a − b·I_dc) + √((a − b·I_dc)² − 4b·P_aux))/2`.
 
 use super::drive::{BusDemand, Drive, DriveCommand, DriveEval};
-use super::layout::{self, BATTERY, DRIVE, Energy, N, SPEED, energy};
-use crate::battery::BatteryLimit;
+use super::layout::{self, BATTERY, DRIVE, ENERGY, Energy, N, SPEED, energy};
 use crate::battery::dynamic::StoreState;
+use crate::battery::{BatteryLimit, PackState};
 use crate::vehicle::{RoadForces, Vehicle};
 
 /// Inputs held constant over one integration step (zero-order hold of the controllers).
@@ -29,6 +30,22 @@ pub struct Held {
     pub auxiliary_w: f64,
     /// Road grade, rad.
     pub grade_rad: f64,
+    /// The pack's state at the step's start (a [`crate::battery::Pack`] without dynamic store).
+    pub pack: PackState,
+    /// The pack's Thevenin source `(a, b)` at `pack`, V and Ω.
+    pub pack_thevenin_v_ohm: (f64, f64),
+}
+
+impl Held {
+    /// Samples the pack at SOC `soc` (its open-circuit voltage and resistance are held over the
+    /// step, as the controllers' commands are: in a 0.1 ms step the SOC moves by ~10⁻⁸).
+    #[inline]
+    pub fn sample_pack(&mut self, veh: &Vehicle, soc: f64) {
+        if veh.store.is_none() {
+            self.pack = veh.battery.state_at_soc(soc);
+            self.pack_thevenin_v_ohm = veh.battery.thevenin_v_ohm(&self.pack);
+        }
+    }
 }
 
 /// Everything the right-hand side computes on the way, for recording.
@@ -63,7 +80,7 @@ pub struct Instant {
 }
 
 /// Evaluates `dx = f(x)` and returns the instant's algebraic values.
-#[inline]
+#[inline(always)]
 pub fn rhs(veh: &Vehicle, drive: &Drive, h: &Held, x: &[f64; N], dx: &mut [f64; N]) -> Instant {
     let v = x[SPEED].max(0.0);
     let r = veh.body.wheel_radius_m;
@@ -73,13 +90,13 @@ pub fn rhs(veh: &Vehicle, drive: &Drive, h: &Held, x: &[f64; N], dx: &mut [f64; 
 
     // Battery and bus.
     let store_state = StoreState::read(&x[BATTERY..BATTERY + 3]);
-    let pack_state = veh.battery.state_at_soc(x[BATTERY]);
+    let pack_state = h.pack;
     let (a, b) = match &veh.store {
         Some(st) => {
             let a = st.terminal_voltage_v(&store_state, 0.0);
             (a, a - st.terminal_voltage_v(&store_state, 1.0))
         }
-        None => veh.battery.thevenin_v_ohm(&pack_state),
+        None => h.pack_thevenin_v_ohm,
     };
     let mut limited = false;
     let (current, voltage, aux) = match drive.bus_demand(&xd, &h.cmd, w) {
@@ -196,17 +213,19 @@ pub fn rk4_step(veh: &Vehicle, drive: &Drive, h: &Held, x: &mut [f64; N], dt: f6
     let mut k2 = [0.0; N];
     let mut k3 = [0.0; N];
     let mut k4 = [0.0; N];
-    let mut y = [0.0; N];
+    // The stages read only the physical states; the integrated energies (from ENERGY on) feed
+    // nothing back, so their intermediate values are never formed.
+    let mut y = *x;
     let start = rhs(veh, drive, h, x, &mut k1);
-    for i in 0..N {
+    for i in 0..ENERGY {
         y[i] = x[i] + 0.5 * dt * k1[i];
     }
     rhs(veh, drive, h, &y, &mut k2);
-    for i in 0..N {
+    for i in 0..ENERGY {
         y[i] = x[i] + 0.5 * dt * k2[i];
     }
     rhs(veh, drive, h, &y, &mut k3);
-    for i in 0..N {
+    for i in 0..ENERGY {
         y[i] = x[i] + dt * k3[i];
     }
     rhs(veh, drive, h, &y, &mut k4);

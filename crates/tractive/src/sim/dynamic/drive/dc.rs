@@ -61,28 +61,28 @@ pub struct DcDrive<'a> {
 
 /// The winding currents as the machine sees them: a one-quadrant winding at or below zero carries
 /// none.
-#[inline]
+#[inline(always)]
 fn conducting(armature_chopper: &Chopper, x: &[f64; 2]) -> [f64; 2] {
     let a = if armature_chopper.topology == Topology::OneQuadrant { x[0].max(0.0) } else { x[0] };
     [a, x[1].max(0.0)]
 }
 
 /// Machine outputs and derivatives for terminal voltages `v` (armature, field) at ω.
-#[inline]
+#[inline(always)]
 fn dc_eval(m: &DcMachine, x: &[f64; 2], v: [f64; 2], w: f64) -> ([f64; 2], DcOutputs) {
     match m {
         DcMachine::SeparatelyExcited(m) => {
             let s = SeparatelyExcitedState { armature_current_a: x[0], field_current_a: x[1] };
             let u =
                 SeparatelyExcitedInputs { armature_voltage_v: v[0], field_voltage_v: v[1], speed_radps: w };
-            let d = m.derivatives(&s, &u);
-            ([d.armature_current_a, d.field_current_a], m.outputs(&s, &u))
+            let (d, o) = m.evaluate(&s, &u);
+            ([d.armature_current_a, d.field_current_a], o)
         }
         DcMachine::Shunt(m) => {
             let s = SeparatelyExcitedState { armature_current_a: x[0], field_current_a: x[1] };
             let u = DcInputs { voltage_v: v[0], speed_radps: w };
-            let d = m.derivatives(&s, &u);
-            ([d.armature_current_a, d.field_current_a], m.outputs(&s, &u))
+            let (d, o) = m.evaluate(&s, &u);
+            ([d.armature_current_a, d.field_current_a], o)
         }
         DcMachine::Series(m) => {
             let s = SeriesState { current_a: x[0] };
@@ -101,16 +101,14 @@ fn dc_eval(m: &DcMachine, x: &[f64; 2], v: [f64; 2], w: f64) -> ([f64; 2], DcOut
 /// the present currents, for the loop gains.
 fn dc_circuits(m: &DcMachine, x: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
     match m {
-        DcMachine::SeparatelyExcited(m) => (
-            [m.armature().resistance_ohm(x[0]), m.field_resistance_ohm()],
-            [m.armature().inductance_h(x[0]), m.field_inductance_h()],
-        ),
+        DcMachine::SeparatelyExcited(m) => {
+            let (r, l) = m.armature().resistance_inductance(x[0]);
+            ([r, m.field_resistance_ohm()], [l, m.field_inductance_h()])
+        }
         DcMachine::Shunt(m) => {
             let m = m.machine();
-            (
-                [m.armature().resistance_ohm(x[0]), m.field_resistance_ohm()],
-                [m.armature().inductance_h(x[0]), m.field_inductance_h()],
-            )
+            let (r, l) = m.armature().resistance_inductance(x[0]);
+            ([r, m.field_resistance_ohm()], [l, m.field_inductance_h()])
         }
         DcMachine::Series(m) => ([m.total_resistance_ohm(), 1.0], [m.total_inductance_h(), 1.0]),
         DcMachine::PermanentMagnet(m) => ([m.resistance_ohm(), 1.0], [m.inductance_h(), 1.0]),
@@ -144,14 +142,23 @@ fn references(
     limits.max_armature_current_a = i_max;
     let w = w.max(1e-3);
     let op = |t: f64| d.q.machine.operating_point_for_torque(t, w, &limits);
-    let p_dc = |f: f64| op(f * t).map(|o| d.converter.dc_power_w(o.power.electrical_input_w));
+    let p_dc = |o: &crate::machines::dc::DcOperatingPoint| d.converter.dc_power_w(o.power.electrical_input_w);
+    let refs = |o: crate::machines::dc::DcOperatingPoint, t: f64| {
+        ([o.armature_current_a, o.field_current_a], [o.armature_voltage_v, o.field_voltage_v], t)
+    };
+    // The request itself when it is feasible and within the bus limits (motoring: one solve).
+    if t >= 0.0
+        && let Some(o) = op(t)
+        && super::within_bus_limits(p_dc(&o), dc_power_limits_w)
+    {
+        return refs(o, t);
+    }
     // Not even zero torque within the bus limits (an empty battery): zero torque, the least the
     // drive can draw.
-    let f = feasible_fraction(p_dc, t < 0.0, dc_power_limits_w, BACK_OFF_STEPS).unwrap_or(0.0);
+    let f = feasible_fraction(|f| op(f * t).map(|o| p_dc(&o)), t < 0.0, dc_power_limits_w, BACK_OFF_STEPS)
+        .unwrap_or(0.0);
     match op(f * t) {
-        Some(o) => {
-            ([o.armature_current_a, o.field_current_a], [o.armature_voltage_v, o.field_voltage_v], f * t)
-        }
+        Some(o) => refs(o, f * t),
         // Not even zero torque is reachable (back-EMF above the bus even with the weakest field):
         // no armature current; the field holds.
         None => ([0.0, x[1]], [0.0, 0.0], 0.0),
@@ -217,7 +224,7 @@ pub fn control(
 }
 
 /// The bus current of the choppers through the converter, A.
-#[inline]
+#[inline(always)]
 pub fn bus_current_a(
     armature_chopper: &Chopper,
     field_chopper: &Chopper,
@@ -235,7 +242,7 @@ pub fn bus_current_a(
 
 #[allow(clippy::too_many_arguments)]
 /// Derivatives and power balance of the DC drive at bus voltage `v_bus`.
-#[inline]
+#[inline(always)]
 pub fn evaluate(
     m: &DcMachine,
     armature_chopper: &Chopper,

@@ -1,0 +1,45 @@
+//! The dynamic mode on 000's MUEV: the separately excited DC machine with its armature and field
+//! currents as states, on the first SECONDS of UDDS (default 100) at a 0.1 ms fixed RK4 step —
+//! the workload of `benches/dynamic.rs`, as a plain program for profilers:
+//! `cargo run --release -p tractive --example muev_dynamic [SECONDS]`
+//! (e.g. under `valgrind --tool=callgrind`).
+
+use std::time::Instant;
+
+use tractive::cycle::DriveCycle;
+use tractive::sim::{Dynamic, DynamicOptions};
+use tractive::vehicle::Vehicle;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let seconds: usize = std::env::args().nth(1).map_or(Ok(100), |s| s.parse())?;
+    let vehicle = Vehicle::load("muev")?;
+    let udds = DriveCycle::builtin("udds")?;
+    let n = (seconds + 1).min(udds.time_s().len());
+    let cycle = DriveCycle::new(
+        "udds-window",
+        udds.time_s()[..n].to_vec(),
+        udds.speed_mps()[..n].to_vec(),
+        vec![0.0; n],
+    )?;
+    let opts = DynamicOptions::new(1e-4, 1.0)?;
+    let mut sim = Dynamic::new(vehicle.clone(), vehicle.dynamic_parts()?, None)?;
+    let started = Instant::now();
+    sim.run(&cycle, &opts, &mut ());
+    let wall = started.elapsed().as_secs_f64();
+    let s = sim.summary(&cycle);
+    let steps = (cycle.duration_s() / opts.dt_s).round();
+    println!(
+        "{} on {} s of UDDS: {:.0} steps in {:.3} s = {:.2} M steps/s = {:.0}x real time; \
+         speed RMS error {:.3} m/s, audit {:.1e}",
+        s.vehicle,
+        seconds,
+        steps,
+        wall,
+        steps / wall / 1e6,
+        cycle.duration_s() / wall,
+        s.speed_rms_error_mps.unwrap_or(f64::NAN),
+        s.audit_residual_fraction
+    );
+    assert!(s.audit_residual_fraction < 5e-3, "audit residual {}", s.audit_residual_fraction);
+    Ok(())
+}
