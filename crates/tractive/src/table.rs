@@ -127,8 +127,8 @@ impl Table1 {
     pub fn eval(&self, x: f64) -> f64 {
         let xs = &self.x.xs;
         let n = xs.len();
-        // `!(x > x₀)` also holds for NaN: the first value, as `locate` gives.
-        if !(x > xs[0]) {
+        // NaN too gives the first value, as `locate` does.
+        if x <= xs[0] || x.is_nan() {
             return self.y[0];
         }
         if x >= xs[n - 1] {
