@@ -1,7 +1,7 @@
 //! The dynamic mode on 000's MUEV: the separately excited DC machine with its armature and field
-//! currents as states, on the first SECONDS of UDDS (default 100) at a 0.1 ms fixed RK4 step —
-//! the workload of `benches/dynamic.rs`, as a plain program for profilers:
-//! `cargo run --release -p tractive --example muev_dynamic [SECONDS]`
+//! currents as states, on SECONDS of UDDS (default: all of it) from START (default 0) at a 0.1 ms
+//! fixed RK4 step — the workload of `benches/dynamic.rs`, as a plain program for profilers:
+//! `cargo run --release -p tractive --example muev_dynamic [SECONDS [START]]`
 //! (e.g. under `valgrind --tool=callgrind`).
 
 use std::time::Instant;
@@ -11,15 +11,18 @@ use tractive::sim::{Dynamic, DynamicOptions};
 use tractive::vehicle::Vehicle;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let seconds: usize = std::env::args().nth(1).map_or(Ok(100), |s| s.parse())?;
+    let arg = |k: usize, default: usize| std::env::args().nth(k).map_or(Ok(default), |s| s.parse());
+    let (seconds, start) = (arg(1, 1369)?, arg(2, 0)?);
     let vehicle = Vehicle::load("muev")?;
     let udds = DriveCycle::builtin("udds")?;
-    let n = (seconds + 1).min(udds.time_s().len());
+    let len = udds.time_s().len();
+    let (a, b) = (start.min(len - 2), (start + seconds + 1).min(len));
+    let t0 = udds.time_s()[a];
     let cycle = DriveCycle::new(
         "udds-window",
-        udds.time_s()[..n].to_vec(),
-        udds.speed_mps()[..n].to_vec(),
-        vec![0.0; n],
+        udds.time_s()[a..b].iter().map(|t| t - t0).collect(),
+        udds.speed_mps()[a..b].to_vec(),
+        vec![0.0; b - a],
     )?;
     let opts = DynamicOptions::new(1e-4, 1.0)?;
     let mut sim = Dynamic::new(vehicle.clone(), vehicle.dynamic_parts()?, None)?;
@@ -29,10 +32,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let s = sim.summary(&cycle);
     let steps = (cycle.duration_s() / opts.dt_s).round();
     println!(
-        "{} on {} s of UDDS: {:.0} steps in {:.3} s = {:.2} M steps/s = {:.0}x real time; \
+        "{} on {} s of UDDS from {} s: {:.0} steps in {:.3} s = {:.2} M steps/s = {:.0}x real time; \
          speed RMS error {:.3} m/s, audit {:.1e}",
         s.vehicle,
-        seconds,
+        b - a - 1,
+        start,
         steps,
         wall,
         steps / wall / 1e6,

@@ -16,6 +16,7 @@
 
 mod builtin;
 mod csv_import;
+mod cursor;
 mod euv_route;
 mod grade;
 mod nedc;
@@ -23,6 +24,7 @@ mod stats;
 mod transform;
 
 pub use builtin::BuiltinCycle;
+pub use cursor::Cursor;
 pub use grade::GradeProfile;
 pub use stats::{CycleStats, IDLE_SPEED_MPS};
 

@@ -133,6 +133,56 @@ pub struct ChopperOutputs {
     pub power_balance: ChopperPowerBalance,
 }
 
+/// The averaged chopper at a duty and winding current, before the bus voltage is known
+/// ([`Chopper::conduction`]): the bus current `D·i` does not depend on it, the output voltage does.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Conduction {
+    /// The duty, clamped to [0, 1] (NaN → 0).
+    pub duty: f64,
+    /// The current that flows, A (0 where blocked).
+    pub current_a: f64,
+    /// The mean device drop, V, in the direction of the current.
+    pub drop_v: f64,
+    /// Switch conduction loss, W.
+    pub switch_loss_w: f64,
+    /// Diode conduction loss, W.
+    pub diode_loss_w: f64,
+    /// A one-quadrant chopper asked for a negative current.
+    pub blocked: bool,
+}
+
+impl Conduction {
+    /// Mean current drawn from the bus, A: `D·i`.
+    #[inline(always)]
+    pub fn bus_current_a(&self) -> f64 {
+        self.duty * self.current_a
+    }
+
+    /// Mean output voltage at bus voltage `v_bus`, V: `D·V_bus − drop`.
+    #[inline(always)]
+    pub fn output_voltage_v(&self, v_bus: f64) -> f64 {
+        self.duty * v_bus - self.drop_v
+    }
+
+    /// The full outputs at bus voltage `v_bus`.
+    #[inline(always)]
+    pub fn at_bus(&self, v_bus: f64) -> ChopperOutputs {
+        let (v_out, i_bus) = (self.output_voltage_v(v_bus), self.bus_current_a());
+        ChopperOutputs {
+            duty: self.duty,
+            output_voltage_v: v_out,
+            bus_current_a: i_bus,
+            blocked: self.blocked,
+            power_balance: ChopperPowerBalance {
+                bus_input_w: v_bus * i_bus,
+                output_w: v_out * self.current_a,
+                switch_conduction_loss_w: self.switch_loss_w,
+                diode_conduction_loss_w: self.diode_loss_w,
+            },
+        }
+    }
+}
+
 /// An R-L-E load: `L·di/dt = v − R·i − E`, `E = E₀ + k_E·i` (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RleLoad {
@@ -245,6 +295,15 @@ impl Chopper {
         }
     }
 
+    /// Whether the devices are lossless (no threshold, no resistance).
+    #[inline(always)]
+    pub fn is_ideal(&self) -> bool {
+        self.switch_resistance_ohm == 0.0
+            && self.switch_threshold_v == 0.0
+            && self.diode_resistance_ohm == 0.0
+            && self.diode_forward_v == 0.0
+    }
+
     /// The PWM period T = 1/f_sw, s.
     pub fn period_s(&self) -> f64 {
         1.0 / self.switching_frequency_hz
@@ -254,9 +313,20 @@ impl Chopper {
     /// (motoring positive).
     #[inline(always)]
     pub fn averaged(&self, duty: f64, v_bus: f64, i_out: f64) -> ChopperOutputs {
+        self.conduction(duty, i_out).at_bus(v_bus)
+    }
+
+    /// The part of the averaged model that does not depend on the bus voltage: the conducting
+    /// current, the mean device drop and the conduction losses (lossless devices: zeros, at the
+    /// cost of a few comparisons).
+    #[inline(always)]
+    pub fn conduction(&self, duty: f64, i_out: f64) -> Conduction {
         let d = clamp_duty(duty);
         let blocked = self.topology == Topology::OneQuadrant && i_out < 0.0;
         let i = if blocked || i_out.is_nan() { 0.0 } else { i_out };
+        if self.is_ideal() {
+            return Conduction { duty: d, current_a: i, blocked, ..Conduction::default() };
+        }
         let (rs, vs, rd, vd) = (
             self.switch_resistance_ohm,
             self.switch_threshold_v,
@@ -267,22 +337,15 @@ impl Chopper {
         // Conduction: (fraction on) × (threshold + r·|i|) per device, the losses that times |i|.
         let (u_switch, u_diode) = (vs + rs * j, vd + rd * j);
         let (f_switch, f_diode) = if i >= 0.0 { (d, 1.0 - d) } else { (1.0 - d, d) };
-        let (p_switch, p_diode) = (f_switch * u_switch * j, f_diode * u_diode * j);
         // The mean drop opposes the current: (p_switch + p_diode)/i.
-        let drop = if i == 0.0 { 0.0 } else { (f_switch * u_switch + f_diode * u_diode).copysign(i) };
-        let v_out = d * v_bus - drop;
-        let i_bus = d * i;
-        ChopperOutputs {
+        let drop_v = if i == 0.0 { 0.0 } else { (f_switch * u_switch + f_diode * u_diode).copysign(i) };
+        Conduction {
             duty: d,
-            output_voltage_v: v_out,
-            bus_current_a: i_bus,
+            current_a: i,
+            drop_v,
+            switch_loss_w: f_switch * u_switch * j,
+            diode_loss_w: f_diode * u_diode * j,
             blocked,
-            power_balance: ChopperPowerBalance {
-                bus_input_w: v_bus * i_bus,
-                output_w: v_out * i,
-                switch_conduction_loss_w: p_switch,
-                diode_conduction_loss_w: p_diode,
-            },
         }
     }
 

@@ -166,7 +166,7 @@ impl RoadLoad {
     /// flat or downhill.
     #[inline]
     pub fn breakaway_force_n(&self, grade_rad: f64) -> f64 {
-        let (sin, cos) = grade_rad.sin_cos();
+        let (sin, cos) = if grade_rad == 0.0 { (0.0, 1.0) } else { grade_rad.sin_cos() };
         (self.breakaway_n * cos + self.weight_n * sin).max(0.0)
     }
 

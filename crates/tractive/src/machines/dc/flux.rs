@@ -20,9 +20,25 @@ use crate::table::Table1;
 /// Most polynomial terms accepted.
 pub const MAX_POLYNOMIAL_TERMS: usize = 5;
 
-/// A validated flux constant K(I_f), V·s/rad.
+/// A validated flux constant K(I_f), V·s/rad: its form, and samples of it for the inverse.
 #[derive(Debug, Clone, PartialEq)]
-pub enum FluxConstant {
+pub struct FluxConstant {
+    form: FluxForm,
+    /// `max(K(0), …, K(j·h))` at `INVERSE_SAMPLES + 1` field currents `j·h` over the form's range
+    /// (table, polynomial; empty for the power law, inverted in closed form).
+    running_max: Vec<f64>,
+    /// `K(j·h)` at the same currents.
+    samples: Vec<f64>,
+    /// The sample spacing h, A.
+    sample_step_a: f64,
+}
+
+/// Samples of K(I_f) kept for [`FluxConstant::field_current_for`].
+const INVERSE_SAMPLES: usize = 1024;
+
+/// The forms K(I_f) may take.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FluxForm {
     /// Table over field current ≥ 0, starting at (0, 0).
     Table(Table1),
     /// `Σ c_k·I^k`, k = 1..=len, on `[0, max_field_current_a]`.
@@ -50,6 +66,102 @@ fn polynomial(c: &[f64; MAX_POLYNOMIAL_TERMS], i: f64) -> f64 {
 impl FluxConstant {
     /// Validates `[<field>]` (e.g. `motor.flux`).
     pub fn from_config(c: &FluxConfig, field: &str) -> Result<Self, ParamError> {
+        let form = FluxForm::from_config(c, field)?;
+        let range_a = match &form {
+            FluxForm::Table(t) => t.x()[t.x().len() - 1],
+            FluxForm::Polynomial { max_field_current_a, .. } => *max_field_current_a,
+            FluxForm::PowerLaw { .. } => 0.0,
+        };
+        let (samples, running_max, sample_step_a) = if range_a > 0.0 {
+            let h = range_a / INVERSE_SAMPLES as f64;
+            let samples: Vec<f64> = (0..=INVERSE_SAMPLES).map(|j| form.k(j as f64 * h)).collect();
+            let mut m = f64::NEG_INFINITY;
+            let running_max = samples.iter().map(|&k| {
+                m = m.max(k);
+                m
+            });
+            (samples.clone(), running_max.collect(), h)
+        } else {
+            (Vec::new(), Vec::new(), 0.0)
+        };
+        Ok(Self { form, running_max, samples, sample_step_a })
+    }
+
+    /// The form.
+    pub fn form(&self) -> &FluxForm {
+        &self.form
+    }
+
+    /// K at field current `i_f` (A), V·s/rad; odd in `i_f`.
+    #[inline(always)]
+    pub fn k(&self, i_f: f64) -> f64 {
+        self.form.k(i_f)
+    }
+
+    /// The smallest field current in `[0, max_field_current_a]` with `K(I_f) = k` (K is
+    /// continuous with K(0) = 0), or `None` when `k` lies outside `[0, K(max_field_current_a)]`.
+    /// Where K is not monotone (a fitted polynomial may dip) the smallest is the one with the
+    /// least field loss. The first sample at or above `k` brackets it (to the samples'
+    /// resolution, range/1024), a few root-finder steps finish it; the power law inverts in
+    /// closed form.
+    pub fn field_current_for(&self, k: f64, max_field_current_a: f64) -> Option<f64> {
+        if !(k.is_finite() && max_field_current_a.is_finite() && max_field_current_a >= 0.0 && k >= 0.0) {
+            return None;
+        }
+        let k_max = self.k(max_field_current_a);
+        if k > k_max * (1.0 + 1e-12) {
+            return None;
+        }
+        if k >= k_max {
+            return Some(max_field_current_a);
+        }
+        if k == 0.0 {
+            return Some(0.0);
+        }
+        if let FluxForm::PowerLaw { coefficient, exponent } = self.form {
+            return Some(((k / coefficient).powf(1.0 / exponent)).min(max_field_current_a));
+        }
+        let f = |i: f64| self.k(i) - k;
+        let j = self.running_max.partition_point(|&m| m < k);
+        if j == 0 || j == self.running_max.len() || (j - 1) as f64 * self.sample_step_a >= max_field_current_a
+        {
+            // Beyond the samples, or a crossing between two of them: search the whole range.
+            return Some(super::find_root(f, 0.0, max_field_current_a));
+        }
+        // K(lo) < k ≤ K(hi): interpolate between the samples, then refine by false position in
+        // the bracket (two steps from a 1/1024 interpolation reach rounding; a table's breakpoint
+        // inside the interval costs one more).
+        let h = self.sample_step_a;
+        let (mut lo, mut hi) = ((j - 1) as f64 * h, (j as f64 * h).min(max_field_current_a));
+        let (mut f_lo, mut f_hi) = (self.samples[j - 1] - k, f(hi));
+        for _ in 0..4 {
+            if f_hi == 0.0 {
+                return Some(hi);
+            }
+            let i = lo + (hi - lo) * (-f_lo / (f_hi - f_lo));
+            if !(i > lo && i < hi) {
+                // The bracket is down to rounding.
+                return Some(if f_hi.abs() <= f_lo.abs() { hi } else { lo });
+            }
+            let fi = f(i);
+            if fi == 0.0 {
+                return Some(i);
+            }
+            if fi > 0.0 {
+                (hi, f_hi) = (i, fi);
+            } else {
+                (lo, f_lo) = (i, fi);
+            }
+            if fi.abs() <= 4.0 * f64::EPSILON * k {
+                return Some(i);
+            }
+        }
+        Some(super::find_root(f, lo, hi))
+    }
+}
+
+impl FluxForm {
+    fn from_config(c: &FluxConfig, field: &str) -> Result<Self, ParamError> {
         let key = |k: &str| format!("{field}.{k}");
         match c {
             FluxConfig::Table { field_current_a, flux_constant_v_s_per_rad } => {
@@ -129,23 +241,6 @@ impl FluxConstant {
         };
         if i_f < 0.0 { -k } else { k }
     }
-
-    /// A field current in `[0, max_field_current_a]` with `K(I_f) = k` ([`super::find_root`]; K is
-    /// continuous with K(0) = 0), or `None` when `k` lies outside `[0, K(max_field_current_a)]`.
-    /// Where K is not monotone the root is one of several.
-    pub fn field_current_for(&self, k: f64, max_field_current_a: f64) -> Option<f64> {
-        if !(k.is_finite() && max_field_current_a.is_finite() && max_field_current_a >= 0.0 && k >= 0.0) {
-            return None;
-        }
-        let k_max = self.k(max_field_current_a);
-        if k > k_max * (1.0 + 1e-12) {
-            return None;
-        }
-        if k >= k_max {
-            return Some(max_field_current_a);
-        }
-        Some(super::find_root(|i| self.k(i) - k, 0.0, max_field_current_a))
-    }
 }
 
 #[cfg(test)]
@@ -205,5 +300,30 @@ mod tests {
         assert_eq!(FluxConstant::from_config(&bad, "motor.flux").unwrap_err().field(), "motor.flux");
         let bad = FluxConfig::PowerLaw { coefficient_v_s_per_rad: 0.05, exponent: 2.5 };
         assert_eq!(FluxConstant::from_config(&bad, "motor.flux").unwrap_err().field(), "motor.flux.exponent");
+    }
+
+    #[test]
+    fn the_inverse_is_the_smallest_root_where_a_fitted_polynomial_dips() {
+        // 000's MUEV fit (presets/muev.toml) falls slightly between ≈ 11.6 and 13.2 A.
+        let p = FluxConstant::from_config(
+            &FluxConfig::Polynomial {
+                coefficients_v_s_per_rad: vec![0.03817300844, -0.003109346549, 8.427656399e-05],
+                max_field_current_a: 17.4,
+            },
+            "f",
+        )
+        .unwrap();
+        let k_max = p.k(17.4);
+        for n in 1..400 {
+            let k = k_max * f64::from(n) / 400.0;
+            let i = p.field_current_for(k, 17.4).unwrap();
+            assert!((p.k(i) - k).abs() < 1e-13, "K({i}) = {} vs {k}", p.k(i));
+            // No smaller current reaches k (scanned at 1 mA).
+            let below = (0..(i * 1000.0) as usize).map(|m| m as f64 * 1e-3).find(|&j| p.k(j) >= k + 1e-12);
+            assert!(below.is_none(), "K({below:?}) ≥ {k} below {i}");
+        }
+        // Within a narrower limit the answer stays inside it.
+        let i = p.field_current_for(p.k(5.0) * 0.999, 5.0).unwrap();
+        assert!(i < 5.0 && (p.k(i) - p.k(5.0) * 0.999).abs() < 1e-13);
     }
 }

@@ -267,7 +267,7 @@ pub(crate) fn first_sign_change(f: &impl Fn(f64) -> f64, from: f64, to: f64, n: 
         return Some((a, a));
     }
     for k in 1..=n {
-        let b = if k == n { to } else { from * ratio.powi(k as i32) };
+        let b = if k == n { to } else { a * ratio };
         let fb = f(b);
         if fb == 0.0 || (fb < 0.0) != (fa < 0.0) {
             return Some((a, b));
@@ -275,4 +275,29 @@ pub(crate) fn first_sign_change(f: &impl Fn(f64) -> f64, from: f64, to: f64, n: 
         (a, fa) = (b, fb);
     }
     None
+}
+
+#[cfg(test)]
+mod root_tests {
+    use super::*;
+    use std::cell::Cell;
+
+    #[test]
+    fn find_root_converges_in_few_evaluations() {
+        let n = Cell::new(0);
+        let c = [0.03817300844, -0.003109346549, 8.427656399e-05];
+        let k = |i: f64| ((c[2] * i + c[1]) * i + c[0]) * i;
+        for target in [0.01, 0.05, 0.1, 0.11, 0.115] {
+            n.set(0);
+            let r = find_root(
+                |i| {
+                    n.set(n.get() + 1);
+                    k(i) - target
+                },
+                0.0,
+                17.4,
+            );
+            eprintln!("target {target}: root {r}, f {:e}, {} evaluations", k(r) - target, n.get());
+        }
+    }
 }

@@ -39,6 +39,8 @@ pub enum ArmatureInductance {
 pub struct ArmatureCircuit {
     resistance: ArmatureResistance,
     inductance: ArmatureInductance,
+    /// The largest incremental resistance `d(R_a(i)·i)/di` over all currents, Ω.
+    max_incremental_ohm: f64,
 }
 
 impl ArmatureCircuit {
@@ -96,7 +98,22 @@ impl ArmatureCircuit {
                 params::positive(&format!("{lkey}.time_constant_s"), *time_constant_s)?,
             ),
         };
-        Ok(Self { resistance, inductance })
+        let max_incremental_ohm = match &resistance {
+            ArmatureResistance::Constant(r) => *r,
+            // On a segment R = a + m·s the slope a + 2·m·s is largest at an end; beyond the table R
+            // is held, the slope is R there.
+            ArmatureResistance::Table(t) => {
+                let (x, y) = (t.x(), t.y());
+                let mut max = y[0].max(y[y.len() - 1]);
+                for k in 0..x.len().saturating_sub(1) {
+                    let m = (y[k + 1] - y[k]) / (x[k + 1] - x[k]);
+                    let a = y[k] - m * x[k];
+                    max = max.max(a + 2.0 * m * x[k]).max(a + 2.0 * m * x[k + 1]);
+                }
+                max
+            }
+        };
+        Ok(Self { resistance, inductance, max_incremental_ohm })
     }
 
     /// R_a at current `i` (A), Ω.
@@ -117,6 +134,20 @@ impl ArmatureCircuit {
             ArmatureInductance::TimeConstant(tau) => tau * r,
         };
         (r, l)
+    }
+
+    /// The smallest and largest R_a over all currents, Ω (a table holds its end values beyond
+    /// its range): the drop lies between `R_min·|i|` and `R_max·|i|`.
+    pub fn resistance_range_ohm(&self) -> (f64, f64) {
+        match &self.resistance {
+            ArmatureResistance::Constant(r) => (*r, *r),
+            ArmatureResistance::Table(t) => t.value_range(),
+        }
+    }
+
+    /// The largest incremental resistance `d(R_a(i)·i)/di` over all currents, Ω.
+    pub fn max_incremental_resistance_ohm(&self) -> f64 {
+        self.max_incremental_ohm
     }
 
     /// The resistive drop `R_a(|i|)·i`, V (odd in `i`).

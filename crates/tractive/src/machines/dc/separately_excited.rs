@@ -173,9 +173,7 @@ impl SeparatelyExcited {
         let (k, i_f) = if excess(k_full) <= 0.0 {
             (k_full, i_f_full)
         } else {
-            // The strongest field that meets the voltage limit: the first root below full field.
-            let (a, b) = first_sign_change(&excess, k_full, k_full * 1e-4, 400)?;
-            let k = find_root(excess, a, b);
+            let k = self.weakened_flux(te, w, limits.max_voltage_v, k_full, &excess)?;
             (k, self.flux.field_current_for(k, i_f_full)?)
         };
         let ia = te / k;
@@ -202,6 +200,64 @@ impl SeparatelyExcited {
                 magnetic_stored_rate_w: 0.0,
             },
         })
+    }
+
+    /// The strongest field `K ≤ k_full` at which the armature voltage for electromagnetic torque
+    /// `te` at ω meets `v_max`: the largest root of `excess(K) = R_a(te/K)·te/K + K·ω − V_max`
+    /// below `k_full` (where `excess(k_full) > 0`), or `None` when no field is weak enough.
+    ///
+    /// The drop lies between `R_min·I` and `R_max·I` ([`ArmatureCircuit::resistance_range_ohm`]),
+    /// so `excess` lies between two constant-R curves `R·te/K + K·ω − V_max` whose roots are 001
+    /// eq. 18's closed form `K = (V ± √(V² − 4ωR·te))/(2ω)`; those roots bound the answer. Where
+    /// `excess` provably rises over the bound (above `√(D·te/ω)`, D the largest incremental
+    /// resistance) a few root-finder steps finish it; elsewhere a short scan from the top first
+    /// finds the largest root's bracket.
+    fn weakened_flux(
+        &self,
+        te: f64,
+        w: f64,
+        v_max: f64,
+        k_full: f64,
+        excess: &impl Fn(f64) -> f64,
+    ) -> Option<f64> {
+        if !(w > 0.0) {
+            return None;
+        }
+        let roots = |r: f64| {
+            let disc = v_max * v_max - 4.0 * w * r * te;
+            (disc >= 0.0).then(|| {
+                let q = disc.sqrt();
+                ((v_max - q) / (2.0 * w), (v_max + q) / (2.0 * w))
+            })
+        };
+        if te <= 0.0 {
+            // Generating (or no torque): `excess` rises with K from −∞, one root below k_full.
+            let tiny = k_full * 1e-9;
+            return (excess(tiny) <= 0.0).then(|| find_root(excess, k_full, tiny));
+        }
+        let (r_min, r_max) = self.armature.resistance_range_ohm();
+        // Above the R_min curve's larger root `excess` is positive; below the R_max curve's larger
+        // root (when it has one) it is not: the largest root lies between the two.
+        // (Both widened by 1 ppb, so a root on a bound — constant R — stays inside.)
+        let (low_min, high_min) = roots(r_min)?;
+        let top = (high_min * (1.0 + 1e-9)).min(k_full);
+        let bottom = match roots(r_max) {
+            Some((_, high_max)) if high_max > 0.0 => high_max * (1.0 - 1e-9),
+            // The torque is near the most this speed allows: `excess` can be negative only
+            // between the R_min curve's roots.
+            _ => (low_min * (1.0 - 1e-9)).max(k_full * 1e-4),
+        };
+        if !(bottom < top) {
+            return None;
+        }
+        // d(excess)/dK = ω − (te/K²)·d(drop)/dI ≥ ω − te·D/K² with D the largest incremental
+        // resistance: above K = √(D·te/ω) `excess` rises, so the bracket holds one root.
+        let rising_from = (self.armature.max_incremental_resistance_ohm() * te / w).sqrt();
+        if bottom >= rising_from {
+            return (excess(bottom) <= 0.0).then(|| find_root(excess, top, bottom));
+        }
+        let (a, b) = first_sign_change(excess, top, bottom, 16)?;
+        Some(find_root(excess, a, b))
     }
 
     /// The flux constant K(I_f).
@@ -321,5 +377,54 @@ viscous_nm_s_per_rad = 0.002
         // Too much torque at too high a speed has no operating point; so has too much current.
         assert!(m.operating_point_for_torque(200.0, 2000.0, &lim).is_none());
         assert!(m.operating_point_for_torque(500.0, 10.0, &lim).is_none());
+    }
+
+    #[test]
+    fn field_weakening_finds_the_strongest_field_an_exhaustive_scan_finds() {
+        // 000's MUEV machine (R_a from Table 1, K(I_f) polynomial) against a fine scan from full
+        // field down with bisection, over torques and speeds on both sides of the limit.
+        let v = crate::vehicle::Vehicle::load("muev").unwrap();
+        let crate::machines::LossModel::Dc(q) = &v.machine.losses else { panic!("muev is a DC machine") };
+        let crate::machines::dc::DcMachine::SeparatelyExcited(m) = &q.machine else {
+            panic!("separately excited")
+        };
+        let lim = q.limits;
+        let (mut weakened, mut none) = (0, 0);
+        for t in (-40..=60).map(|k| f64::from(k) * 0.5) {
+            for w in (1..=60).map(|k| f64::from(k) * 10.0) {
+                let te = t + m.friction().torque_nm(w);
+                let v_max = lim.max_voltage_v;
+                let i_f_full = lim.max_field_current_a.min(v_max / m.field_resistance_ohm());
+                let k_full = m.flux().k(i_f_full);
+                let excess = |k: f64| m.armature().drop_v(te / k) + k * w - v_max;
+                let oracle = if excess(k_full) <= 0.0 {
+                    Some(k_full)
+                } else {
+                    first_sign_change(&excess, k_full, k_full * 1e-4, 20_000).map(|(a, b)| {
+                        let (mut a, mut b) = (a, b);
+                        for _ in 0..200 {
+                            let mid = 0.5 * (a + b);
+                            if excess(mid) > 0.0 { a = mid } else { b = mid }
+                        }
+                        b
+                    })
+                };
+                let got = m.operating_point_for_torque(t, w, &lim);
+                let within_current = |k: f64| (te / k).abs() <= lim.max_armature_current_a;
+                match (
+                    oracle.filter(|&k| within_current(k) && m.armature().drop_v(te / k) + k * w >= 0.0),
+                    got,
+                ) {
+                    (Some(k), Some(p)) => {
+                        let k_got = m.flux().k(p.field_current_a);
+                        assert!((k_got - k).abs() < 1e-7 * k, "T {t} ω {w}: K {k_got} vs {k}");
+                        weakened += usize::from(p.field_weakened);
+                    }
+                    (None, None) => none += 1,
+                    (o, g) => panic!("T {t} ω {w}: scan {o:?}, solve {:?}", g.map(|p| p.field_current_a)),
+                }
+            }
+        }
+        assert!(weakened > 100 && none > 100, "{weakened} weakened, {none} infeasible");
     }
 }

@@ -76,6 +76,8 @@ pub struct DriveControlState {
     pub reference_torque_nm: f64,
     /// The low-passed bus voltage the references are computed at, V (0: not yet sampled).
     pub bus_voltage_filtered_v: f64,
+    /// The step the filter's gain was computed for, s, and that gain `1 − e^(−Δt/τ)`.
+    pub bus_filter_step_gain: (f64, f64),
     /// The time-rated current limit's thermal state.
     pub current_limit: CurrentLimitState,
 }
@@ -96,6 +98,19 @@ pub enum BusDemand {
     Power(f64),
     /// A current, A (choppers: I_bus = Σ D·i).
     Current(f64),
+}
+
+/// The DC bus as the battery settles it for a drive's demand.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BusState {
+    /// Battery current, A (the drive's and the auxiliaries').
+    pub battery_current_a: f64,
+    /// Bus (battery terminal) voltage, V.
+    pub voltage_v: f64,
+    /// Auxiliary power served, W.
+    pub auxiliary_w: f64,
+    /// A battery limit was hit.
+    pub limited: bool,
 }
 
 /// The drive evaluated at one instant.
@@ -185,6 +200,7 @@ pub(crate) fn feasible_fraction(
     generating: bool,
     dc_power_limits_w: (f64, f64),
     steps: usize,
+    guess: Option<f64>,
 ) -> Option<f64> {
     let ok = |f: f64| {
         p_dc(f).is_some_and(|p| {
@@ -199,18 +215,62 @@ pub(crate) fn feasible_fraction(
     if !ok(0.0) {
         return None;
     }
-    Some(largest_fraction(ok, steps))
+    Some(match guess {
+        Some(g) => largest_fraction_near(ok, g, steps),
+        None => largest_fraction(ok, steps),
+    })
 }
 
-/// Advances the bus-voltage filter by `dt` (first sample: the voltage itself).
-#[inline]
-pub(crate) fn filtered_bus_voltage_v(s: &DriveControlState, bus_voltage_v: f64, dt_s: f64) -> f64 {
-    if s.bus_voltage_filtered_v <= 0.0 {
-        bus_voltage_v
-    } else {
-        let a = -(-dt_s / BUS_FILTER_TIME_CONSTANT_S).exp_m1();
-        s.bus_voltage_filtered_v + a * (bus_voltage_v - s.bus_voltage_filtered_v)
+/// As [`largest_fraction`] (to within 2⁻ˢᵗᵉᵖˢ) when `ok(0)` and not `ok(1)` are known, searched
+/// outwards from `guess` first — a controller's previous answer, usually within a percent of the
+/// new one — so the bisection starts from a narrow bracket: about half the evaluations.
+pub(crate) fn largest_fraction_near(ok: impl Fn(f64) -> bool, guess: f64, steps: usize) -> f64 {
+    let resolution = 0.5f64.powi(steps as i32);
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let mut width = (1.0 / 64.0f64).max(resolution);
+    if guess > 0.0 && guess < 1.0 {
+        if ok(guess) {
+            lo = guess;
+            while lo + width < 1.0 {
+                if !ok(lo + width) {
+                    hi = lo + width;
+                    break;
+                }
+                lo += width;
+                width *= 4.0;
+            }
+        } else {
+            hi = guess;
+            while hi - width > 0.0 {
+                if ok(hi - width) {
+                    lo = hi - width;
+                    break;
+                }
+                hi -= width;
+                width *= 4.0;
+            }
+        }
     }
+    while hi - lo > resolution {
+        let mid = 0.5 * (lo + hi);
+        if ok(mid) { lo = mid } else { hi = mid }
+    }
+    lo
+}
+
+/// Advances the bus-voltage filter of `s` by `dt` (first sample: the voltage itself); the gain is
+/// recomputed only when the step changes by more than 1 ppb.
+#[inline]
+pub(crate) fn filter_bus_voltage(s: &mut DriveControlState, bus_voltage_v: f64, dt_s: f64) {
+    if s.bus_voltage_filtered_v <= 0.0 {
+        s.bus_voltage_filtered_v = bus_voltage_v;
+        return;
+    }
+    // (A step from a time grid varies in its last bits: those do not count as a change.)
+    if (s.bus_filter_step_gain.0 - dt_s).abs() > 1e-9 * dt_s {
+        s.bus_filter_step_gain = (dt_s, -(-dt_s / BUS_FILTER_TIME_CONSTANT_S).exp_m1());
+    }
+    s.bus_voltage_filtered_v += s.bus_filter_step_gain.1 * (bus_voltage_v - s.bus_voltage_filtered_v);
 }
 
 /// Whether the references are due this step (and the state's clock, advanced).
@@ -350,6 +410,34 @@ impl Drive {
                 BusDemand::Current(dc::bus_current_a(armature_chopper, field_chopper, converter, x, cmd))
             }
             Drive::Pmsm { q, converter, .. } => BusDemand::Power(pmsm::dc_power_w(q, converter, x, cmd)),
+        }
+    }
+
+    /// The drive and the bus together: the drive's demand at states `x` settles the bus through
+    /// `bus` (the battery), and the drive is evaluated at the voltage it settles at.
+    #[inline(always)]
+    pub fn evaluate_on_bus(
+        &self,
+        x: &[f64; 2],
+        cmd: &DriveCommand,
+        speed_radps: f64,
+        bus: impl FnOnce(BusDemand) -> BusState,
+    ) -> (DriveEval, BusState) {
+        match self {
+            Drive::Dc { q, armature_chopper, field_chopper, converter } => dc::evaluate_on_bus(
+                &q.machine,
+                armature_chopper,
+                field_chopper,
+                converter,
+                x,
+                cmd,
+                speed_radps,
+                bus,
+            ),
+            _ => {
+                let b = bus(self.bus_demand(x, cmd, speed_radps));
+                (self.evaluate(x, cmd, speed_radps, b.voltage_v), b)
+            }
         }
     }
 

@@ -28,9 +28,8 @@ use super::summary::{RunTotals, Summary};
 use crate::battery::dynamic::StoreState;
 use crate::control::driver::{DriverInputs, DriverOutput, DriverState, PedalReversals};
 use crate::control::{Driver, TorqueRequest, Vcu, VcuInputs};
-use crate::cycle::DriveCycle;
+use crate::cycle::{Cursor, DriveCycle};
 use crate::params::{self, ParamError};
-use crate::table::Table1;
 use crate::vehicle::Vehicle;
 
 /// Speed error above which a dynamic run counts a trace miss, m/s: a driver always lags a
@@ -251,13 +250,20 @@ impl Dynamic {
         grade_rad: f64,
         dt_s: f64,
     ) -> &StepRecord {
-        self.advance(v_ref, v_preview, v_ref_end, grade_rad, dt_s);
+        self.advance(v_ref, || v_preview, v_ref_end, grade_rad, dt_s);
         self.finish_record()
     }
 
     /// The driver, the VCU and the limits they see, when due (every [`VEHICLE_CONTROL_PERIOD_S`],
     /// or every step when the step is longer): updates the held pedals, torque request and limits.
-    fn vehicle_control(&mut self, v_ref: f64, v_preview: f64, grade_rad: f64, aux_w: f64, dt_s: f64) {
+    fn vehicle_control(
+        &mut self,
+        v_ref: f64,
+        v_preview: impl FnOnce() -> f64,
+        grade_rad: f64,
+        aux_w: f64,
+        dt_s: f64,
+    ) {
         let first = self.control_elapsed_s.is_infinite();
         if !first && self.control_elapsed_s + 1e-12 < VEHICLE_CONTROL_PERIOD_S {
             return;
@@ -280,7 +286,7 @@ impl Dynamic {
             time_s: self.time_s,
             speed_mps: v,
             reference_mps: v_ref,
-            preview_reference_mps: v_preview,
+            preview_reference_mps: v_preview(),
             equivalent_mass_kg: veh.body.equivalent_mass_kg,
             road_load_n: rl,
             road_load_slope_n_s_per_m: (rl_up - rl) / 0.1,
@@ -317,7 +323,14 @@ impl Dynamic {
     }
 
     /// As [`Self::step`] without building the record (the hot loop between recorded samples).
-    fn advance(&mut self, v_ref: f64, v_preview: f64, v_ref_end: f64, grade_rad: f64, dt_s: f64) {
+    fn advance(
+        &mut self,
+        v_ref: f64,
+        v_preview: impl FnOnce() -> f64,
+        v_ref_end: f64,
+        grade_rad: f64,
+        dt_s: f64,
+    ) {
         let aux = self.vehicle.auxiliaries.power_w(self.time_s + 0.5 * dt_s);
         self.vehicle_control(v_ref, v_preview, grade_rad, aux, dt_s);
         let veh = &self.vehicle;
@@ -536,27 +549,27 @@ impl Dynamic {
         self.set_solver(opts.solver, opts.dt_s);
         let t = cycle.time_s();
         let (t0, t_end) = (t[0], t[t.len() - 1]);
-        // The reference as functions of time (built once per run; the cycle was validated).
-        let speed = Table1::new("cycle", t.to_vec(), cycle.speed_mps().to_vec()).expect("a validated cycle");
-        let grade = Table1::new("cycle", t.to_vec(), cycle.grade_rad().to_vec()).expect("a validated cycle");
+        // The reference as functions of time (the cycle was validated).
+        let mut speed = Cursor::new(t, cycle.speed_mps());
+        let mut preview_speed = Cursor::new(t, cycle.speed_mps());
+        let mut grade = Cursor::new(t, cycle.grade_rad());
         if self.stats.duration_s == 0.0 {
-            self.reset_motion(t0, speed.eval(t0));
+            self.reset_motion(t0, speed.at(t0));
         }
-        recorder.record(&self.initial_record(speed.eval(t0), grade.eval(t0)));
+        recorder.record(&self.initial_record(speed.at(t0), grade.at(t0)));
         let dt = opts.dt_s;
         let steps = ((t_end - t0) / dt).round().max(1.0) as u64;
         let every = ((opts.sample_s / dt).round() as u64).max(1);
         let preview = self.preview_s();
+        // Step k runs from t0 + k·dt to t0 + (k + 1)·dt (the last to the cycle's end): the
+        // reference at a step's end is the next step's start.
+        let mut v_now = speed.at(t0);
         for k in 0..steps {
             let now = t0 + k as f64 * dt;
-            let next = if k + 1 == steps { t_end } else { now + dt };
-            self.advance(
-                speed.eval(now),
-                speed.eval(now + preview),
-                speed.eval(next),
-                grade.eval(now),
-                next - now,
-            );
+            let next = if k + 1 == steps { t_end } else { t0 + (k + 1) as f64 * dt };
+            let v_next = speed.at(next);
+            self.advance(v_now, || preview_speed.at(now + preview), v_next, grade.at(now), next - now);
+            v_now = v_next;
             if (k + 1) % every == 0 || k + 1 == steps {
                 recorder.record(self.finish_record());
             }

@@ -13,7 +13,7 @@
 //! `I = 2P/(a + √(a² − 4bP))` (limited at the pack's limits, as the quasi-static mode); a chopper's
 //! current demand `I_dc` with auxiliaries `P_aux` gives `V = ((a − b·I_dc) + √((a − b·I_dc)² − 4b·P_aux))/2`.
 
-use super::drive::{BusDemand, Drive, DriveCommand, DriveEval};
+use super::drive::{BusDemand, BusState, Drive, DriveCommand, DriveEval};
 use super::layout::{self, BATTERY, DRIVE, ENERGY, Energy, N, SPEED, energy};
 use crate::battery::dynamic::StoreState;
 use crate::battery::{BatteryLimit, PackState};
@@ -98,30 +98,45 @@ pub fn rhs(veh: &Vehicle, drive: &Drive, h: &Held, x: &[f64; N], dx: &mut [f64; 
         }
         None => h.pack_thevenin_v_ohm,
     };
-    let mut limited = false;
-    let (current, voltage, aux) = match drive.bus_demand(&xd, &h.cmd, w) {
+    let battery = |demand: BusDemand| match demand {
         BusDemand::Power(p_dc) => {
             let sol = match &veh.store {
                 Some(st) => st.solve_power(&store_state, p_dc + h.auxiliary_w),
                 None => veh.battery.solve_power(&pack_state, p_dc + h.auxiliary_w),
             };
-            limited = sol.limit.is_some() && !matches!(sol.limit, Some(BatteryLimit::InvalidDemand));
-            (sol.current_a, sol.voltage_v, h.auxiliary_w.min((sol.power_w - p_dc).max(0.0)))
+            BusState {
+                battery_current_a: sol.current_a,
+                voltage_v: sol.voltage_v,
+                auxiliary_w: h.auxiliary_w.min((sol.power_w - p_dc).max(0.0)),
+                limited: sol.limit.is_some() && !matches!(sol.limit, Some(BatteryLimit::InvalidDemand)),
+            }
         }
         BusDemand::Current(i_dc) => {
             let e = a - b * i_dc;
             let disc = e * e - 4.0 * b * h.auxiliary_w;
             if disc < 0.0 || e <= 0.0 {
-                limited = true;
                 let v = 0.5 * e.max(0.0);
-                (i_dc + if v > 0.0 { h.auxiliary_w.min(v * v / b.max(1e-300)) / v } else { 0.0 }, v, 0.0)
+                let aux = if v > 0.0 { h.auxiliary_w.min(v * v / b.max(1e-300)) } else { 0.0 };
+                // The bus has collapsed to half the source: the auxiliaries get what is left.
+                BusState {
+                    battery_current_a: i_dc + if v > 0.0 { aux / v } else { 0.0 },
+                    voltage_v: v,
+                    auxiliary_w: aux,
+                    limited: true,
+                }
             } else {
                 let v = 0.5 * (e + disc.sqrt());
-                (i_dc + h.auxiliary_w / v, v, h.auxiliary_w)
+                BusState {
+                    battery_current_a: i_dc + h.auxiliary_w / v,
+                    voltage_v: v,
+                    auxiliary_w: h.auxiliary_w,
+                    limited: false,
+                }
             }
         }
     };
-    let de = drive.evaluate(&xd, &h.cmd, w, voltage);
+    let (de, bus) = drive.evaluate_on_bus(&xd, &h.cmd, w, battery);
+    let BusState { battery_current_a: current, voltage_v: voltage, auxiliary_w: aux, limited } = bus;
 
     // Driveline and vehicle.
     let t = de.shaft_torque_nm;

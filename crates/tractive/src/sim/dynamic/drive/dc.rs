@@ -36,8 +36,8 @@
 //! power, no stored energy) with a derivative that cannot push it further down.
 
 use super::{
-    DriveCommand, DriveControlState, DriveEval, DriveRequest, feasible_fraction, filtered_bus_voltage_v,
-    ramped, reference_due, set_references, through,
+    BusDemand, BusState, DriveCommand, DriveControlState, DriveEval, DriveRequest, feasible_fraction,
+    filter_bus_voltage, ramped, reference_due, set_references, through,
 };
 use crate::machines::DcQuasiStatic;
 use crate::machines::dc::{
@@ -126,8 +126,10 @@ pub fn allowed_armature_current_a(q: &DcQuasiStatic, s: &DriveControlState) -> f
     q.controller.current_limit.map_or(max, |l| l.allowed_current_a(&s.current_limit).min(max))
 }
 
+#[allow(clippy::too_many_arguments)]
 /// Current references `(i_ref, v_ff, torque)` for torque `t` at ω, bus voltage `v_ref`, armature
-/// current limit `i_max` and the bus power limits.
+/// current limit `i_max` and the bus power limits; `previous_torque_nm`, the last references'
+/// torque, seeds the back-off search.
 fn references(
     d: &DcDrive<'_>,
     t: f64,
@@ -136,6 +138,7 @@ fn references(
     i_max: f64,
     x: &[f64; 2],
     dc_power_limits_w: (f64, f64),
+    previous_torque_nm: f64,
 ) -> ([f64; 2], [f64; 2], f64) {
     let mut limits = d.q.limits;
     limits.max_voltage_v = v_ref;
@@ -155,8 +158,11 @@ fn references(
     }
     // Not even zero torque within the bus limits (an empty battery): zero torque, the least the
     // drive can draw.
-    let f = feasible_fraction(|f| op(f * t).map(|o| p_dc(&o)), t < 0.0, dc_power_limits_w, BACK_OFF_STEPS)
-        .unwrap_or(0.0);
+    // Searched from the last reference's share of this request (the torque moves little in 1 ms).
+    let guess = (t != 0.0).then(|| previous_torque_nm / t);
+    let f =
+        feasible_fraction(|f| op(f * t).map(|o| p_dc(&o)), t < 0.0, dc_power_limits_w, BACK_OFF_STEPS, guess)
+            .unwrap_or(0.0);
     match op(f * t) {
         Some(o) => refs(o, f * t),
         // Not even zero torque is reachable (back-EMF above the bus even with the weakest field):
@@ -181,7 +187,7 @@ pub fn control(
     let q = d.q;
     let v_bus = bus_voltage_v.max(1e-3);
     let mut next = *s;
-    next.bus_voltage_filtered_v = filtered_bus_voltage_v(s, v_bus, dt_s);
+    filter_bus_voltage(&mut next, v_bus, dt_s);
     if let Some(l) = &q.controller.current_limit {
         next.current_limit = l.update(&s.current_limit, x[0], dt_s).0;
     }
@@ -201,7 +207,16 @@ pub fn control(
     next.since_reference_s = since;
     if due {
         let v_ref = next.bus_voltage_filtered_v;
-        let (i_ref, v_ff, t) = references(d, req.torque_nm, speed_radps, v_ref, i_max, x, dc_power_limits_w);
+        let (i_ref, v_ff, t) = references(
+            d,
+            req.torque_nm,
+            speed_radps,
+            v_ref,
+            i_max,
+            x,
+            dc_power_limits_w,
+            s.reference_torque_nm,
+        );
         set_references(&mut next, i_ref, v_ff, t);
     }
     let (i_ref, v_ff) = ramped(&next);
@@ -235,8 +250,8 @@ pub fn bus_current_a(
     let xc = conducting(armature_chopper, x);
     through(
         converter,
-        armature_chopper.averaged(cmd.duty[0], 1.0, xc[0]).bus_current_a
-            + field_chopper.averaged(cmd.duty[1], 1.0, xc[1]).bus_current_a,
+        armature_chopper.conduction(cmd.duty[0], xc[0]).bus_current_a()
+            + field_chopper.conduction(cmd.duty[1], xc[1]).bus_current_a(),
     )
 }
 
@@ -253,10 +268,33 @@ pub fn evaluate(
     speed_radps: f64,
     bus_voltage_v: f64,
 ) -> DriveEval {
+    let fixed = |_| BusState { voltage_v: bus_voltage_v, ..BusState::default() };
+    evaluate_on_bus(m, armature_chopper, field_chopper, converter, x, cmd, speed_radps, fixed).0
+}
+
+#[allow(clippy::too_many_arguments)]
+/// The DC drive and the bus together: the choppers' bus current (`Σ D·i`, which does not depend
+/// on the bus voltage) goes to `bus` (the battery), and the windings see the voltage it settles
+/// at. The choppers are evaluated once for both.
+#[inline(always)]
+pub fn evaluate_on_bus(
+    m: &DcMachine,
+    armature_chopper: &Chopper,
+    field_chopper: &Chopper,
+    converter: &Converter,
+    x: &[f64; 2],
+    cmd: &DriveCommand,
+    speed_radps: f64,
+    bus: impl FnOnce(BusDemand) -> BusState,
+) -> (DriveEval, BusState) {
     let xc = conducting(armature_chopper, x);
-    let ca = armature_chopper.averaged(cmd.duty[0], bus_voltage_v, xc[0]);
-    let cf = field_chopper.averaged(cmd.duty[1], bus_voltage_v, xc[1]);
-    let (mut dx, o) = dc_eval(m, &xc, [ca.output_voltage_v, cf.output_voltage_v], speed_radps);
+    let ca = armature_chopper.conduction(cmd.duty[0], xc[0]);
+    let cf = field_chopper.conduction(cmd.duty[1], xc[1]);
+    let i_chop = ca.bus_current_a() + cf.bus_current_a();
+    let b = bus(BusDemand::Current(through(converter, i_chop)));
+    let v_bus = b.voltage_v;
+    let (va, vf) = (ca.output_voltage_v(v_bus), cf.output_voltage_v(v_bus));
+    let (mut dx, o) = dc_eval(m, &xc, [va, vf], speed_radps);
     // A one-quadrant chopper cannot drive a winding current negative: it stays at zero.
     if armature_chopper.topology == Topology::OneQuadrant && x[0] <= 0.0 && dx[0] < 0.0 {
         dx[0] = 0.0;
@@ -265,10 +303,9 @@ pub fn evaluate(
         dx[1] = 0.0;
     }
     let p = &o.power;
-    let i_chop = ca.bus_current_a + cf.bus_current_a;
-    let p_bus = bus_voltage_v * through(converter, i_chop);
-    let p_chop_out = ca.power_balance.output_w + cf.power_balance.output_w;
-    DriveEval {
+    let p_bus = v_bus * through(converter, i_chop);
+    let p_chop_out = va * ca.current_a + vf * cf.current_a;
+    let eval = DriveEval {
         dx,
         shaft_torque_nm: o.shaft_torque_nm,
         dc_power_w: p_bus,
@@ -276,7 +313,8 @@ pub fn evaluate(
         motor_loss_w: p.losses_w(),
         electrical_power_w: p.electrical_input_w,
         current_a: xc,
-    }
+    };
+    (eval, b)
 }
 
 /// Energy stored in the windings, J.

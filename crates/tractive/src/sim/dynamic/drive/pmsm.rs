@@ -24,7 +24,7 @@
 //! `ω_e,max·Δt ≤ 1.5` at the drive's top speed ([`recommended_dt_s`]).
 
 use super::{
-    DriveCommand, DriveControlState, DriveEval, dq_state, feasible_fraction, filtered_bus_voltage_v, ramped,
+    DriveCommand, DriveControlState, DriveEval, dq_state, feasible_fraction, filter_bus_voltage, ramped,
     reference_due, set_references,
 };
 use crate::control::Pi;
@@ -65,7 +65,7 @@ fn references(
     let p_dc = |f: f64| q.electrical_power_at_w(w, f * t, v_ref).map(|p| d.converter.dc_power_w(p));
     // Not even zero torque within the bus limits (an empty battery): zero torque, the least the
     // drive can draw.
-    let f = feasible_fraction(p_dc, t < 0.0, dc_power_limits_w, BACK_OFF_STEPS).unwrap_or(0.0);
+    let f = feasible_fraction(p_dc, t < 0.0, dc_power_limits_w, BACK_OFF_STEPS, None).unwrap_or(0.0);
     match q.machine.operating_point_for_torque(f * t, w, v_ref) {
         Some(op) => (op.d_current_a, op.q_current_a, op.shaft_torque_nm),
         None => {
@@ -127,7 +127,7 @@ pub fn control(
 ) -> (DriveControlState, DriveCommand) {
     let v_bus = bus_voltage_v.max(1e-3);
     let mut next = *s;
-    next.bus_voltage_filtered_v = filtered_bus_voltage_v(s, v_bus, dt_s);
+    filter_bus_voltage(&mut next, v_bus, dt_s);
     let (due, since) = reference_due(s, dt_s);
     next.since_reference_s = since;
     if due {
