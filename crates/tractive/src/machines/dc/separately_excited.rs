@@ -220,7 +220,7 @@ impl SeparatelyExcited {
         k_full: f64,
         excess: &impl Fn(f64) -> f64,
     ) -> Option<f64> {
-        if !(w > 0.0) {
+        if w <= 0.0 || w.is_nan() {
             return None;
         }
         let roots = |r: f64| {
@@ -247,7 +247,7 @@ impl SeparatelyExcited {
             // between the R_min curve's roots.
             _ => (low_min * (1.0 - 1e-9)).max(k_full * 1e-4),
         };
-        if !(bottom < top) {
+        if bottom >= top || bottom.is_nan() || top.is_nan() {
             return None;
         }
         // d(excess)/dK = ω − (te/K²)·d(drop)/dI ≥ ω − te·D/K² with D the largest incremental
