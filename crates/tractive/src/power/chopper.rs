@@ -327,6 +327,21 @@ impl Chopper {
         if self.is_ideal() {
             return Conduction { duty: d, current_a: i, blocked, ..Conduction::default() };
         }
+        self.lossy_conduction(d, i, blocked)
+    }
+
+    /// [`Self::conduction`] for a chopper known to be ideal ([`Self::is_ideal`], checked once by
+    /// the caller): the current the topology lets through, no drop, no loss.
+    #[inline(always)]
+    pub fn ideal_conduction(&self, duty: f64, i_out: f64) -> Conduction {
+        debug_assert!(self.is_ideal());
+        let blocked = self.topology == Topology::OneQuadrant && i_out < 0.0;
+        let i = if blocked || i_out.is_nan() { 0.0 } else { i_out };
+        Conduction { duty: clamp_duty(duty), current_a: i, blocked, ..Conduction::default() }
+    }
+
+    #[inline(always)]
+    fn lossy_conduction(&self, d: f64, i: f64, blocked: bool) -> Conduction {
         let (rs, vs, rd, vd) = (
             self.switch_resistance_ohm,
             self.switch_threshold_v,

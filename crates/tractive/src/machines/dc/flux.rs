@@ -129,12 +129,12 @@ impl FluxConstant {
             return Some(super::find_root(f, 0.0, max_field_current_a));
         }
         // K(lo) < k ≤ K(hi): interpolate between the samples, then refine by false position in
-        // the bracket (two steps from a 1/1024 interpolation reach rounding; a table's breakpoint
-        // inside the interval costs one more).
+        // the bracket (one or two steps from a 1/1024 interpolation reach 10⁻¹³; a table's
+        // breakpoint inside the interval costs one more).
         let h = self.sample_step_a;
         let (mut lo, mut hi) = ((j - 1) as f64 * h, (j as f64 * h).min(max_field_current_a));
         let (mut f_lo, mut f_hi) = (self.samples[j - 1] - k, f(hi));
-        for _ in 0..4 {
+        for _ in 0..6 {
             if f_hi == 0.0 {
                 return Some(hi);
             }
@@ -152,7 +152,8 @@ impl FluxConstant {
             } else {
                 (lo, f_lo) = (i, fi);
             }
-            if fi.abs() <= 4.0 * f64::EPSILON * k {
+            // 10⁻¹³ of K: ~10⁻¹² A of field current, far below anything the drive resolves.
+            if fi.abs() <= 1e-13 * k {
                 return Some(i);
             }
         }

@@ -153,6 +153,8 @@ pub enum Drive {
         /// The controller's efficiency beyond the choppers' conduction losses (`[converter]`,
         /// applied to the bus current as in the quasi-static mode).
         converter: Converter,
+        /// Both choppers are lossless (checked once here, not at every evaluation).
+        ideal_choppers: bool,
     },
     /// PMSM + averaged inverter + field-oriented current control.
     Pmsm {
@@ -317,10 +319,12 @@ pub fn drive_for(machine: &Machine, converter: Converter) -> Drive {
                 if one_quadrant { Topology::OneQuadrant } else { Topology::TwoQuadrant },
                 18_000.0,
             );
+            let field = Chopper::ideal(Topology::OneQuadrant, 18_000.0);
             Drive::Dc {
                 q: q.clone(),
+                ideal_choppers: armature.is_ideal() && field.is_ideal(),
                 armature_chopper: armature,
-                field_chopper: Chopper::ideal(Topology::OneQuadrant, 18_000.0),
+                field_chopper: field,
                 converter,
             }
         }
@@ -424,11 +428,12 @@ impl Drive {
         bus: impl FnOnce(BusDemand) -> BusState,
     ) -> (DriveEval, BusState) {
         match self {
-            Drive::Dc { q, armature_chopper, field_chopper, converter } => dc::evaluate_on_bus(
+            Drive::Dc { q, armature_chopper, field_chopper, converter, ideal_choppers } => dc::evaluate_on_bus(
                 &q.machine,
                 armature_chopper,
                 field_chopper,
                 converter,
+                *ideal_choppers,
                 x,
                 cmd,
                 speed_radps,
@@ -451,7 +456,7 @@ impl Drive {
         bus_voltage_v: f64,
     ) -> DriveEval {
         match self {
-            Drive::Dc { q, armature_chopper, field_chopper, converter } => dc::evaluate(
+            Drive::Dc { q, armature_chopper, field_chopper, converter, .. } => dc::evaluate(
                 &q.machine,
                 armature_chopper,
                 field_chopper,

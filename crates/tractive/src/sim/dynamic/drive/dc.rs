@@ -46,7 +46,8 @@ use crate::machines::dc::{
 };
 use crate::power::{Chopper, Converter, Topology};
 
-/// Bisection steps of the torque back-off (2⁻¹⁶ of the request).
+/// Resolution of the torque back-off: 2⁻¹⁶ of the request. (2⁻¹² is visible: the references
+/// then step by the resolution each millisecond and the duties wiggle — `tests/drives.rs`.)
 const BACK_OFF_STEPS: usize = 16;
 
 /// The parts of a DC drive its controller reads.
@@ -269,27 +270,32 @@ pub fn evaluate(
     bus_voltage_v: f64,
 ) -> DriveEval {
     let fixed = |_| BusState { voltage_v: bus_voltage_v, ..BusState::default() };
-    evaluate_on_bus(m, armature_chopper, field_chopper, converter, x, cmd, speed_radps, fixed).0
+    let ideal = armature_chopper.is_ideal() && field_chopper.is_ideal();
+    evaluate_on_bus(m, armature_chopper, field_chopper, converter, ideal, x, cmd, speed_radps, fixed).0
 }
 
 #[allow(clippy::too_many_arguments)]
 /// The DC drive and the bus together: the choppers' bus current (`Σ D·i`, which does not depend
 /// on the bus voltage) goes to `bus` (the battery), and the windings see the voltage it settles
-/// at. The choppers are evaluated once for both.
+/// at. The choppers are evaluated once for both; `ideal_choppers` says both are lossless.
 #[inline(always)]
 pub fn evaluate_on_bus(
     m: &DcMachine,
     armature_chopper: &Chopper,
     field_chopper: &Chopper,
     converter: &Converter,
+    ideal_choppers: bool,
     x: &[f64; 2],
     cmd: &DriveCommand,
     speed_radps: f64,
     bus: impl FnOnce(BusDemand) -> BusState,
 ) -> (DriveEval, BusState) {
     let xc = conducting(armature_chopper, x);
-    let ca = armature_chopper.conduction(cmd.duty[0], xc[0]);
-    let cf = field_chopper.conduction(cmd.duty[1], xc[1]);
+    let (ca, cf) = if ideal_choppers {
+        (armature_chopper.ideal_conduction(cmd.duty[0], xc[0]), field_chopper.ideal_conduction(cmd.duty[1], xc[1]))
+    } else {
+        (armature_chopper.conduction(cmd.duty[0], xc[0]), field_chopper.conduction(cmd.duty[1], xc[1]))
+    };
     let i_chop = ca.bus_current_a() + cf.bus_current_a();
     let b = bus(BusDemand::Current(through(converter, i_chop)));
     let v_bus = b.voltage_v;
