@@ -428,17 +428,19 @@ impl Drive {
         bus: impl FnOnce(BusDemand) -> BusState,
     ) -> (DriveEval, BusState) {
         match self {
-            Drive::Dc { q, armature_chopper, field_chopper, converter, ideal_choppers } => dc::evaluate_on_bus(
-                &q.machine,
-                armature_chopper,
-                field_chopper,
-                converter,
-                *ideal_choppers,
-                x,
-                cmd,
-                speed_radps,
-                bus,
-            ),
+            Drive::Dc { q, armature_chopper, field_chopper, converter, ideal_choppers } => {
+                dc::evaluate_on_bus(
+                    &q.machine,
+                    armature_chopper,
+                    field_chopper,
+                    converter,
+                    *ideal_choppers,
+                    x,
+                    cmd,
+                    speed_radps,
+                    bus,
+                )
+            }
             _ => {
                 let b = bus(self.bus_demand(x, cmd, speed_radps));
                 (self.evaluate(x, cmd, speed_radps, b.voltage_v), b)

@@ -292,7 +292,10 @@ pub fn evaluate_on_bus(
 ) -> (DriveEval, BusState) {
     let xc = conducting(armature_chopper, x);
     let (ca, cf) = if ideal_choppers {
-        (armature_chopper.ideal_conduction(cmd.duty[0], xc[0]), field_chopper.ideal_conduction(cmd.duty[1], xc[1]))
+        (
+            armature_chopper.ideal_conduction(cmd.duty[0], xc[0]),
+            field_chopper.ideal_conduction(cmd.duty[1], xc[1]),
+        )
     } else {
         (armature_chopper.conduction(cmd.duty[0], xc[0]), field_chopper.conduction(cmd.duty[1], xc[1]))
     };
