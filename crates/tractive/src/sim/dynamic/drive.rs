@@ -193,16 +193,22 @@ pub(crate) fn within_bus_limits(p_dc_w: f64, dc_power_limits_w: (f64, f64)) -> b
 }
 
 /// The largest fraction `f ∈ [0, 1]` of a torque request whose DC power `p_dc(f)` exists (the
-/// machine can give it) and lies within the bus limits; for a generating request also on the
-/// efficient side of the most-regeneration point (more braking torque beyond it only burns
-/// copper loss and returns less power, so that side would make the feasible set two intervals
-/// and the back-off jump between them). `None` when not even `f = 0` is possible.
+/// machine can give it) and lies within the bus limits, to within 2⁻ˢᵗᵉᵖˢ; for a generating
+/// request also on the efficient side of the most-regeneration point (more braking torque beyond
+/// it only burns copper loss and returns less power, so that side would make the feasible set two
+/// intervals and the back-off jump between them). `None` when not even `f = 0` is possible.
+///
+/// `full_infeasible`: the caller has already found `f = 1` infeasible. `guess` (a controller's
+/// previous answer, usually within a fraction of a percent of the new one) starts the search
+/// from a narrow bracket around it, widened ×4 until it holds the answer: about eight evaluations
+/// where a bisection over `[0, 1]` takes eighteen.
 pub(crate) fn feasible_fraction(
     p_dc: impl Fn(f64) -> Option<f64>,
     generating: bool,
     dc_power_limits_w: (f64, f64),
     steps: usize,
     guess: Option<f64>,
+    full_infeasible: bool,
 ) -> Option<f64> {
     let ok = |f: f64| {
         p_dc(f).is_some_and(|p| {
@@ -211,45 +217,46 @@ pub(crate) fn feasible_fraction(
         })
     };
     // The whole request first: the common case, one evaluation (two when generating).
-    if ok(1.0) {
+    if !full_infeasible && ok(1.0) {
         return Some(1.0);
     }
-    if !ok(0.0) {
-        return None;
-    }
-    Some(match guess {
-        Some(g) => largest_fraction_near(ok, g, steps),
-        None => largest_fraction(ok, steps),
-    })
-}
-
-/// As [`largest_fraction`] (to within 2⁻ˢᵗᵉᵖˢ) when `ok(0)` and not `ok(1)` are known, searched
-/// outwards from `guess` first — a controller's previous answer, usually within a percent of the
-/// new one — so the bisection starts from a narrow bracket: about half the evaluations.
-pub(crate) fn largest_fraction_near(ok: impl Fn(f64) -> bool, guess: f64, steps: usize) -> f64 {
     let resolution = 0.5f64.powi(steps as i32);
+    // A bracket: ok(lo) (or lo = 0, checked), not ok(hi).
     let (mut lo, mut hi) = (0.0, 1.0);
-    let mut width = (1.0 / 64.0f64).max(resolution);
-    if guess > 0.0 && guess < 1.0 {
-        if ok(guess) {
-            lo = guess;
-            while lo + width < 1.0 {
-                if !ok(lo + width) {
-                    hi = lo + width;
-                    break;
+    match guess.filter(|g| *g > 0.0 && *g < 1.0) {
+        Some(g) => {
+            let mut width = (1.0 / 1024.0f64).max(resolution);
+            if ok(g) {
+                lo = g;
+                while lo + width < 1.0 {
+                    if !ok(lo + width) {
+                        hi = lo + width;
+                        break;
+                    }
+                    lo += width;
+                    width *= 4.0;
                 }
-                lo += width;
-                width *= 4.0;
+            } else {
+                hi = g;
+                loop {
+                    if hi - width <= 0.0 {
+                        if !ok(0.0) {
+                            return None;
+                        }
+                        break;
+                    }
+                    if ok(hi - width) {
+                        lo = hi - width;
+                        break;
+                    }
+                    hi -= width;
+                    width *= 4.0;
+                }
             }
-        } else {
-            hi = guess;
-            while hi - width > 0.0 {
-                if ok(hi - width) {
-                    lo = hi - width;
-                    break;
-                }
-                hi -= width;
-                width *= 4.0;
+        }
+        None => {
+            if !ok(0.0) {
+                return None;
             }
         }
     }
@@ -257,7 +264,7 @@ pub(crate) fn largest_fraction_near(ok: impl Fn(f64) -> bool, guess: f64, steps:
         let mid = 0.5 * (lo + hi);
         if ok(mid) { lo = mid } else { hi = mid }
     }
-    lo
+    Some(lo)
 }
 
 /// Advances the bus-voltage filter of `s` by `dt` (first sample: the voltage itself); the gain is

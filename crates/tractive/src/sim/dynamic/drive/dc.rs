@@ -40,6 +40,7 @@ use super::{
     filter_bus_voltage, ramped, reference_due, set_references, through,
 };
 use crate::machines::DcQuasiStatic;
+use crate::machines::dc::DcOperatingPoint;
 use crate::machines::dc::{
     DcInputs, DcMachine, DcOutputs, PermanentMagnetState, SeparatelyExcitedInputs, SeparatelyExcitedState,
     SeriesState,
@@ -146,8 +147,8 @@ fn references(
     limits.max_armature_current_a = i_max;
     let w = w.max(1e-3);
     let op = |t: f64| d.q.machine.operating_point_for_torque(t, w, &limits);
-    let p_dc = |o: &crate::machines::dc::DcOperatingPoint| d.converter.dc_power_w(o.power.electrical_input_w);
-    let refs = |o: crate::machines::dc::DcOperatingPoint, t: f64| {
+    let p_dc = |o: &DcOperatingPoint| d.converter.dc_power_w(o.power.electrical_input_w);
+    let refs = |o: DcOperatingPoint, t: f64| {
         ([o.armature_current_a, o.field_current_a], [o.armature_voltage_v, o.field_voltage_v], t)
     };
     // The request itself when it is feasible and within the bus limits (motoring: one solve).
@@ -157,14 +158,29 @@ fn references(
     {
         return refs(o, t);
     }
+    // Backed off, searched from the last reference's share of this request (the torque moves
+    // little in 1 ms). The operating point of the largest fraction found feasible is kept, so the
+    // answer is not solved twice.
+    let guess = (t != 0.0).then(|| previous_torque_nm / t);
+    let best = std::cell::Cell::new(None::<(f64, DcOperatingPoint)>);
+    let p_of = |f: f64| {
+        op(f * t).map(|o| {
+            let p = p_dc(&o);
+            if super::within_bus_limits(p, dc_power_limits_w) && best.get().is_none_or(|(g, _)| f > g) {
+                best.set(Some((f, o)));
+            }
+            p
+        })
+    };
     // Not even zero torque within the bus limits (an empty battery): zero torque, the least the
     // drive can draw.
-    // Searched from the last reference's share of this request (the torque moves little in 1 ms).
-    let guess = (t != 0.0).then(|| previous_torque_nm / t);
     let f =
-        feasible_fraction(|f| op(f * t).map(|o| p_dc(&o)), t < 0.0, dc_power_limits_w, BACK_OFF_STEPS, guess)
-            .unwrap_or(0.0);
-    match op(f * t) {
+        feasible_fraction(p_of, t < 0.0, dc_power_limits_w, BACK_OFF_STEPS, guess, t >= 0.0).unwrap_or(0.0);
+    let chosen = match best.get() {
+        Some((g, o)) if g == f => Some(o),
+        _ => op(f * t),
+    };
+    match chosen {
         Some(o) => refs(o, f * t),
         // Not even zero torque is reachable (back-EMF above the bus even with the weakest field):
         // no armature current; the field holds.

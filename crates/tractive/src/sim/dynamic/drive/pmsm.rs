@@ -65,7 +65,7 @@ fn references(
     let p_dc = |f: f64| q.electrical_power_at_w(w, f * t, v_ref).map(|p| d.converter.dc_power_w(p));
     // Not even zero torque within the bus limits (an empty battery): zero torque, the least the
     // drive can draw.
-    let f = feasible_fraction(p_dc, t < 0.0, dc_power_limits_w, BACK_OFF_STEPS, None).unwrap_or(0.0);
+    let f = feasible_fraction(p_dc, t < 0.0, dc_power_limits_w, BACK_OFF_STEPS, None, false).unwrap_or(0.0);
     match q.machine.operating_point_for_torque(f * t, w, v_ref) {
         Some(op) => (op.d_current_a, op.q_current_a, op.shaft_torque_nm),
         None => {
