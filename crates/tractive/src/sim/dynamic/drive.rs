@@ -465,16 +465,10 @@ impl Drive {
         bus_voltage_v: f64,
     ) -> DriveEval {
         match self {
-            Drive::Dc { q, armature_chopper, field_chopper, converter, .. } => dc::evaluate(
-                &q.machine,
-                armature_chopper,
-                field_chopper,
-                converter,
-                x,
-                cmd,
-                speed_radps,
-                bus_voltage_v,
-            ),
+            Drive::Dc { .. } => {
+                let fixed = |_| BusState { voltage_v: bus_voltage_v, ..BusState::default() };
+                self.evaluate_on_bus(x, cmd, speed_radps, fixed).0
+            }
             Drive::Pmsm { q, converter, .. } => pmsm::evaluate(q, converter, x, cmd, speed_radps),
             Drive::Map { machine, converter } => {
                 let t = cmd.torque_nm;

@@ -273,24 +273,6 @@ pub fn bus_current_a(
 }
 
 #[allow(clippy::too_many_arguments)]
-/// Derivatives and power balance of the DC drive at bus voltage `v_bus`.
-#[inline(always)]
-pub fn evaluate(
-    m: &DcMachine,
-    armature_chopper: &Chopper,
-    field_chopper: &Chopper,
-    converter: &Converter,
-    x: &[f64; 2],
-    cmd: &DriveCommand,
-    speed_radps: f64,
-    bus_voltage_v: f64,
-) -> DriveEval {
-    let fixed = |_| BusState { voltage_v: bus_voltage_v, ..BusState::default() };
-    let ideal = armature_chopper.is_ideal() && field_chopper.is_ideal();
-    evaluate_on_bus(m, armature_chopper, field_chopper, converter, ideal, x, cmd, speed_radps, fixed).0
-}
-
-#[allow(clippy::too_many_arguments)]
 /// The DC drive and the bus together: the choppers' bus current (`Σ D·i`, which does not depend
 /// on the bus voltage) goes to `bus` (the battery), and the windings see the voltage it settles
 /// at. The choppers are evaluated once for both; `ideal_choppers` says both are lossless.
