@@ -20,6 +20,7 @@ pub mod map;
 pub mod physical;
 pub mod pmsm;
 pub mod pmsm_drive;
+pub mod tabulated;
 
 use std::path::Path;
 
@@ -31,6 +32,7 @@ pub use envelope::Envelope;
 pub use map::{EfficiencyMap, MapConfig};
 pub use physical::{DcQuasiStatic, MotorController, MotorControllerConfig};
 pub use pmsm_drive::PmsmQuasiStatic;
+pub use tabulated::TabulatedEnvelope;
 
 /// `[motor]` in the vehicle file.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]

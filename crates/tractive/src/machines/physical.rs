@@ -22,11 +22,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::dc::{DcLimits, DcMachine};
+use super::tabulated::TabulatedEnvelope;
 use crate::control::alltrax::{Alltrax, AlltraxConfig};
 use crate::params::{self, ParamError};
 use crate::power::current_limit::{CurrentLimit, CurrentLimitConfig};
 use crate::power::inverter::InverterConfig;
-use crate::table::Table1;
 use crate::units::rpm_to_radps;
 
 /// `[motor_controller]`: the controller limits and current-loop tuning of a physical machine.
@@ -129,11 +129,8 @@ pub struct DcQuasiStatic {
     pub limits: DcLimits,
     /// 000's empirical controller, if `[motor_controller.alltrax]` chose it (dynamic mode).
     pub alltrax: Option<Box<Alltrax>>,
-    max_torque: Table1,
-    max_regen_torque: Table1,
+    envelope: TabulatedEnvelope,
 }
-
-const ENVELOPE_POINTS: usize = 64;
 
 impl DcQuasiStatic {
     /// Tabulates the envelope of `machine` under `controller` at supply voltage `supply_v`.
@@ -151,10 +148,9 @@ impl DcQuasiStatic {
             max_armature_current_a: controller.max_armature_current_a,
             max_field_current_a: controller.max_field_current_a,
         };
-        let w_max = controller.max_speed_radps;
-        let speeds: Vec<f64> =
-            (0..ENVELOPE_POINTS).map(|k| w_max * k as f64 / (ENVELOPE_POINTS - 1) as f64).collect();
         let feasible = |t: f64, w: f64| machine.operating_point_for_torque(t, w, &limits).is_some();
+        // The largest feasible torque magnitude in direction `sign`: doubled until infeasible,
+        // then bisected (60 steps).
         let limit = |w: f64, sign: f64| -> f64 {
             let mut hi = 1.0;
             let mut n = 0;
@@ -172,26 +168,13 @@ impl DcQuasiStatic {
             }
             lo
         };
-        // Standstill is evaluated just above zero speed (friction's smoothing band).
-        let at = |w: f64| if w == 0.0 { 1e-3 } else { w };
-        let max_t: Vec<f64> = speeds.iter().map(|&w| limit(at(w), 1.0)).collect();
-        let max_r: Vec<f64> = speeds.iter().map(|&w| limit(at(w), -1.0)).collect();
-        if max_t.iter().all(|t| *t <= 0.0) {
-            return Err(ParamError::invalid(
-                "motor",
-                format!(
-                    "the machine gives no motoring torque at {supply_v:.1} V under the controller's limits"
-                ),
-            ));
-        }
-        Ok(Self {
-            max_torque: Table1::new("motor envelope", speeds.clone(), max_t)?,
-            max_regen_torque: Table1::new("motor envelope", speeds, max_r)?,
-            machine,
-            controller,
-            limits,
-            alltrax: None,
-        })
+        let envelope = TabulatedEnvelope::tabulate(
+            controller.max_speed_radps,
+            supply_v,
+            |w| limit(w, 1.0),
+            |w| limit(w, -1.0),
+        )?;
+        Ok(Self { envelope, machine, controller, limits, alltrax: None })
     }
 
     /// Adds 000's empirical controller (`[motor_controller.alltrax]`); separately excited only.
@@ -210,44 +193,26 @@ impl DcQuasiStatic {
     /// Largest motoring shaft torque at ω, N·m (0 above top speed).
     #[inline]
     pub fn max_motoring_torque_nm(&self, speed_radps: f64) -> f64 {
-        if speed_radps > self.controller.max_speed_radps * (1.0 + 1e-12) {
-            0.0
-        } else {
-            self.max_torque.eval(speed_radps)
-        }
+        self.envelope.max_motoring_torque_nm(speed_radps)
     }
 
-    /// Largest generating shaft torque (magnitude) at ω, N·m.
+    /// Largest generating shaft torque (magnitude) at ω, N·m (0 above top speed).
     #[inline]
     pub fn max_regen_torque_nm(&self, speed_radps: f64) -> f64 {
-        self.max_regen_torque.eval(speed_radps)
+        self.envelope.max_regen_torque_nm(speed_radps)
     }
 
     /// The peak of the motoring envelope, N·m, and of T·ω, W.
     pub fn peaks(&self) -> (f64, f64) {
-        let t = self.max_torque.value_range().1;
-        let p = self.max_torque.x().iter().zip(self.max_torque.y()).map(|(w, t)| w * t).fold(0.0, f64::max);
-        (t, p)
+        self.envelope.peaks()
     }
 
-    /// Electrical input power for shaft torque `t` at ω, W. Outside the envelope (a rounding
-    /// step beyond), the torque is clamped to it first.
+    /// Electrical input power for shaft torque `t` at ω, W (just outside the tabulated envelope:
+    /// [`TabulatedEnvelope::power_near_envelope`]).
     #[inline]
     pub fn electrical_power_w(&self, speed_radps: f64, torque_nm: f64) -> f64 {
-        let w = speed_radps.max(1e-3);
-        if let Some(op) = self.machine.operating_point_for_torque(torque_nm, w, &self.limits) {
-            return op.power.electrical_input_w;
-        }
-        // Just beyond the tabulated envelope (linear interpolation of a convex curve can promise a
-        // little more than the machine gives): scale the power of the nearest feasible point, which
-        // keeps the loss positive.
-        let mut t = torque_nm.clamp(-self.max_regen_torque_nm(w), self.max_motoring_torque_nm(w));
-        for _ in 0..60 {
-            if let Some(op) = self.machine.operating_point_for_torque(t, w, &self.limits) {
-                return if t == 0.0 { 0.0 } else { op.power.electrical_input_w * torque_nm / t };
-            }
-            t *= 0.999;
-        }
-        torque_nm * w
+        self.envelope.power_near_envelope(speed_radps, torque_nm, |w, t| {
+            self.machine.operating_point_for_torque(t, w, &self.limits).map(|op| op.power.electrical_input_w)
+        })
     }
 }

@@ -26,11 +26,9 @@
 
 use super::physical::MotorController;
 use super::pmsm::{CurrentController, Pmsm};
+use super::tabulated::TabulatedEnvelope;
 use crate::params::{self, ParamError};
 use crate::power::inverter::Inverter;
-use crate::table::Table1;
-
-const ENVELOPE_POINTS: usize = 64;
 
 /// A PMSM with its controller limits, inverter and tabulated envelope.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,8 +46,7 @@ pub struct PmsmQuasiStatic {
     pub current_controller: CurrentController,
     /// Bus voltage of the quasi-static mode, V.
     pub supply_v: f64,
-    max_torque: Table1,
-    max_regen_torque: Table1,
+    envelope: TabulatedEnvelope,
 }
 
 impl PmsmQuasiStatic {
@@ -65,22 +62,12 @@ impl PmsmQuasiStatic {
         let mut m = machine;
         m.max_current_a = m.max_current_a.min(controller.max_armature_current_a);
         m.max_speed_radps = m.max_speed_radps.min(controller.max_speed_radps);
-        let w_max = m.max_speed_radps;
-        let speeds: Vec<f64> =
-            (0..ENVELOPE_POINTS).map(|k| w_max * k as f64 / (ENVELOPE_POINTS - 1) as f64).collect();
-        let at = |w: f64| if w == 0.0 { 1e-3 } else { w };
-        let max_t: Vec<f64> =
-            speeds.iter().map(|&w| m.max_shaft_torque_nm(at(w), supply_v).max(0.0)).collect();
-        let max_r: Vec<f64> =
-            speeds.iter().map(|&w| m.max_regen_shaft_torque_nm(at(w), supply_v).max(0.0)).collect();
-        if max_t.iter().all(|t| *t <= 0.0) {
-            return Err(ParamError::invalid(
-                "motor",
-                format!(
-                    "the machine gives no motoring torque at {supply_v:.1} V under the controller's limits"
-                ),
-            ));
-        }
+        let envelope = TabulatedEnvelope::tabulate(
+            m.max_speed_radps,
+            supply_v,
+            |w| m.max_shaft_torque_nm(w, supply_v),
+            |w| m.max_regen_shaft_torque_nm(w, supply_v),
+        )?;
         Ok(Self {
             current_controller: CurrentController::new(&m, current_loop_bandwidth_hz)?,
             machine: m,
@@ -88,42 +75,30 @@ impl PmsmQuasiStatic {
             inverter,
             current_loop_bandwidth_hz,
             supply_v,
-            max_torque: Table1::new("motor envelope", speeds.clone(), max_t)?,
-            max_regen_torque: Table1::new("motor envelope", speeds, max_r)?,
+            envelope,
         })
     }
 
     /// Largest motoring shaft torque at ω, N·m (0 above top speed).
     #[inline]
     pub fn max_motoring_torque_nm(&self, speed_radps: f64) -> f64 {
-        if speed_radps > self.machine.max_speed_radps * (1.0 + 1e-12) {
-            0.0
-        } else {
-            self.max_torque.eval(speed_radps)
-        }
+        self.envelope.max_motoring_torque_nm(speed_radps)
     }
 
     /// Largest generating shaft torque (magnitude) at ω, N·m (0 above top speed).
     #[inline]
     pub fn max_regen_torque_nm(&self, speed_radps: f64) -> f64 {
-        if speed_radps > self.machine.max_speed_radps * (1.0 + 1e-12) {
-            0.0
-        } else {
-            self.max_regen_torque.eval(speed_radps)
-        }
+        self.envelope.max_regen_torque_nm(speed_radps)
     }
 
     /// The peak of the motoring envelope, N·m, and of T·ω, W.
     pub fn peaks(&self) -> (f64, f64) {
-        let t = self.max_torque.value_range().1;
-        let p = self.max_torque.x().iter().zip(self.max_torque.y()).map(|(w, t)| w * t).fold(0.0, f64::max);
-        (t, p)
+        self.envelope.peaks()
     }
 
     /// The peak of the generating envelope, N·m, and of T·ω, W.
     pub fn regen_peaks(&self) -> (f64, f64) {
-        let r = &self.max_regen_torque;
-        (r.value_range().1, r.x().iter().zip(r.y()).map(|(w, t)| w * t).fold(0.0, f64::max))
+        self.envelope.regen_peaks()
     }
 
     /// Inverter losses at dq currents (peak phase) on a bus `V_dc`, W (0 for an ideal inverter).
@@ -141,21 +116,11 @@ impl PmsmQuasiStatic {
     }
 
     /// The electrical power for shaft torque `t` at ω at the supply voltage, W (the quasi-static
-    /// mode). Outside the envelope (a rounding step beyond), the nearest feasible point's power,
-    /// scaled to the torque.
+    /// mode; just outside the tabulated envelope: [`TabulatedEnvelope::power_near_envelope`]).
     #[inline]
     pub fn electrical_power_w(&self, speed_radps: f64, torque_nm: f64) -> f64 {
-        let w = speed_radps.max(1e-3);
-        if let Some(p) = self.electrical_power_at_w(w, torque_nm, self.supply_v) {
-            return p;
-        }
-        let mut t = torque_nm.clamp(-self.max_regen_torque_nm(w), self.max_motoring_torque_nm(w));
-        for _ in 0..60 {
-            if let Some(p) = self.electrical_power_at_w(w, t, self.supply_v) {
-                return if t == 0.0 { 0.0 } else { p * torque_nm / t };
-            }
-            t *= 0.999;
-        }
-        torque_nm * w
+        self.envelope.power_near_envelope(speed_radps, torque_nm, |w, t| {
+            self.electrical_power_at_w(w, t, self.supply_v)
+        })
     }
 }

@@ -153,6 +153,58 @@ pub struct DcOperatingPoint {
     pub power: DcPowerBalance,
 }
 
+/// The electrical side of a steady operating point, for [`DcOperatingPoint::steady`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SteadyWindings {
+    /// Armature (or terminal) voltage and current, V and A.
+    pub armature_v_a: (f64, f64),
+    /// Field voltage and current, V and A (zeros for a permanent magnet).
+    pub field_v_a: (f64, f64),
+    /// Copper losses of the armature and the field circuit, W.
+    pub copper_loss_w: (f64, f64),
+}
+
+impl DcOperatingPoint {
+    /// A steady point at shaft speed ω with shaft torque `torque_nm`, electromagnetic torque `te`
+    /// and friction loss `friction_loss_w`: the balance `V_a·I_a + V_f·I_f = T·ω + losses`, no
+    /// stored rate.
+    pub(crate) fn steady(
+        speed_radps: f64,
+        torque_nm: f64,
+        te: f64,
+        windings: SteadyWindings,
+        friction_loss_w: f64,
+        field_weakened: bool,
+    ) -> Self {
+        let SteadyWindings { armature_v_a: (va, ia), field_v_a: (vf, i_f), copper_loss_w } = windings;
+        Self {
+            speed_radps,
+            shaft_torque_nm: torque_nm,
+            electromagnetic_torque_nm: te,
+            armature_voltage_v: va,
+            armature_current_a: ia,
+            field_voltage_v: vf,
+            field_current_a: i_f,
+            field_weakened,
+            power: DcPowerBalance {
+                electrical_input_w: va * ia + vf * i_f,
+                mechanical_output_w: torque_nm * speed_radps,
+                armature_copper_loss_w: copper_loss_w.0,
+                field_copper_loss_w: copper_loss_w.1,
+                friction_loss_w,
+                magnetic_stored_rate_w: 0.0,
+            },
+        }
+    }
+}
+
+impl DcLimits {
+    /// Whether an operating point may be asked for at all: valid limits, finite torque and speed.
+    pub(crate) fn admit(&self, torque_nm: f64, speed_radps: f64) -> bool {
+        self.valid() && torque_nm.is_finite() && speed_radps.is_finite()
+    }
+}
+
 /// A validated DC machine of any model, for the quasi-static mode and the vehicle file.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DcMachine {

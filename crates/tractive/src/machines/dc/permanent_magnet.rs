@@ -18,7 +18,9 @@
 //! cogging (002 sees a periodic torque it does not model).
 
 use super::config::PermanentMagnetConfig;
-use super::{DcInputs, DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, friction::Friction};
+use super::{
+    DcInputs, DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, SteadyWindings, friction::Friction,
+};
 use crate::params::{self, ParamError};
 
 /// Validated parameters of a permanent-magnet DC machine.
@@ -107,7 +109,7 @@ impl PermanentMagnet {
         speed_radps: f64,
         limits: &DcLimits,
     ) -> Option<DcOperatingPoint> {
-        if !(limits.valid() && torque_nm.is_finite() && speed_radps.is_finite()) {
+        if !limits.admit(torque_nm, speed_radps) {
             return None;
         }
         let w = speed_radps;
@@ -117,24 +119,12 @@ impl PermanentMagnet {
         if !(v >= 0.0 && v <= limits.max_voltage_v && i.abs() <= limits.max_armature_current_a) {
             return None;
         }
-        Some(DcOperatingPoint {
-            speed_radps: w,
-            shaft_torque_nm: torque_nm,
-            electromagnetic_torque_nm: te,
-            armature_voltage_v: v,
-            armature_current_a: i,
-            field_voltage_v: 0.0,
-            field_current_a: 0.0,
-            field_weakened: false,
-            power: DcPowerBalance {
-                electrical_input_w: v * i,
-                mechanical_output_w: torque_nm * w,
-                armature_copper_loss_w: self.resistance_ohm * i * i,
-                field_copper_loss_w: 0.0,
-                friction_loss_w: self.friction.loss_w(w),
-                magnetic_stored_rate_w: 0.0,
-            },
-        })
+        let windings = SteadyWindings {
+            armature_v_a: (v, i),
+            field_v_a: (0.0, 0.0),
+            copper_loss_w: (self.resistance_ohm * i * i, 0.0),
+        };
+        Some(DcOperatingPoint::steady(w, torque_nm, te, windings, self.friction.loss_w(w), false))
     }
 
     /// Armature resistance R, Ω.

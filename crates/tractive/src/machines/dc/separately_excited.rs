@@ -25,8 +25,8 @@
 
 use super::config::WoundFieldConfig;
 use super::{
-    DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, find_root, first_sign_change, flux::FluxConstant,
-    friction::Friction, resistance::ArmatureCircuit,
+    DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, SteadyWindings, find_root, first_sign_change,
+    flux::FluxConstant, friction::Friction, resistance::ArmatureCircuit,
 };
 use crate::params::{self, ParamError};
 
@@ -158,11 +158,7 @@ impl SeparatelyExcited {
         speed_radps: f64,
         limits: &DcLimits,
     ) -> Option<DcOperatingPoint> {
-        if !(limits.valid()
-            && limits.max_field_current_a > 0.0
-            && torque_nm.is_finite()
-            && speed_radps.is_finite())
-        {
+        if !(limits.admit(torque_nm, speed_radps) && limits.max_field_current_a > 0.0) {
             return None;
         }
         let w = speed_radps;
@@ -182,24 +178,12 @@ impl SeparatelyExcited {
             return None;
         }
         let vf = self.field_resistance_ohm * i_f;
-        Some(DcOperatingPoint {
-            speed_radps: w,
-            shaft_torque_nm: torque_nm,
-            electromagnetic_torque_nm: te,
-            armature_voltage_v: va,
-            armature_current_a: ia,
-            field_voltage_v: vf,
-            field_current_a: i_f,
-            field_weakened: k < k_full,
-            power: DcPowerBalance {
-                electrical_input_w: va * ia + vf * i_f,
-                mechanical_output_w: torque_nm * w,
-                armature_copper_loss_w: self.armature.drop_v(ia) * ia,
-                field_copper_loss_w: vf * i_f,
-                friction_loss_w: self.friction.loss_w(w),
-                magnetic_stored_rate_w: 0.0,
-            },
-        })
+        let windings = SteadyWindings {
+            armature_v_a: (va, ia),
+            field_v_a: (vf, i_f),
+            copper_loss_w: (self.armature.drop_v(ia) * ia, vf * i_f),
+        };
+        Some(DcOperatingPoint::steady(w, torque_nm, te, windings, self.friction.loss_w(w), k < k_full))
     }
 
     /// The strongest field `K ≤ k_full` at which the armature voltage for electromagnetic torque

@@ -18,7 +18,9 @@
 //! overstates torque at high current), no brush drop, no iron loss.
 
 use super::config::SeriesConfig;
-use super::{DcInputs, DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, friction::Friction};
+use super::{
+    DcInputs, DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, SteadyWindings, friction::Friction,
+};
 use crate::params::{self, ParamError};
 
 /// `L_af = (V − I·R)/(I·ω)` from a rated point: voltage V, current I, speed ω (rad/s) and the
@@ -140,7 +142,7 @@ impl Series {
         speed_radps: f64,
         limits: &DcLimits,
     ) -> Option<DcOperatingPoint> {
-        if !(limits.valid() && torque_nm.is_finite() && speed_radps.is_finite()) {
+        if !limits.admit(torque_nm, speed_radps) {
             return None;
         }
         let w = speed_radps;
@@ -153,24 +155,16 @@ impl Series {
         if !(v >= 0.0 && v <= limits.max_voltage_v && i <= limits.max_armature_current_a) {
             return None;
         }
-        Some(DcOperatingPoint {
-            speed_radps: w,
-            shaft_torque_nm: torque_nm,
-            electromagnetic_torque_nm: te,
-            armature_voltage_v: v,
-            armature_current_a: i,
-            field_voltage_v: self.field_resistance_ohm * i,
-            field_current_a: i,
-            field_weakened: false,
-            power: DcPowerBalance {
-                electrical_input_w: v * i,
-                mechanical_output_w: torque_nm * w,
-                armature_copper_loss_w: self.armature_resistance_ohm * i * i,
-                field_copper_loss_w: self.field_resistance_ohm * i * i,
-                friction_loss_w: self.friction.loss_w(w),
-                magnetic_stored_rate_w: 0.0,
-            },
-        })
+        let windings = SteadyWindings {
+            armature_v_a: (v, i),
+            // The field winding's drop, for reporting: its current is the armature's, so the
+            // terminal power V·I already includes it (no separate field supply).
+            field_v_a: (self.field_resistance_ohm * i, 0.0),
+            copper_loss_w: (self.armature_resistance_ohm * i * i, self.field_resistance_ohm * i * i),
+        };
+        let mut op = DcOperatingPoint::steady(w, torque_nm, te, windings, self.friction.loss_w(w), false);
+        op.field_current_a = i;
+        Some(op)
     }
 
     /// Armature–field mutual inductance L_af, H.

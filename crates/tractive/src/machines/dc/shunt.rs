@@ -14,7 +14,7 @@
 
 use super::config::WoundFieldConfig;
 use super::separately_excited::{SeparatelyExcited, SeparatelyExcitedInputs, SeparatelyExcitedState};
-use super::{DcInputs, DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, find_root, first_sign_change};
+use super::{DcInputs, DcLimits, DcOperatingPoint, DcOutputs, SteadyWindings, find_root, first_sign_change};
 use crate::params::ParamError;
 
 /// Validated parameters of a shunt-wound DC machine.
@@ -80,7 +80,7 @@ impl Shunt {
         speed_radps: f64,
         limits: &DcLimits,
     ) -> Option<DcOperatingPoint> {
-        if !(limits.valid() && torque_nm.is_finite() && speed_radps.is_finite()) {
+        if !limits.admit(torque_nm, speed_radps) {
             return None;
         }
         let m = &self.machine;
@@ -101,26 +101,14 @@ impl Shunt {
             return None;
         }
         let drop = m.armature().drop_v(ia);
-        Some(DcOperatingPoint {
-            speed_radps: w,
-            shaft_torque_nm: torque_nm,
-            electromagnetic_torque_nm: te,
-            // The voltage that balances the armature exactly at this field (equal to v to the
-            // root search's resolution), so the power balance closes to rounding.
-            armature_voltage_v: drop + k * w,
-            armature_current_a: ia,
-            field_voltage_v: v,
-            field_current_a: i_f,
-            field_weakened: false,
-            power: DcPowerBalance {
-                electrical_input_w: (drop + k * w) * ia + v * i_f,
-                mechanical_output_w: torque_nm * w,
-                armature_copper_loss_w: drop * ia,
-                field_copper_loss_w: v * i_f,
-                friction_loss_w: m.friction().loss_w(w),
-                magnetic_stored_rate_w: 0.0,
-            },
-        })
+        // The armature voltage that balances the armature exactly at this field (equal to v to
+        // the root search's resolution), so the power balance closes to rounding.
+        let windings = SteadyWindings {
+            armature_v_a: (drop + k * w, ia),
+            field_v_a: (v, i_f),
+            copper_loss_w: (drop * ia, v * i_f),
+        };
+        Some(DcOperatingPoint::steady(w, torque_nm, te, windings, m.friction().loss_w(w), false))
     }
 
     /// The separately excited machine this shunt machine is wired from.
