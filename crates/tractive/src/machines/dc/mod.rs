@@ -336,20 +336,24 @@ mod root_tests {
 
     #[test]
     fn find_root_converges_in_few_evaluations() {
+        // 000's MUEV flux polynomial, inverted over its range: bisection takes ~50 evaluations to
+        // double precision; false position with the Illinois weighting a third of that.
         let n = Cell::new(0);
         let c = [0.03817300844, -0.003109346549, 8.427656399e-05];
         let k = |i: f64| ((c[2] * i + c[1]) * i + c[0]) * i;
         for target in [0.01, 0.05, 0.1, 0.11, 0.115] {
             n.set(0);
-            let r = find_root(
-                |i| {
-                    n.set(n.get() + 1);
-                    k(i) - target
-                },
-                0.0,
-                17.4,
-            );
-            eprintln!("target {target}: root {r}, f {:e}, {} evaluations", k(r) - target, n.get());
+            let counted = |i: f64| {
+                n.set(n.get() + 1);
+                k(i) - target
+            };
+            let r = find_root(counted, 0.0, 17.4);
+            assert!((k(r) - target).abs() <= 4.0 * f64::EPSILON * target, "K({r}) = {} vs {target}", k(r));
+            assert!(k(r) >= target, "the root is on the side of hi's sign");
+            assert!(n.get() <= 20, "{} evaluations for {target}", n.get());
         }
+        // Reversed brackets and a linear function.
+        let r = find_root(|x| 2.0 * x - 1.0, 10.0, -10.0);
+        assert!((r - 0.5).abs() < 1e-15 && 2.0 * r - 1.0 <= 0.0);
     }
 }
