@@ -240,8 +240,10 @@ impl Dynamic {
     }
 
     /// One control + integration step of `dt_s`: the driver sees the reference `v_ref` now and
-    /// `v_preview` at `t + preview_s()`; `v_ref_end` is the reference at the end of the step
-    /// (for the speed error). Returns the step's record (values at its end).
+    /// `v_preview` at `t + preview_s()` (it and the VCU act when their period is due — the first
+    /// step, then every [`VEHICLE_CONTROL_PERIOD_S`] — and hold in between); `v_ref_end` is the
+    /// reference at the end of the step (for the speed error). Returns the step's record (values
+    /// at its end).
     pub fn step(
         &mut self,
         v_ref: f64,
