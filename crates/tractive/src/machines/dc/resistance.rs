@@ -200,28 +200,31 @@ impl ArmatureCircuit {
         }
     }
 
-    /// The current whose drop is `v` (the inverse of [`Self::drop_v`], which rises strictly), A.
+    /// The current whose drop is `v`, A (odd; NaN for a non-finite `v`): exact, from the
+    /// segment of the table the drop falls on (`R = a + m·s` there, so `m·i² + a·i = |v|`).
     pub fn current_for_drop(&self, v: f64) -> f64 {
         if let ArmatureResistance::Constant(r) = self.resistance {
             return v / r;
         }
-        if v == 0.0 || !v.is_finite() {
-            return if v.is_finite() { 0.0 } else { f64::NAN };
+        if !v.is_finite() {
+            return f64::NAN;
         }
-        let target = v.abs();
-        let mut hi = target / self.resistance_ohm(0.0).max(f64::MIN_POSITIVE);
-        while self.drop_v(hi) < target {
-            hi *= 2.0;
-        }
-        let mut lo = 0.0;
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if self.drop_v(mid) < target { lo = mid } else { hi = mid }
-        }
-        let i = 0.5 * (lo + hi);
+        let ArmatureResistance::Table(t) = &self.resistance else { unreachable!() };
+        let (x, y) = (t.x(), t.y());
+        let n = x.len();
+        let u = v.abs();
+        let i = if u <= y[0] * x[0] {
+            u / y[0]
+        } else if u >= y[n - 1] * x[n - 1] {
+            u / y[n - 1]
+        } else {
+            // The drop rises with current (validated): the first breakpoint whose drop reaches u.
+            let k = (1..n).find(|&k| y[k] * x[k] >= u).unwrap_or(n - 1) - 1;
+            let m = (y[k + 1] - y[k]) / (x[k + 1] - x[k]);
+            let a = y[k] - m * x[k];
+            // The root of m·i² + a·i − u = 0 with a + 2·m·i > 0, in the form that keeps its digits.
+            2.0 * u / (a + (a * a + 4.0 * m * u).sqrt())
+        };
         if v < 0.0 { -i } else { i }
     }
 }
