@@ -186,37 +186,6 @@ impl SeparatelyExcited {
         Some(DcOperatingPoint::steady(w, torque_nm, te, windings, self.friction.loss_w(w), k < k_full))
     }
 
-    /// The largest electromagnetic torque at ω within `limits`, N·m: at flux K the armature can
-    /// carry `I(K) = min(R_a⁻¹-drop(V_max − K·ω), I_max)`, so `T_max = max_K K·I(K)` over
-    /// `0 < K ≤ K_full` — by golden section (for constant R_a, `K·(V − Kω)/R` is a parabola; a
-    /// table keeps it single-peaked). The torque back-off uses it to reject torques beyond it
-    /// without solving for their field.
-    pub fn max_electromagnetic_torque_nm(&self, speed_radps: f64, limits: &DcLimits) -> f64 {
-        let w = speed_radps.max(1e-9);
-        let i_f_full = limits.max_field_current_a.min(limits.max_voltage_v / self.field_resistance_ohm);
-        let k_full = self.flux.k(i_f_full);
-        let v = limits.max_voltage_v;
-        let g = |k: f64| {
-            k * self.armature.current_for_drop((v - k * w).max(0.0)).min(limits.max_armature_current_a)
-        };
-        let (mut a, mut b) = (0.0, k_full.min(v / w));
-        let r = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
-        let (mut gc, mut gd) = (g(c), g(d));
-        for _ in 0..60 {
-            if gc < gd {
-                (a, c, gc) = (c, d, gd);
-                d = a + r * (b - a);
-                gd = g(d);
-            } else {
-                (b, d, gd) = (d, c, gc);
-                c = b - r * (b - a);
-                gc = g(c);
-            }
-        }
-        gc.max(gd).max(g(k_full.min(v / w)))
-    }
-
     /// The strongest field `K ≤ k_full` at which the armature voltage for electromagnetic torque
     /// `te` at ω meets `v_max`: the largest root of `excess(K) = R_a(te/K)·te/K + K·ω − V_max`
     /// below `k_full` (where `excess(k_full) > 0`), or `None` when no field is weak enough.
@@ -441,28 +410,5 @@ viscous_nm_s_per_rad = 0.002
             }
         }
         assert!(weakened > 100 && none > 100, "{weakened} weakened, {none} infeasible");
-        // The largest torque against a 20 000-point scan of K·I(K), and the operating points at it.
-        for w in (1..=60).map(|k| f64::from(k) * 10.0) {
-            let t_max = m.max_electromagnetic_torque_nm(w, &lim);
-            let i_f_full = lim.max_field_current_a.min(lim.max_voltage_v / m.field_resistance_ohm());
-            let k_hi = m.flux().k(i_f_full).min(lim.max_voltage_v / w);
-            let scan = (1..=20_000)
-                .map(|j| k_hi * f64::from(j) / 20_000.0)
-                .map(|k| {
-                    k * m
-                        .armature()
-                        .current_for_drop(lim.max_voltage_v - k * w)
-                        .min(lim.max_armature_current_a)
-                })
-                .fold(0.0, f64::max);
-            // (The scan's 1/20 000 steps miss a corner where the current limit takes over by ~1e-5.)
-            assert!(
-                t_max >= scan * (1.0 - 1e-12) && t_max <= scan * (1.0 + 1e-4),
-                "ω {w}: {t_max} vs {scan}"
-            );
-            let tf = m.friction().torque_nm(w);
-            assert!(m.operating_point_for_torque(t_max * (1.0 - 1e-6) - tf, w, &lim).is_some(), "ω {w}");
-            assert!(m.operating_point_for_torque(t_max * (1.0 + 1e-6) - tf, w, &lim).is_none(), "ω {w}");
-        }
     }
 }

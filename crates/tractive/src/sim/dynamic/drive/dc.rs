@@ -162,22 +162,8 @@ fn references(
     // little in 1 ms). The operating point of the largest fraction found feasible is kept, so the
     // answer is not solved twice.
     let guess = (t != 0.0).then(|| previous_torque_nm / t);
-    // A separately excited machine knows its largest torque at this speed and voltage: torques
-    // beyond it are rejected without a field-weakening solve (most of the search's probes at
-    // full throttle near top speed).
-    let te_cap = match &d.q.machine {
-        DcMachine::SeparatelyExcited(m) if t > 0.0 => {
-            Some((m.max_electromagnetic_torque_nm(w, &limits) * (1.0 + 1e-9), m.friction().torque_nm(w)))
-        }
-        _ => None,
-    };
     let best = std::cell::Cell::new(None::<(f64, DcOperatingPoint)>);
     let p_of = |f: f64| {
-        if let Some((cap, t_f)) = te_cap
-            && f * t + t_f > cap
-        {
-            return None;
-        }
         op(f * t).map(|o| {
             let p = p_dc(&o);
             if super::within_bus_limits(p, dc_power_limits_w) && best.get().is_none_or(|(g, _)| f > g) {
