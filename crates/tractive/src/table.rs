@@ -50,11 +50,7 @@ impl Axis {
         if x >= xs[n - 1] {
             return (n - 1, 0.0);
         }
-        let b = (((x - self.x0) * self.inv_bucket_width) as usize).min(self.bucket_segment.len() - 1);
-        let mut i = self.bucket_segment[b] as usize;
-        while xs[i + 1] <= x {
-            i += 1;
-        }
+        let i = self.segment(x);
         (i, (x - xs[i]) / (xs[i + 1] - xs[i]))
     }
 

@@ -22,15 +22,21 @@ impl<'a> Cursor<'a> {
     /// not decrease from one call to the next; a step back restarts the search from the start.
     #[inline]
     pub fn at(&mut self, x: f64) -> f64 {
-        let (t, y, i) = (self.t, self.y, self.segment);
+        let (t, i) = (self.t, self.segment);
         // Still inside the segment of the last call: the usual case in a simulation loop.
         if let (Some(&t0), Some(&t1)) = (t.get(i), t.get(i + 1))
             && t0 <= x
             && x < t1
         {
-            return y[i] + (x - t0) / (t1 - t0) * (y[i + 1] - y[i]);
+            return self.interpolate(i, x);
         }
         self.seek(x)
+    }
+
+    #[inline(always)]
+    fn interpolate(&self, i: usize, x: f64) -> f64 {
+        let (t, y) = (self.t, self.y);
+        y[i] + (x - t[i]) / (t[i + 1] - t[i]) * (y[i + 1] - y[i])
     }
 
     fn seek(&mut self, x: f64) -> f64 {
@@ -50,7 +56,7 @@ impl<'a> Cursor<'a> {
             i += 1;
         }
         self.segment = i;
-        y[i] + (x - t[i]) / (t[i + 1] - t[i]) * (y[i + 1] - y[i])
+        self.interpolate(i, x)
     }
 }
 

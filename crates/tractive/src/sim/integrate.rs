@@ -327,6 +327,29 @@ impl Integrator for Rk4 {
 }
 
 /// `Ok` when `found == expected`.
+/// One more attempt of an adaptive step from `t` towards `t1` with proposed size `h`: counts it
+/// against `max_steps`, lands exactly on `t1` (no sliver shorter than 1 % of a step is left), and
+/// refuses a step too small to advance `t`. Returns `(h, last)`.
+pub(crate) fn next_attempt(
+    attempts: &mut usize,
+    max_steps: usize,
+    t: f64,
+    t1: f64,
+    h: f64,
+) -> Result<(f64, bool), IntegrateError> {
+    if *attempts >= max_steps {
+        return Err(IntegrateError::TooManySteps { t, steps: *attempts });
+    }
+    *attempts += 1;
+    let remaining = t1 - t;
+    let last = h >= remaining * 0.99;
+    let h = if last { remaining } else { h };
+    if h < 16.0 * f64::EPSILON * t.abs().max(1e-300) || h <= 0.0 {
+        return Err(IntegrateError::StepTooSmall { t, h });
+    }
+    Ok((h, last))
+}
+
 pub(crate) fn check_len(expected: usize, found: usize) -> Result<(), IntegrateError> {
     if expected == found { Ok(()) } else { Err(IntegrateError::LengthMismatch { expected, found }) }
 }

@@ -75,12 +75,14 @@ impl FluxConstant {
         let (samples, running_max, sample_step_a) = if range_a > 0.0 {
             let h = range_a / INVERSE_SAMPLES as f64;
             let samples: Vec<f64> = (0..=INVERSE_SAMPLES).map(|j| form.k(j as f64 * h)).collect();
-            let mut m = f64::NEG_INFINITY;
-            let running_max = samples.iter().map(|&k| {
-                m = m.max(k);
-                m
-            });
-            (samples.clone(), running_max.collect(), h)
+            let running_max = samples
+                .iter()
+                .scan(f64::NEG_INFINITY, |m, &k| {
+                    *m = m.max(k);
+                    Some(*m)
+                })
+                .collect();
+            (samples, running_max, h)
         } else {
             (Vec::new(), Vec::new(), 0.0)
         };

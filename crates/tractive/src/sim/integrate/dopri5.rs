@@ -18,6 +18,7 @@
 
 use super::{
     AdaptiveOptions, IntegrateError, Integrator, Stats, check_interval, check_len, error_norm, initial_step,
+    next_attempt,
 };
 
 const C2: f64 = 1.0 / 5.0;
@@ -151,19 +152,8 @@ impl Integrator for Dopri5 {
         let mut last_rejected = false;
         let mut attempts = 0usize;
         loop {
-            if attempts >= self.opts.max_steps {
-                return Err(IntegrateError::TooManySteps { t, steps: attempts });
-            }
-            attempts += 1;
-            let remaining = t1 - t;
-            // Land exactly on t1; avoid leaving a sliver shorter than 1 % of a step.
-            let last = h >= remaining * 0.99;
-            if last {
-                h = remaining;
-            }
-            if h < 16.0 * f64::EPSILON * t.abs().max(1e-300) || h <= 0.0 {
-                return Err(IntegrateError::StepTooSmall { t, h });
-            }
+            let last;
+            (h, last) = next_attempt(&mut attempts, self.opts.max_steps, t, t1, h)?;
             self.stage(y, h, &[A21]);
             rhs(t + C2 * h, &self.y_stage, &mut self.k[1]);
             self.stage(y, h, &[A31, A32]);

@@ -26,6 +26,7 @@
 
 use super::{
     AdaptiveOptions, IntegrateError, Integrator, Stats, check_interval, check_len, error_norm, initial_step,
+    next_attempt,
 };
 
 const GAMMA: f64 = 0.25;
@@ -209,18 +210,9 @@ impl Rodas4 {
         let mut singular = 0u32;
         let mut need_jacobian = true;
         loop {
-            if attempts >= self.opts.max_steps {
-                return Err(IntegrateError::TooManySteps { t, steps: attempts });
-            }
-            attempts += 1;
+            let last;
+            (h, last) = next_attempt(&mut attempts, self.opts.max_steps, t, t1, h)?;
             let remaining = t1 - t;
-            let last = h >= remaining * 0.99;
-            if last {
-                h = remaining;
-            }
-            if h < 16.0 * f64::EPSILON * t.abs().max(1e-300) || h <= 0.0 {
-                return Err(IntegrateError::StepTooSmall { t, h });
-            }
             if need_jacobian {
                 match jac.as_mut() {
                     Some(g) => g(t, y, &mut self.jac),
