@@ -24,6 +24,8 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Run a vehicle over a cycle in both modes and report how far apart they land.
     Compare(commands::compare::CompareArgs),
+    /// Run a machine alone on a test bench (a shaft, a load) driven by an input profile.
+    Bench(commands::bench::BenchArgs),
     /// List the built-in vehicle presets, or print one as an editable vehicle file.
     Vehicles(commands::vehicles::VehiclesArgs),
     /// List the built-in drive cycles with their statistics, or describe a cycle file.
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(a) => commands::run::run(a),
         Command::Compare(a) => commands::compare::run(a),
+        Command::Bench(a) => commands::bench::run(a),
         Command::Vehicles(a) => commands::vehicles::run(a),
         Command::Cycles(a) => commands::cycles::run(a),
     };

@@ -34,7 +34,7 @@ fn benches(c: &mut Criterion) {
     group.bench_function("muev_udds_first_100s_0p1ms_1M_steps", |b| {
         b.iter(|| {
             let mut sim = fresh.clone();
-            sim.run(black_box(&first_100s), &opts, &mut ());
+            sim.run(black_box(&first_100s), &opts, &mut ()).expect("run");
             black_box(sim.soc())
         })
     });
@@ -42,7 +42,7 @@ fn benches(c: &mut Criterion) {
     group.bench_function("muev_udds_0p1ms_13.7M_steps", |b| {
         b.iter(|| {
             let mut sim = fresh.clone();
-            sim.run(black_box(&udds), &opts, &mut ());
+            sim.run(black_box(&udds), &opts, &mut ()).expect("run");
             black_box(sim.soc())
         })
     });

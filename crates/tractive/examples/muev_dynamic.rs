@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let opts = DynamicOptions::new(1e-4, 1.0)?;
     let mut sim = Dynamic::new(vehicle.clone(), vehicle.dynamic_parts()?, None)?;
     let started = Instant::now();
-    sim.run(&cycle, &opts, &mut ());
+    sim.run(&cycle, &opts, &mut ())?;
     let wall = started.elapsed().as_secs_f64();
     let s = sim.summary(&cycle);
     let steps = (cycle.duration_s() / opts.dt_s).round();

@@ -15,10 +15,10 @@
 //! - [`presets`]: the documents' vehicles, embedded.
 //!
 //! ```
-//! use tractive::{cycle::DriveCycle, vehicle::Vehicle, sim::run_quasi_static};
+//! use tractive::{cycle::DriveCycle, vehicle::Vehicle, sim::{RunOptions, run_quasi_static}};
 //! let vehicle = Vehicle::load("bmw-i3").unwrap();
 //! let cycle = DriveCycle::builtin("nedc").unwrap();
-//! let out = run_quasi_static(&vehicle, &cycle, None, false, false).unwrap();
+//! let out = run_quasi_static(&vehicle, &cycle, &RunOptions::default()).unwrap();
 //! assert!(out.summary.audit_residual_fraction < 1e-3);
 //! assert!(out.summary.battery_net_wh_per_km > 50.0 && out.summary.battery_net_wh_per_km < 250.0);
 //! ```
@@ -28,12 +28,16 @@
 #![deny(missing_docs)]
 
 pub mod battery;
+pub mod bench;
 pub mod control;
 pub mod cycle;
+pub mod drive;
 pub mod error;
 pub mod machines;
+pub mod mechanics;
 pub mod output;
 pub mod params;
+pub mod plant;
 pub mod power;
 pub mod presets;
 pub mod sim;

@@ -4,7 +4,7 @@
 
 use tractive::cycle::DriveCycle;
 use tractive::presets::VEHICLES;
-use tractive::sim::{QuasiStatic, TimeSeries, run_quasi_static};
+use tractive::sim::{QuasiStatic, RunOptions, TimeSeries, run_quasi_static};
 use tractive::vehicle::Vehicle;
 
 #[test]
@@ -13,7 +13,7 @@ fn audit_closes_for_every_preset_and_cycle() {
         let vehicle = Vehicle::load(p.name).unwrap();
         for c in DriveCycle::builtins() {
             let cycle = DriveCycle::builtin(c.name).unwrap();
-            let out = run_quasi_static(&vehicle, &cycle, None, false, false).unwrap();
+            let out = run_quasi_static(&vehicle, &cycle, &RunOptions::default()).unwrap();
             let s = &out.summary;
             assert!(
                 s.audit_residual_fraction < 1e-3,
@@ -74,7 +74,8 @@ fn us06_with_the_muev_misses_the_trace_but_completes() {
     }
     let cycle = DriveCycle::from_csv_path(std::path::Path::new(path)).unwrap();
     let vehicle = Vehicle::load("muev").unwrap();
-    let out = run_quasi_static(&vehicle, &cycle, None, true, false).unwrap();
+    let out =
+        run_quasi_static(&vehicle, &cycle, &RunOptions { record: true, ..RunOptions::default() }).unwrap();
     let s = &out.summary;
     assert!(s.trace_miss_s > 60.0, "the MUEV cannot follow US06: {} s missed", s.trace_miss_s);
     assert!(s.trace_miss_max_mps > 5.0, "{}", s.trace_miss_max_mps);
@@ -89,7 +90,8 @@ fn a_demand_beyond_the_battery_is_limited_and_recorded() {
     cfg.battery.max_discharge_current_a = 20.0;
     let vehicle = Vehicle::from_config(&cfg, None).unwrap();
     let cycle = DriveCycle::builtin("wltc3b").unwrap();
-    let out = run_quasi_static(&vehicle, &cycle, None, true, false).unwrap();
+    let out =
+        run_quasi_static(&vehicle, &cycle, &RunOptions { record: true, ..RunOptions::default() }).unwrap();
     let s = &out.summary;
     assert!(s.battery_limited_s > 0.0);
     assert!(s.peak_discharge_current_a <= 20.0 + 1e-6, "{}", s.peak_discharge_current_a);

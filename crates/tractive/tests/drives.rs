@@ -59,8 +59,8 @@ fn cruise(speed: f64, seconds: usize) -> DriveCycle {
 fn cruise_both_modes(v: &Vehicle, speed: f64) -> (StepRecord, StepRecord) {
     let mut sim = dynamic(v);
     let dt = sim.recommended_dt_s();
-    sim.run(&cruise(speed, 60), &DynamicOptions::new(dt, 1.0).unwrap(), &mut ());
-    let rec = *sim.step(speed, speed, speed, 0.0, dt);
+    sim.run(&cruise(speed, 60), &DynamicOptions::new(dt, 1.0).unwrap(), &mut ()).unwrap();
+    let rec = *sim.step(speed, speed, speed, 0.0, dt).unwrap();
     assert!((rec.speed_mps - speed).abs() < 1e-6, "{} m/s", rec.speed_mps);
     let mut qs = QuasiStatic::new(v.clone(), Some(rec.soc)).unwrap();
     qs.reset_motion(0.0, rec.speed_mps);
@@ -143,7 +143,7 @@ fn pmsm_vehicle_follows_udds_and_the_audit_closes() {
     let dt = sim.recommended_dt_s();
     let udds = DriveCycle::builtin("udds").unwrap();
     let mut rows = Rows::default();
-    sim.run(&udds, &DynamicOptions::new(dt, 0.1).unwrap(), &mut rows);
+    sim.run(&udds, &DynamicOptions::new(dt, 0.1).unwrap(), &mut rows).unwrap();
     let s = sim.summary(&udds);
     let rms = s.speed_rms_error_mps.unwrap();
     // The inverter's limits hold throughout: |i_dq| ≤ I_max, |v_dq| ≤ V_dc/√3 (duties are v/V_max).
@@ -155,7 +155,8 @@ fn pmsm_vehicle_follows_udds_and_the_audit_closes() {
     );
     // The quasi-static mode on the same file (one parameter set, one loss model): the modes differ
     // by the driver's trace error and the dynamic mode's field weakening at the sagging bus.
-    let qs = tractive::sim::run_quasi_static(&v, &udds, None, false, false).unwrap().summary;
+    let qs =
+        tractive::sim::run_quasi_static(&v, &udds, &tractive::sim::RunOptions::default()).unwrap().summary;
     let diff = rel(s.battery_net_wh_per_km, qs.battery_net_wh_per_km);
     eprintln!(
         "quasi-static {:.1} Wh/km (audit {:.1e}): dynamic − quasi-static {:+.2} %",
@@ -240,7 +241,7 @@ fn alltrax_duties_follow_the_pedal_and_the_audit_closes() {
     let dt = sim.recommended_dt_s();
     let mut rows = Rows::default();
     // Every step recorded: a record's end state is the next step's measured current.
-    sim.run(&start, &DynamicOptions::new(dt, dt).unwrap(), &mut rows);
+    sim.run(&start, &DynamicOptions::new(dt, dt).unwrap(), &mut rows).unwrap();
     let s = sim.summary(&start);
     let (mut worst_a, mut worst_f, mut moving) = (0.0f64, 0.0f64, 0);
     for w in rows.0.windows(2) {
@@ -302,7 +303,7 @@ fn hill_run(v: &Vehicle, grade_rad: f64, seconds: u32) -> Vec<StepRecord> {
     let mut sim = dynamic(v);
     let dt = sim.recommended_dt_s();
     let mut rows = Rows::default();
-    sim.run(&hill, &DynamicOptions::new(dt, 0.01).unwrap(), &mut rows);
+    sim.run(&hill, &DynamicOptions::new(dt, 0.01).unwrap(), &mut rows).unwrap();
     rows.0
 }
 
@@ -405,7 +406,7 @@ fn muev_full_throttle_on_nedc_does_not_chatter() {
     let mut sim = dynamic(&v);
     let dt = sim.recommended_dt_s();
     let mut rows = Rows::default();
-    sim.run(&eudc, &DynamicOptions::new(dt, 0.01).unwrap(), &mut rows);
+    sim.run(&eudc, &DynamicOptions::new(dt, 0.01).unwrap(), &mut rows).unwrap();
     let s = sim.summary(&eudc);
     let window: Vec<StepRecord> =
         rows.0.iter().filter(|r| (50.0..=380.0).contains(&r.time_s)).copied().collect();
@@ -495,7 +496,7 @@ fn a_bus_with_no_power_to_spare_gives_zero_torque() {
         let mut sim = dynamic(&v);
         let dt = sim.recommended_dt_s();
         let mut rows = Rows::default();
-        sim.run(&cruise(speed, 2), &DynamicOptions::new(dt, 0.1).unwrap(), &mut rows);
+        sim.run(&cruise(speed, 2), &DynamicOptions::new(dt, 0.1).unwrap(), &mut rows).unwrap();
         // The second second: the drive's transients from zero current have died down.
         let late: Vec<f64> = rows.0.iter().filter(|r| r.time_s > 1.0).map(|r| r.motor_torque_nm).collect();
         let mean = late.iter().sum::<f64>() / late.len() as f64;
@@ -510,8 +511,8 @@ fn pmsm_current_loops_recover_from_saturation_in_field_weakening() {
     // The i3 drive alone at 30 m/s (5 123 rad/s electrical: 1.65 × the back-EMF the 354.7 V bus
     // can hold) starting from zero current, at the recommended step and a quarter of it: the
     // voltage saturates at once; the loops must pull the currents back onto the references.
+    use tractive::drive::{DriveControlState, DriveRequest, drive_for};
     use tractive::machines::pmsm::{CurrentControlInputs, CurrentControllerState};
-    use tractive::sim::dynamic::drive::{DriveControlState, DriveRequest, drive_for};
     let v = i3_pmsm();
     let drive = drive_for(&v.machine, v.converter);
     let q = pmsm_drive(&v);

@@ -10,7 +10,7 @@ fn dynamic(vehicle: &Vehicle, cycle: &DriveCycle, dt: Option<f64>) -> Summary {
     let parts = vehicle.dynamic_parts().unwrap();
     let mut sim = Dynamic::new(vehicle.clone(), parts, None).unwrap();
     let dt = dt.unwrap_or(sim.recommended_dt_s()).min(sim.recommended_dt_s());
-    sim.run(cycle, &DynamicOptions::new(dt, 1.0).unwrap(), &mut ());
+    sim.run(cycle, &DynamicOptions::new(dt, 1.0).unwrap(), &mut ()).unwrap();
     sim.summary(cycle)
 }
 
@@ -76,7 +76,9 @@ fn audit_closes_for_every_preset_and_cycle_in_dynamic_mode() {
         let v = Vehicle::load(p.name).unwrap();
         for c in DriveCycle::builtins() {
             let cycle = DriveCycle::builtin(c.name).unwrap();
-            let q = tractive::sim::run_quasi_static(&v, &cycle, None, false, false).unwrap().summary;
+            let q = tractive::sim::run_quasi_static(&v, &cycle, &tractive::sim::RunOptions::default())
+                .unwrap()
+                .summary;
             if q.trace_miss_s > 0.05 * q.duration_s {
                 eprintln!(
                     "{} cannot run {} (quasi-static trace miss {:.0} s): skipped",
@@ -105,9 +107,9 @@ fn steady_cruise_equals_the_quasi_static_answer() {
         let parts = v.dynamic_parts().unwrap();
         let mut sim = Dynamic::new(v.clone(), parts, None).unwrap();
         let dt = sim.recommended_dt_s();
-        sim.run(&cruise(speed, 120), &DynamicOptions::new(dt, 1.0).unwrap(), &mut ());
+        sim.run(&cruise(speed, 120), &DynamicOptions::new(dt, 1.0).unwrap(), &mut ()).unwrap();
         // One more step at steady state, recorded.
-        let rec = *sim.step(speed, speed, speed, 0.0, dt);
+        let rec = *sim.step(speed, speed, speed, 0.0, dt).unwrap();
         let v_dyn = rec.speed_mps;
         assert!((v_dyn - speed).abs() < 1e-3, "{name}: {v_dyn} m/s");
         // The quasi-static mode at exactly that speed and the same SOC.
@@ -151,7 +153,9 @@ fn thevenin_and_supercapacitor_stores_close_the_audit_in_both_modes() {
             v.name, s.audit_residual_fraction, s.stored_delta_kwh, s.battery_net_wh_per_km
         );
         assert!(s.audit_residual_fraction < 5e-3, "{}: {}", v.name, s.audit_residual_fraction);
-        let q = tractive::sim::run_quasi_static(&v, &cycle, None, false, false).unwrap().summary;
+        let q = tractive::sim::run_quasi_static(&v, &cycle, &tractive::sim::RunOptions::default())
+            .unwrap()
+            .summary;
         assert!(q.audit_residual_fraction < 1e-3);
         // The same energy within a few per cent (transients, driver).
         let rel = (s.battery_net_wh_per_km - q.battery_net_wh_per_km).abs() / q.battery_net_wh_per_km;
@@ -182,7 +186,8 @@ fn adaptive_solvers_agree_with_the_fixed_step_rk4() {
     let run = |solver: Solver| {
         let mut sim = Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
         let dt = sim.recommended_dt_s();
-        sim.run(&short, &DynamicOptions::new(dt, 1.0).unwrap().with_solver(solver).unwrap(), &mut ());
+        sim.run(&short, &DynamicOptions::new(dt, 1.0).unwrap().with_solver(solver).unwrap(), &mut ())
+            .unwrap();
         sim.summary(&short)
     };
     let rk4 = run(Solver::Rk4);

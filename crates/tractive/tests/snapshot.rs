@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use serde_json::Value;
 use tractive::cycle::DriveCycle;
 use tractive::presets::VEHICLES;
-use tractive::sim::{Dynamic, DynamicOptions, Summary, run_quasi_static};
+use tractive::sim::{Dynamic, DynamicOptions, RunOptions, Summary, run_quasi_static};
 use tractive::vehicle::Vehicle;
 
 const RELATIVE: f64 = 1e-9;
@@ -29,7 +29,7 @@ fn dynamic(vehicle: &Vehicle, cycle: &DriveCycle) -> Summary {
     let parts = vehicle.dynamic_parts().unwrap();
     let mut sim = Dynamic::new(vehicle.clone(), parts, None).unwrap();
     let dt = sim.recommended_dt_s();
-    sim.run(cycle, &DynamicOptions::new(dt, 1.0).unwrap(), &mut ());
+    sim.run(cycle, &DynamicOptions::new(dt, 1.0).unwrap(), &mut ()).unwrap();
     sim.summary(cycle)
 }
 
@@ -40,7 +40,9 @@ fn current(with_dynamic: bool) -> BTreeMap<String, Value> {
         let v = Vehicle::load(p.name).unwrap();
         for c in DriveCycle::builtins() {
             let cycle = DriveCycle::builtin(c.name).unwrap();
-            let q = run_quasi_static(&v, &cycle, None, false, true).unwrap().summary;
+            let q = run_quasi_static(&v, &cycle, &RunOptions { range: true, ..RunOptions::default() })
+                .unwrap()
+                .summary;
             out.insert(format!("{}/{}/quasi_static", p.name, c.name), serde_json::to_value(&q).unwrap());
             if with_dynamic {
                 let d = dynamic(&v, &cycle);

@@ -10,11 +10,12 @@ use tractive_report::Differences;
 use tractive_report::plot::tick_label;
 
 use super::report_args::{CompareRuns, ReportArgs};
-use super::run::{
-    CaseArgs, DEFAULT_DYNAMIC_DT_S, Format, SolverArg, input, run_dynamic, run_quasi_static, write_outputs,
-};
+use super::run::{CaseArgs, Format, SolverArg, input, run_dynamic, run_quasi_static, write_outputs};
 use crate::CliError;
 use crate::table::render;
+
+/// The default dynamic step of `compare`, s (shortened to what the drive's windings allow).
+pub const DEFAULT_DYNAMIC_DT_S: f64 = 0.01;
 
 /// Arguments of `tractive compare`.
 #[derive(Args)]
@@ -62,8 +63,8 @@ pub struct Comparison {
 /// step), as [`run_dynamic`] does, so the table and the report state the step actually used.
 fn dynamic_step(vehicle: &Vehicle, soc0: Option<f64>, dt: f64) -> Result<f64, CliError> {
     let parts = vehicle.dynamic_parts().map_err(input)?;
-    let allowed = Dynamic::new(vehicle.clone(), parts, soc0).map_err(input)?.recommended_dt_s();
-    Ok(if dt > 0.0 { dt.min(allowed) } else { allowed })
+    let sim = Dynamic::new(vehicle.clone(), parts, soc0).map_err(input)?;
+    Ok(tractive::sim::dynamic_step_s(&sim, (dt > 0.0).then_some(dt)))
 }
 
 /// Runs the command.
@@ -73,8 +74,15 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let dt = dynamic_step(&vehicle, a.case.soc0, a.dt)?;
     let record = a.out.is_some() || a.report.wants_series();
     let (qs, qs_series) = run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, false, record)?;
-    let (dy, dy_series) =
-        run_dynamic(vehicle.clone(), &cycle, a.case.soc0, dt, a.sample, a.solver.solver(a.rtol), record)?;
+    let (dy, dy_series) = run_dynamic(
+        vehicle.clone(),
+        &cycle,
+        a.case.soc0,
+        Some(dt),
+        a.sample,
+        a.solver.solver(a.rtol),
+        record,
+    )?;
     let diff = Differences::between(&qs, &dy);
     let c = Comparison {
         soc_final_difference: diff.soc_final_difference,

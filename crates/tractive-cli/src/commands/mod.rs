@@ -1,4 +1,5 @@
 //! One module per subcommand.
+pub mod bench;
 pub mod compare;
 pub mod cycles;
 pub mod report_args;

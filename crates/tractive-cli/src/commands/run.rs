@@ -7,9 +7,8 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use tractive::cycle::{DriveCycle, GradeProfile};
 use tractive::output;
-use tractive::sim::{
-    Dynamic, DynamicOptions, QuasiStatic, Recorder, Solver, StepRecord, Summary, TimeSeries, estimate_range,
-};
+use tractive::plant::PlantError;
+use tractive::sim::{Recorder, RunOptions, Solver, StepRecord, Summary, TimeSeries};
 use tractive::vehicle::Vehicle;
 
 use crate::CliError;
@@ -106,44 +105,34 @@ impl CaseArgs {
     }
 }
 
-/// The default dynamic step, s.
-pub const DEFAULT_DYNAMIC_DT_S: f64 = 0.01;
-
 /// Runs the dynamic mode; returns the summary and, if `record`, the time series. `dt_s` is the
-/// integration step, capped at the drive's recommended step (0: use that).
+/// integration step, capped at the drive's recommended step (`None`: that step).
 pub fn run_dynamic(
     vehicle: Vehicle,
     cycle: &DriveCycle,
     soc0: Option<f64>,
-    dt_s: f64,
+    dt_s: Option<f64>,
     sample_s: f64,
     solver: Solver,
     record: bool,
 ) -> Result<(Summary, Option<TimeSeries>), CliError> {
-    let parts = vehicle.dynamic_parts().map_err(input)?;
-    let mut sim = Dynamic::new(vehicle, parts, soc0).map_err(input)?;
-    // A step the drive's windings cannot take with explicit RK4 is shortened to one they can.
-    let dt_s = if dt_s > 0.0 { dt_s.min(sim.recommended_dt_s()) } else { sim.recommended_dt_s() };
-    let opts = DynamicOptions::new(dt_s, sample_s).and_then(|o| o.with_solver(solver)).map_err(input)?;
-    let rows = (cycle.duration_s() / opts.sample_s.max(opts.dt_s)) as usize + 2;
-    let mut series = record.then(|| TimeSeries::dynamic(rows));
-    let bar =
-        ProgressBar::with_draw_target(Some((cycle.duration_s() / dt_s) as u64), ProgressDrawTarget::hidden());
-    let started = Instant::now();
-    match series.as_mut() {
-        Some(ts) => sim.run(
-            cycle,
-            &opts,
-            &mut Progress { inner: ts, bar: bar.clone(), started, shown: false, count: 0 },
-        ),
-        None => sim.run(
-            cycle,
-            &opts,
-            &mut Progress { inner: &mut (), bar: bar.clone(), started, shown: false, count: 0 },
-        ),
-    }
+    let opts = RunOptions {
+        soc0,
+        record,
+        dt_s,
+        sample_s: Some(sample_s),
+        solver: Some(solver),
+        ..RunOptions::default()
+    };
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+    let mut progress = Progress { bar: bar.clone(), started: Instant::now(), shown: false, count: 0 };
+    let out = tractive::sim::run_dynamic_observed(&vehicle, cycle, &opts, &mut progress);
     bar.finish_and_clear();
-    Ok((sim.summary(cycle), series))
+    let out = out.map_err(|e| match e {
+        PlantError::Param(_) | PlantError::BadStep { .. } | PlantError::NonFiniteInput { .. } => input(e),
+        other => CliError::Other(format!("the dynamic run stopped: {other}")),
+    })?;
+    Ok((out.summary, out.series))
 }
 
 /// Arguments of `tractive run`.
@@ -184,17 +173,15 @@ pub struct RunArgs {
 }
 
 /// Shows a progress bar only once a run has taken longer than a second.
-pub struct Progress<'a, R> {
-    inner: &'a mut R,
+pub struct Progress {
     bar: ProgressBar,
     started: Instant,
     shown: bool,
     count: u64,
 }
 
-impl<R: Recorder> Recorder for Progress<'_, R> {
-    fn record(&mut self, step: &StepRecord) {
-        self.inner.record(step);
+impl Recorder for Progress {
+    fn record(&mut self, _step: &StepRecord) {
         self.count += 1;
         if self.count.is_multiple_of(4096) {
             if !self.shown && self.started.elapsed() > Duration::from_secs(1) {
@@ -222,7 +209,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
             vehicle.clone(),
             &cycle,
             a.case.soc0,
-            a.dt.unwrap_or(0.0),
+            a.dt,
             a.sample.unwrap_or(1.0),
             a.solver.solver(a.rtol),
             record,
@@ -267,26 +254,17 @@ pub fn run_quasi_static(
     range: bool,
     record: bool,
 ) -> Result<(Summary, Option<TimeSeries>), CliError> {
-    let fresh = QuasiStatic::new(vehicle, soc0).map_err(|e| CliError::Input(format!("--soc0: {e}")))?;
-
-    let mut sim = fresh.clone();
-    let mut series = record.then(|| TimeSeries::with_capacity(cycle.len()));
     let bar = ProgressBar::with_draw_target(Some(cycle.len() as u64), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{spinner} simulating {pos}/{len} steps {wide_bar} {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let started = Instant::now();
-    match series.as_mut() {
-        Some(ts) => {
-            sim.run(cycle, &mut Progress { inner: ts, bar: bar.clone(), started, shown: false, count: 0 })
-        }
-        None => sim
-            .run(cycle, &mut Progress { inner: &mut (), bar: bar.clone(), started, shown: false, count: 0 }),
-    }
-    let range = range.then(|| estimate_range(&fresh, cycle));
+    let mut progress = Progress { bar: bar.clone(), started: Instant::now(), shown: false, count: 0 };
+    let opts = RunOptions { soc0, record, range, ..RunOptions::default() };
+    let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut progress)
+        .map_err(|e| CliError::Input(format!("--soc0: {e}")))?;
     bar.finish_and_clear();
-    Ok((Summary::new(&sim, cycle, range), series))
+    Ok((out.summary, out.series))
 }
 
 /// Writes the time series and `summary.json` into `dir`, each file atomically.

@@ -84,7 +84,7 @@ impl Compare {
         let parts = vehicle.dynamic_parts().unwrap();
         let mut sim = Dynamic::new(vehicle.clone(), parts, None).unwrap();
         let mut dynamic_series = TimeSeries::dynamic(cycle.len() + 2);
-        sim.run(&cycle, &opts, &mut dynamic_series);
+        sim.run(&cycle, &opts, &mut dynamic_series).unwrap();
         let dynamic = sim.summary(&cycle);
         let title = format!("{} on {}: quasi-static vs dynamic", vehicle.name, cycle.name());
         Self {

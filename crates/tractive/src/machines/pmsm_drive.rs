@@ -1,7 +1,7 @@
 //! The PMSM drive — machine ([`super::pmsm`]), its controller's limits (`[motor_controller]`) and
 //! its averaged inverter (`[motor_controller.inverter]`, optional) — as the quasi-static mode sees
 //! it: a torque–speed envelope tabulated at the supply voltage and the electrical power of a
-//! steady operating point. The dynamic drive (`sim::dynamic::drive`) uses the same machine, limits
+//! steady operating point. The dynamic drive (`drive`) uses the same machine, limits
 //! and inverter, so both modes share one parameter set and one loss model (STYLE §4).
 //!
 //! ```text

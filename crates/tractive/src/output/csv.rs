@@ -8,13 +8,19 @@ use crate::sim::TimeSeries;
 
 /// Writes the series to `w` as CSV.
 pub fn write_csv<W: Write>(series: &TimeSeries, w: W) -> Result<(), String> {
+    let cols: Vec<_> = series.columns().map(|(s, c)| (s.name, c)).collect();
+    write_columns_csv(&cols, w)
+}
+
+/// Writes named columns of equal length to `w` as CSV.
+pub fn write_columns_csv<W: Write>(columns: &[(&str, &[f64])], w: W) -> Result<(), String> {
     let mut wr = ::csv::Writer::from_writer(w);
-    let cols: Vec<_> = series.columns().collect();
-    wr.write_record(cols.iter().map(|(s, _)| s.name)).map_err(|e| e.to_string())?;
-    let mut row = Vec::with_capacity(cols.len());
-    for i in 0..series.len() {
+    wr.write_record(columns.iter().map(|(name, _)| *name)).map_err(|e| e.to_string())?;
+    let len = columns.first().map_or(0, |(_, c)| c.len());
+    let mut row = Vec::with_capacity(columns.len());
+    for i in 0..len {
         row.clear();
-        row.extend(cols.iter().map(|(_, c)| format!("{}", c[i])));
+        row.extend(columns.iter().map(|(_, c)| format!("{}", c[i])));
         wr.write_record(&row).map_err(|e| e.to_string())?;
     }
     wr.flush().map_err(|e| e.to_string())

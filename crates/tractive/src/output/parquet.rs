@@ -22,19 +22,30 @@ pub fn write_parquet_file(
     summary_json: Option<&str>,
     path: &Path,
 ) -> Result<(), WriteError> {
+    let cols: Vec<_> = series.columns().map(|(s, c)| (s.name, s.unit, s.description, c)).collect();
+    write_columns_parquet_file(&cols, summary_json, path)
+}
+
+/// Writes named columns `(name, unit, description, values)` to a Parquet file atomically;
+/// `summary_json` goes into the file metadata.
+pub fn write_columns_parquet_file(
+    columns: &[(&str, &str, &str, &[f64])],
+    summary_json: Option<&str>,
+    path: &Path,
+) -> Result<(), WriteError> {
     write_atomically(path, |w| {
-        let fields: Vec<Field> = series
-            .columns()
-            .map(|(s, _)| {
-                Field::new(s.name, DataType::Float64, false).with_metadata(HashMap::from([
-                    ("unit".to_owned(), s.unit.to_owned()),
-                    ("description".to_owned(), s.description.to_owned()),
+        let fields: Vec<Field> = columns
+            .iter()
+            .map(|(name, unit, description, _)| {
+                Field::new(*name, DataType::Float64, false).with_metadata(HashMap::from([
+                    ("unit".to_owned(), (*unit).to_owned()),
+                    ("description".to_owned(), (*description).to_owned()),
                 ]))
             })
             .collect();
         let schema = Arc::new(Schema::new(fields));
         let arrays: Vec<ArrayRef> =
-            series.columns().map(|(_, c)| Arc::new(Float64Array::from(c.to_vec())) as ArrayRef).collect();
+            columns.iter().map(|(_, _, _, c)| Arc::new(Float64Array::from(c.to_vec())) as ArrayRef).collect();
         let batch = RecordBatch::try_new(schema.clone(), arrays).map_err(|e| e.to_string())?;
         let props = WriterProperties::builder()
             .set_compression(Compression::ZSTD(ZstdLevel::default()))

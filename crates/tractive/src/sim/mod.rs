@@ -10,7 +10,7 @@ pub mod record;
 pub mod step;
 pub mod summary;
 
-pub use dynamic::{Dynamic, DynamicOptions, DynamicParts, Solver};
+pub use dynamic::{Dynamic, DynamicOptions, DynamicParts, Solver, vehicle_plant};
 pub use ledger::{Audit, EnergyLedger};
 pub use quasi_static::{QuasiStatic, RunStats, SimState, TRACE_MISS_TOLERANCE_MPS};
 pub use range::{RangeEstimate, estimate_range};
@@ -20,6 +20,7 @@ pub use summary::Summary;
 
 use crate::cycle::DriveCycle;
 use crate::params::ParamError;
+use crate::plant::PlantError;
 use crate::vehicle::Vehicle;
 
 /// Everything one run produces.
@@ -31,22 +32,94 @@ pub struct RunOutput {
     pub series: Option<TimeSeries>,
 }
 
-/// Runs `vehicle` over `cycle` quasi-statically from `soc0` (default: the preset's), recording
-/// the time series if `record`, and estimating the range if `range`.
+/// The dynamic mode's default recording interval, s (one row per second, as the cycles' own
+/// sampling).
+pub const DEFAULT_SAMPLE_S: f64 = 1.0;
+
+/// What a run records and how it steps, in both modes. The defaults: the file's initial SOC, no
+/// time series, no range estimate, the dynamic mode at the drive's recommended RK4 step recorded
+/// every [`DEFAULT_SAMPLE_S`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunOptions {
+    /// Initial SOC (default: the vehicle file's).
+    pub soc0: Option<f64>,
+    /// Keep the time series.
+    pub record: bool,
+    /// Estimate the range by repeating the cycle to the SOC floor (quasi-static mode).
+    pub range: bool,
+    /// Dynamic mode: the integration step, s (default, and upper bound: what the drive's windings
+    /// allow with explicit RK4, [`Dynamic::recommended_dt_s`]; a longer step is shortened to it).
+    pub dt_s: Option<f64>,
+    /// Dynamic mode: the recording interval, s (default [`DEFAULT_SAMPLE_S`]).
+    pub sample_s: Option<f64>,
+    /// Dynamic mode: the integrator (default RK4).
+    pub solver: Option<Solver>,
+}
+
+/// Runs `vehicle` over `cycle` quasi-statically (`opts`: SOC, recording, range estimate).
 pub fn run_quasi_static(
     vehicle: &Vehicle,
     cycle: &DriveCycle,
-    soc0: Option<f64>,
-    record: bool,
-    range: bool,
+    opts: &RunOptions,
 ) -> Result<RunOutput, ParamError> {
-    let fresh = QuasiStatic::new(vehicle.clone(), soc0)?;
+    run_quasi_static_observed(vehicle, cycle, opts, &mut ())
+}
+
+/// As [`run_quasi_static`], with every step also given to `observer` (a progress bar).
+pub fn run_quasi_static_observed<O: Recorder>(
+    vehicle: &Vehicle,
+    cycle: &DriveCycle,
+    opts: &RunOptions,
+    observer: &mut O,
+) -> Result<RunOutput, ParamError> {
+    let fresh = QuasiStatic::new(vehicle.clone(), opts.soc0)?;
     let mut sim = fresh.clone();
-    let mut series = record.then(|| TimeSeries::with_capacity(cycle.len()));
+    let mut series = opts.record.then(|| TimeSeries::with_capacity(cycle.len()));
     match series.as_mut() {
-        Some(ts) => sim.run(cycle, ts),
-        None => sim.run(cycle, &mut ()),
+        Some(ts) => sim.run(cycle, &mut (ts, observer)),
+        None => sim.run(cycle, observer),
     }
-    let range = range.then(|| estimate_range(&fresh, cycle));
+    let range = opts.range.then(|| estimate_range(&fresh, cycle));
     Ok(RunOutput { summary: Summary::new(&sim, cycle, range), series })
+}
+
+/// The dynamic step a run takes: `dt_s`, shortened to what the drive's windings allow (`None`:
+/// that step), s.
+pub fn dynamic_step_s(sim: &Dynamic, dt_s: Option<f64>) -> f64 {
+    let allowed = sim.recommended_dt_s();
+    dt_s.map_or(allowed, |d| d.min(allowed))
+}
+
+/// Runs `vehicle` over `cycle` in the dynamic mode (`opts`: SOC, recording, step, sampling,
+/// solver). A bad option is an error naming it; a solver failure stops the run with the error.
+pub fn run_dynamic(
+    vehicle: &Vehicle,
+    cycle: &DriveCycle,
+    opts: &RunOptions,
+) -> Result<RunOutput, PlantError> {
+    run_dynamic_observed(vehicle, cycle, opts, &mut ())
+}
+
+/// As [`run_dynamic`], with every recorded step also given to `observer` (a progress bar).
+pub fn run_dynamic_observed<O: Recorder>(
+    vehicle: &Vehicle,
+    cycle: &DriveCycle,
+    opts: &RunOptions,
+    observer: &mut O,
+) -> Result<RunOutput, PlantError> {
+    let parts = vehicle.dynamic_parts()?;
+    let mut sim = Dynamic::new(vehicle.clone(), parts, opts.soc0)?;
+    if let Some(dt) = opts.dt_s {
+        crate::params::within("--dt", dt, 1e-7, 1.0)?;
+    }
+    let dt = dynamic_step_s(&sim, opts.dt_s);
+    let d = DynamicOptions::new(dt, opts.sample_s.unwrap_or(DEFAULT_SAMPLE_S))?
+        .with_solver(opts.solver.unwrap_or(Solver::Rk4))?;
+    let rows = (cycle.duration_s() / d.sample_s.max(d.dt_s)) as usize + 2;
+    let mut series = opts.record.then(|| TimeSeries::dynamic(rows));
+    match series.as_mut() {
+        Some(ts) => sim.run(cycle, &d, &mut (ts, observer))?,
+        None => sim.run(cycle, &d, observer)?,
+    }
+    Ok(RunOutput { summary: sim.summary(cycle), series })
 }

@@ -98,6 +98,15 @@ impl Recorder for () {
     fn record(&mut self, _step: &StepRecord) {}
 }
 
+/// Two recorders fed the same steps (a time series and a progress bar).
+impl<A: Recorder, B: Recorder> Recorder for (&mut A, &mut B) {
+    #[inline(always)]
+    fn record(&mut self, step: &StepRecord) {
+        self.0.record(step);
+        self.1.record(step);
+    }
+}
+
 /// A full time series, one column per signal.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TimeSeries {

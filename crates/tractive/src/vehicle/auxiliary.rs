@@ -39,6 +39,11 @@ pub struct Auxiliaries {
 }
 
 impl Auxiliaries {
+    /// No auxiliary load (a bench supply, a laboratory bus).
+    pub fn none() -> Self {
+        Self { constant_w: 0.0, scheduled: Vec::new(), names: Vec::new() }
+    }
+
     /// Validates the `[[auxiliary]]` list.
     pub fn from_config(list: &[AuxiliaryConfig]) -> Result<Self, ParamError> {
         let mut a = Self::default();

@@ -1,7 +1,9 @@
-//! The dynamic (causal, forward) simulation: a driver presses throttle and brake to follow the
-//! speed trace, the VCU turns the pedals into torque requests, the drive's controller into
-//! converter commands; the plant — vehicle, windings, battery — integrates forward with a
-//! fixed-step RK4 (deterministic, as a real-time rig or an FMU's `do_step` needs; ADR 0005).
+//! The dynamic (causal, forward) simulation of a vehicle on the road: a driver presses throttle
+//! and brake to follow the speed trace, the VCU turns the pedals into a torque request and a
+//! friction-brake torque; both are controllers connected to the inputs of an open plant
+//! ([`crate::plant`]) of three parts — the battery on the DC bus, the drive (machine, converter
+//! and its own controller), the vehicle body on the road — integrated forward with a fixed-step
+//! RK4 (deterministic, as a real-time rig or an FMU's `do_step` needs; ADR 0005, 0006).
 //! Controllers hold their outputs between updates (zero-order hold): the drive's current loops
 //! run every step, the driver and the VCU every [`VEHICLE_CONTROL_PERIOD_S`] (or every step when
 //! the step is longer).
@@ -10,14 +12,8 @@
 //! and summary, and an energy audit that adds what the windings and RC elements store.
 //! [`Dynamic`] is a plain value: build it, `step` it, clone it, send it to another thread.
 
-pub mod drive;
-pub mod layout;
-pub mod plant;
 pub mod setup;
 
-use drive::{Drive, DriveControlState};
-use layout::{BATTERY, DRIVE, Energy, N, SPEED, energy};
-use plant::{Held, Instant, rhs, rk4_step};
 pub use setup::{DynamicParts, default_driver_config};
 
 use super::ledger::EnergyLedger;
@@ -25,11 +21,13 @@ use super::quasi_static::RunStats;
 use super::record::Recorder;
 use super::step::{Limits, StepRecord};
 use super::summary::{RunTotals, Summary};
-use crate::battery::dynamic::StoreState;
 use crate::control::driver::{DriverInputs, DriverOutput, DriverState, PedalReversals};
 use crate::control::{Driver, TorqueRequest, Vcu, VcuInputs};
 use crate::cycle::{Cursor, DriveCycle};
+use crate::drive::drive_for;
 use crate::params::{self, ParamError};
+pub use crate::plant::Solver;
+use crate::plant::{Channel, DriveMode, Eval, Initial, Plant, PlantBuilder, PlantError, Store, VehicleBody};
 use crate::vehicle::Vehicle;
 
 /// Speed error above which a dynamic run counts a trace miss, m/s: a driver always lags a
@@ -41,23 +39,6 @@ pub const DYNAMIC_TRACE_TOLERANCE_MPS: f64 = 0.5;
 /// Between updates their outputs — pedals, torque request — and the limits they saw are held;
 /// the drive's current loops run every step.
 pub const VEHICLE_CONTROL_PERIOD_S: f64 = 1e-3;
-
-/// How the plant is integrated over each control step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Solver {
-    /// One classical RK4 step per control step: deterministic, fixed cost (real time, FMU).
-    Rk4,
-    /// Dormand–Prince 5(4) with error control inside each control step (accuracy runs).
-    Dopri5 {
-        /// Relative tolerance.
-        rtol: f64,
-    },
-    /// RODAS4 (stiff, L-stable Rosenbrock) with error control inside each control step.
-    Rodas4 {
-        /// Relative tolerance.
-        rtol: f64,
-    },
-}
 
 /// Options of a dynamic run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,13 +71,6 @@ impl DynamicOptions {
     }
 }
 
-/// An adaptive solver held by a simulation (allocated once).
-#[derive(Debug, Clone, PartialEq)]
-enum Adaptive {
-    Dopri5(crate::sim::integrate::Dopri5),
-    Rodas4(crate::sim::integrate::Rodas4),
-}
-
 /// Statistics particular to the dynamic mode.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DynamicStats {
@@ -106,27 +80,57 @@ pub struct DynamicStats {
     pub reversals: PedalReversals,
 }
 
-/// A dynamic simulation of one vehicle.
+/// The plant's input slots the vehicle's controllers write.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Wiring {
+    torque_ref: usize,
+    throttle: usize,
+    brake: usize,
+    torque_max: usize,
+    torque_min: usize,
+    bus_power_max: usize,
+    bus_power_min: usize,
+    grade: usize,
+    friction_brake: usize,
+}
+
+/// The vehicle-on-road plant: the battery (or dynamic store) on the DC bus with the auxiliaries,
+/// the drive of the vehicle's machine (`motor`), and the vehicle body (`vehicle`).
+pub fn vehicle_plant(vehicle: &Vehicle, soc0: Option<f64>) -> Result<Plant, PlantError> {
+    let store = match &vehicle.store {
+        Some(st) => Store::Dynamic(st.clone()),
+        None => Store::Pack(vehicle.battery.clone()),
+    };
+    let mut b = PlantBuilder::new().bus("battery", store, vehicle.auxiliaries.clone())?;
+    let node = b.vehicle(
+        "vehicle",
+        VehicleBody {
+            body: vehicle.body.clone(),
+            road_load: vehicle.road_load,
+            driveline: vehicle.driveline,
+        },
+    )?;
+    b.drive("motor", drive_for(&vehicle.machine, vehicle.converter), node, DriveMode::Torque)?;
+    b.build(&Initial { soc: soc0 })
+}
+
+/// A dynamic simulation of one vehicle on the road: the plant with the driver and the VCU
+/// connected to its inputs.
 #[derive(Debug, Clone)]
 pub struct Dynamic {
     vehicle: Vehicle,
-    drive: Drive,
+    plant: Plant,
+    wiring: Wiring,
     driver: Driver,
     vcu: Vcu,
-    x: [f64; N],
-    time_s: f64,
     driver_state: DriverState,
-    drive_state: DriveControlState,
     pedals: DriverOutput,
     /// The VCU's request, held between its updates.
     request: TorqueRequest,
     /// The drive's torque envelope `(max, min)` at the last vehicle-control update, N·m.
     torque_limits_nm: (f64, f64),
-    /// `(max discharge, max charge)` the drive may draw from / return to the bus, W.
-    bus_power_limits_w: (f64, f64),
     /// Time since the driver and VCU last ran, s (∞: never).
     control_elapsed_s: f64,
-    bus_voltage_v: f64,
     stats: RunStats,
     dyn_stats: DynamicStats,
     initial_soc: f64,
@@ -134,13 +138,12 @@ pub struct Dynamic {
     initial_stored_j: f64,
     record: StepRecord,
     last: LastStep,
-    adaptive: Option<Adaptive>,
+    scratch: Eval,
 }
 
 /// What the last step held, for building its record on demand.
 #[derive(Debug, Clone, Copy, Default)]
 struct LastStep {
-    held: Held,
     limits: Limits,
     pedals: DriverOutput,
     v_ref_end: f64,
@@ -151,39 +154,38 @@ struct LastStep {
 impl Dynamic {
     /// A simulation at rest at `t = 0`, SOC `soc0` (default: the battery's initial SOC), with
     /// the vehicle's driver and VCU (`parts`).
-    pub fn new(vehicle: Vehicle, parts: DynamicParts, soc0: Option<f64>) -> Result<Self, ParamError> {
+    pub fn new(vehicle: Vehicle, parts: DynamicParts, soc0: Option<f64>) -> Result<Self, PlantError> {
         let battery = vehicle.battery.initial_state(soc0)?;
-        let store0 = vehicle.store.as_ref().map(|st| st.initial_state(soc0)).transpose()?;
-        let drive = drive::drive_for(&vehicle.machine, vehicle.converter);
-        let mut x = [0.0; N];
-        match &store0 {
-            Some(s0) => s0.write(&mut x[BATTERY..BATTERY + 3]),
-            None => x[BATTERY] = battery.soc,
-        }
-        let xd = drive.initial_state();
-        x[DRIVE] = xd[0];
-        x[DRIVE + 1] = xd[1];
-        let ocv = vehicle.battery.open_circuit_voltage_v(&battery);
-        let initial_stored_j = drive.stored_energy_j(&xd);
+        let mut plant = vehicle_plant(&vehicle, soc0)?;
+        plant.set_bus_voltage_measurement(vehicle.battery.open_circuit_voltage_v(&battery));
+        let slot = |name: &str| plant.input_index(name);
+        let wiring = Wiring {
+            torque_ref: slot("motor.torque_ref_nm")?,
+            throttle: slot("motor.throttle")?,
+            brake: slot("motor.brake")?,
+            torque_max: slot("motor.torque_max_nm")?,
+            torque_min: slot("motor.torque_min_nm")?,
+            bus_power_max: slot("motor.bus_power_discharge_max_w")?,
+            bus_power_min: slot("motor.bus_power_charge_max_w")?,
+            grade: slot("vehicle.grade_rad")?,
+            friction_brake: slot("vehicle.friction_brake_torque_nm")?,
+        };
+        let initial_stored_j = plant.drives_stored_energy_j();
         let mut stats = RunStats { min_voltage_v: f64::INFINITY, ..RunStats::default() };
         if battery.soc <= vehicle.battery.soc_min() {
             stats.soc_min_reached_s = Some(0.0);
             stats.soc_min_reached_distance_m = Some(0.0);
         }
-        Ok(Self {
-            drive,
+        let mut sim = Self {
+            plant,
+            wiring,
             driver_state: parts.driver.initial_state(0.0),
             driver: parts.driver,
             vcu: parts.vcu,
-            x,
-            time_s: 0.0,
-            drive_state: DriveControlState::default(),
             pedals: DriverOutput::default(),
             request: TorqueRequest::default(),
             torque_limits_nm: (0.0, 0.0),
-            bus_power_limits_w: (0.0, 0.0),
             control_elapsed_s: f64::INFINITY,
-            bus_voltage_v: ocv,
             stats,
             dyn_stats: DynamicStats::default(),
             initial_soc: battery.soc,
@@ -191,9 +193,25 @@ impl Dynamic {
             initial_stored_j,
             record: StepRecord::default(),
             last: LastStep::default(),
-            adaptive: None,
+            scratch: Eval::default(),
             vehicle,
-        })
+        };
+        // The limits the drive starts with, until the VCU's first update.
+        sim.set(sim.wiring.torque_max, 0.0);
+        sim.set(sim.wiring.torque_min, 0.0);
+        sim.set(sim.wiring.bus_power_max, 0.0);
+        sim.set(sim.wiring.bus_power_min, 0.0);
+        Ok(sim)
+    }
+
+    /// Sets a plant input the controllers own (always a finite number here).
+    #[inline]
+    fn set(&mut self, slot: usize, value: f64) {
+        // The controllers' outputs are finite by construction; a NaN would be a bug upstream,
+        // and the plant refuses it rather than integrating it.
+        if let Err(e) = self.plant.set_input_at(slot, value) {
+            debug_assert!(false, "{e}");
+        }
     }
 
     /// The vehicle.
@@ -201,9 +219,14 @@ impl Dynamic {
         &self.vehicle
     }
 
+    /// The plant (state, outputs by name, ledger).
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
     /// The largest step the drive's electrical states allow with the fixed-step RK4, s.
     pub fn recommended_dt_s(&self) -> f64 {
-        self.drive.recommended_dt_s()
+        self.plant.drive(0).recommended_dt_s()
     }
 
     /// The driver's look-ahead, s: [`Self::step`] wants the reference this far ahead too.
@@ -213,17 +236,17 @@ impl Dynamic {
 
     /// Time, s.
     pub fn time_s(&self) -> f64 {
-        self.time_s
+        self.plant.time_s()
     }
 
     /// Vehicle speed, m/s.
     pub fn speed_mps(&self) -> f64 {
-        self.x[SPEED]
+        self.plant.node_speed(0)
     }
 
     /// State of charge.
     pub fn soc(&self) -> f64 {
-        self.x[BATTERY]
+        self.plant.soc()
     }
 
     /// Statistics so far.
@@ -233,8 +256,7 @@ impl Dynamic {
 
     /// Sets time and speed before the first step (a cycle that starts moving).
     pub fn reset_motion(&mut self, time_s: f64, speed_mps: f64) {
-        self.time_s = time_s;
-        self.x[SPEED] = speed_mps;
+        self.plant.set_initial_motion(time_s, 0, speed_mps);
         self.initial_speed_mps = speed_mps;
         self.driver_state = self.driver.initial_state(speed_mps);
     }
@@ -251,13 +273,14 @@ impl Dynamic {
         v_ref_end: f64,
         grade_rad: f64,
         dt_s: f64,
-    ) -> &StepRecord {
-        self.advance(v_ref, || v_preview, v_ref_end, grade_rad, dt_s);
-        self.finish_record()
+    ) -> Result<&StepRecord, PlantError> {
+        self.advance(v_ref, || v_preview, v_ref_end, grade_rad, dt_s)?;
+        Ok(self.finish_record())
     }
 
     /// The driver, the VCU and the limits they see, when due (every [`VEHICLE_CONTROL_PERIOD_S`],
-    /// or every step when the step is longer): updates the held pedals, torque request and limits.
+    /// or every step when the step is longer): updates the plant's held pedals, torque request,
+    /// friction-brake torque and the drive's limits.
     fn vehicle_control(
         &mut self,
         v_ref: f64,
@@ -274,18 +297,17 @@ impl Dynamic {
         let hold_s = if first { dt_s } else { self.control_elapsed_s };
         self.control_elapsed_s = 0.0;
         let veh = &self.vehicle;
-        let v = self.x[SPEED];
+        let v = self.plant.node_speed(0);
         let r = veh.body.wheel_radius_m;
         let n = veh.driveline.gear_ratio;
-        let w = v * n / r;
-        let soc = self.x[BATTERY];
-        let (t_max, t_min) = self.drive.torque_limits_nm(w, self.bus_voltage_v);
+        let soc = self.plant.soc();
+        let (t_max, t_min) = self.plant.drive_envelope_nm(0);
 
         // Driver.
         let rl = veh.road_load.forces(v_ref, grade_rad).total_n();
         let rl_up = veh.road_load.forces(v_ref + 0.1, grade_rad).total_n();
         let inputs = DriverInputs {
-            time_s: self.time_s,
+            time_s: self.plant.time_s(),
             speed_mps: v,
             reference_mps: v_ref,
             preview_reference_mps: v_preview(),
@@ -310,18 +332,17 @@ impl Dynamic {
 
         // What the battery can deliver and take now; a small margin keeps it off its limit as the
         // state moves until the next update.
-        let (max_dis, max_chg) = match &veh.store {
-            Some(st) => {
-                let s = StoreState::read(&self.x[BATTERY..BATTERY + 3]);
-                (st.max_discharge_power_w(&s).0, st.max_charge_power_w(&s))
-            }
-            None => {
-                let pack = veh.battery.state_at_soc(soc);
-                (veh.battery.max_discharge_power_w(&pack), veh.battery.max_charge_power_w(&pack))
-            }
-        };
-        self.bus_power_limits_w =
-            (((max_dis - aux_w) * 0.999).max(0.0), ((max_chg + aux_w) * 0.999).max(0.0));
+        let (max_dis, max_chg) = self.plant.store_power_limits_w();
+        let w = self.wiring;
+        let req = self.request;
+        self.set(w.torque_ref, req.motor_torque_nm);
+        self.set(w.friction_brake, req.friction_brake_torque_nm);
+        self.set(w.throttle, pedals.throttle);
+        self.set(w.brake, pedals.brake);
+        self.set(w.torque_max, t_max);
+        self.set(w.torque_min, t_min);
+        self.set(w.bus_power_max, ((max_dis - aux_w) * 0.999).max(0.0));
+        self.set(w.bus_power_min, ((max_chg + aux_w) * 0.999).max(0.0));
     }
 
     /// As [`Self::step`] without building the record (the hot loop between recorded samples).
@@ -332,93 +353,39 @@ impl Dynamic {
         v_ref_end: f64,
         grade_rad: f64,
         dt_s: f64,
-    ) {
-        let aux = self.vehicle.auxiliaries.power_w(self.time_s + 0.5 * dt_s);
+    ) -> Result<(), PlantError> {
+        let aux = self.plant.auxiliary_power_w(self.plant.time_s() + 0.5 * dt_s);
         self.vehicle_control(v_ref, v_preview, grade_rad, aux, dt_s);
-        let veh = &self.vehicle;
-        let v = self.x[SPEED];
-        let w = v * veh.driveline.gear_ratio / veh.body.wheel_radius_m;
-        let soc = self.x[BATTERY];
+        self.set(self.wiring.grade, grade_rad);
         let (t_max, _) = self.torque_limits_nm;
         let pedals = self.pedals;
         let req = self.request;
+        let v0 = self.plant.node_speed(0);
+        let soc0 = self.plant.soc();
 
-        // Drive control (every step: the current loops).
-        let xd = [self.x[DRIVE], self.x[DRIVE + 1]];
-        let (cs, cmd) = self.drive.control(
-            &self.drive_state,
-            &xd,
-            &drive::DriveRequest {
-                torque_nm: req.motor_torque_nm,
-                throttle: pedals.throttle,
-                brake: pedals.brake,
-            },
-            w,
-            self.bus_voltage_v,
-            self.torque_limits_nm,
-            self.bus_power_limits_w,
-            dt_s,
-        );
-        self.drive_state = cs;
-        let mut held = Held {
-            cmd,
-            friction_brake_torque_nm: req.friction_brake_torque_nm,
-            auxiliary_w: aux,
-            grade_rad,
-            ..Held::default()
-        };
-        held.sample_pack(veh, soc);
-
-        // Plant.
-        let x0 = self.x;
-        // Statistics and the bus voltage for the next control step come from the step's first
-        // stage (with this step's commands); the end state is evaluated only when recorded.
-        let start: Instant = match &mut self.adaptive {
-            None => rk4_step(veh, &self.drive, &held, &mut self.x, dt_s),
-            Some(solver) => {
-                let mut d0 = [0.0; N];
-                let start = rhs(veh, &self.drive, &held, &self.x, &mut d0);
-                let drive = &self.drive;
-                let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| {
-                    if let (Ok(y), Ok(dy)) = (<&[f64; N]>::try_from(y), <&mut [f64; N]>::try_from(dy)) {
-                        rhs(veh, drive, &held, y, dy);
-                    }
-                };
-                let t0 = self.time_s;
-                // On a solver failure the state holds the last accepted point; the run goes on
-                // (the audit shows any loss of accuracy).
-                let _ = match solver {
-                    Adaptive::Dopri5(s) => {
-                        crate::sim::integrate::Integrator::integrate(s, &mut f, t0, t0 + dt_s, &mut self.x)
-                    }
-                    Adaptive::Rodas4(s) => {
-                        crate::sim::integrate::Integrator::integrate(s, &mut f, t0, t0 + dt_s, &mut self.x)
-                    }
-                };
-                if self.x[SPEED] < 0.0 {
-                    self.x[SPEED] = 0.0;
-                }
-                start
-            }
-        };
-        self.time_s += dt_s;
+        // The plant: the drive's controller, then one integration step.
+        self.plant.step(dt_s)?;
         self.control_elapsed_s += dt_s;
-        self.bus_voltage_v = start.battery_voltage_v;
-        let end = &start;
+        let cmd = self.plant.held().cmd[0];
+        // Statistics come from the step's first stage (with this step's commands); the end state
+        // is evaluated only when recorded.
+        let start = self.plant.step_start();
+        let v1 = self.plant.node_speed(0);
+        let soc1 = self.plant.soc();
+        let time_s = self.plant.time_s();
 
-        // Statistics.
         let st = &mut self.stats;
-        let d_dist = 0.5 * (x0[SPEED] + self.x[SPEED]) * dt_s;
+        let d_dist = 0.5 * (v0 + v1) * dt_s;
         st.duration_s += dt_s;
         st.distance_m += d_dist;
-        let err = self.x[SPEED] - v_ref_end;
+        let err = v1 - v_ref_end;
         self.dyn_stats.speed_error_sq_s += err * err * dt_s;
         if err.abs() > DYNAMIC_TRACE_TOLERANCE_MPS {
             st.trace_miss_s += dt_s;
         }
         st.trace_miss_max_mps = st.trace_miss_max_mps.max(err.abs());
         let mut limits = Limits::default();
-        if end.battery_limited {
+        if start.bus.limited {
             limits |= Limits::BATTERY;
             st.battery_limited_s += dt_s;
         }
@@ -431,124 +398,121 @@ impl Dynamic {
         if !req.regen_allowed && pedals.brake > 0.0 {
             limits |= Limits::REGEN_INHIBITED;
         }
-        if end.held && pedals.throttle > 0.0 {
+        if start.vehicle.held && pedals.throttle > 0.0 {
             limits |= Limits::BREAKAWAY;
         }
-        let i = end.battery_current_a;
-        let p = i * end.battery_voltage_v;
+        let i = start.bus.current_a;
+        let p = i * start.bus.voltage_v;
         st.peak_discharge_current_a = st.peak_discharge_current_a.max(i);
         st.peak_charge_current_a = st.peak_charge_current_a.max(-i);
         st.peak_discharge_power_w = st.peak_discharge_power_w.max(p);
         st.peak_charge_power_w = st.peak_charge_power_w.max(-p);
-        let shaft_w = end.drive.shaft_torque_nm * end.motor_speed_radps;
+        let shaft_w = start.drive[0].shaft_torque_nm * start.shaft_speed_radps[0];
         st.peak_motor_power_w = st.peak_motor_power_w.max(shaft_w);
-        st.peak_motor_torque_nm = st.peak_motor_torque_nm.max(end.drive.shaft_torque_nm.abs());
-        st.min_voltage_v = st.min_voltage_v.min(end.battery_voltage_v);
-        let soc_min = veh.battery.soc_min();
-        if st.soc_min_reached_s.is_none() && self.x[BATTERY] <= soc_min {
-            let f = if x0[BATTERY] > self.x[BATTERY] {
-                ((x0[BATTERY] - soc_min) / (x0[BATTERY] - self.x[BATTERY])).clamp(0.0, 1.0)
-            } else {
-                1.0
-            };
-            st.soc_min_reached_s = Some(self.time_s + (f - 1.0) * dt_s);
+        st.peak_motor_torque_nm = st.peak_motor_torque_nm.max(start.drive[0].shaft_torque_nm.abs());
+        st.min_voltage_v = st.min_voltage_v.min(start.bus.voltage_v);
+        let soc_min = self.vehicle.battery.soc_min();
+        if st.soc_min_reached_s.is_none() && soc1 <= soc_min {
+            let f = if soc0 > soc1 { ((soc0 - soc_min) / (soc0 - soc1)).clamp(0.0, 1.0) } else { 1.0 };
+            st.soc_min_reached_s = Some(time_s + (f - 1.0) * dt_s);
             st.soc_min_reached_distance_m = Some(st.distance_m + (f - 1.0) * d_dist);
         }
 
-        self.last = LastStep { held, limits, pedals, v_ref_end, grade_rad, dt_s };
+        self.last = LastStep { limits, pedals, v_ref_end, grade_rad, dt_s };
+        Ok(())
     }
 
     /// The record of the step just taken, with the algebraic values at its end.
     fn finish_record(&mut self) -> &StepRecord {
+        let LastStep { limits, pedals, v_ref_end, grade_rad, dt_s } = self.last;
+        let mut end = self.scratch;
+        self.plant.evaluate_into(&mut end);
         let veh = &self.vehicle;
-        let LastStep { mut held, limits, pedals, v_ref_end, grade_rad, dt_s } = self.last;
-        held.sample_pack(veh, self.x[BATTERY]);
-        let cmd = held.cmd;
-        let mut scratch = [0.0; N];
-        let end: Instant = rhs(veh, &self.drive, &held, &self.x, &mut scratch);
+        let cmd = self.plant.held().cmd[0];
         let r = veh.body.wheel_radius_m;
         let st = &self.stats;
-        let i = end.battery_current_a;
-        let p = i * end.battery_voltage_v;
-        let shaft_w = end.drive.shaft_torque_nm * end.motor_speed_radps;
-        let rec = &mut self.record;
-        let v_end = self.x[SPEED];
-        let f_total = end.powertrain_force_n + end.brake_force_n;
-        *rec = StepRecord {
-            time_s: self.time_s,
+        let de = &end.drive[0];
+        let i = end.bus.current_a;
+        let p = i * end.bus.voltage_v;
+        let w = end.shaft_speed_radps[0];
+        let shaft_w = de.shaft_torque_nm * w;
+        let v_end = self.plant.node_speed(0);
+        let acc = end.node_acceleration[0];
+        let ve = &end.vehicle;
+        let f_total = ve.powertrain_force_n + ve.brake_force_n;
+        self.record = StepRecord {
+            time_s: self.plant.time_s(),
             dt_s,
             speed_ref_mps: v_ref_end,
             speed_mps: v_end,
             mean_speed_mps: v_end,
-            acceleration_mps2: end.acceleration_mps2,
+            acceleration_mps2: acc,
             distance_m: st.distance_m,
             grade_rad,
-            forces: end.forces,
-            force_inertia_n: veh.body.equivalent_mass_kg * end.acceleration_mps2,
+            forces: ve.forces,
+            force_inertia_n: veh.body.equivalent_mass_kg * acc,
             force_wheel_n: f_total,
-            force_friction_brake_n: end.brake_force_n,
-            wheel_torque_nm: end.powertrain_force_n * r,
+            force_friction_brake_n: ve.brake_force_n,
+            wheel_torque_nm: ve.powertrain_force_n * r,
             wheel_speed_radps: v_end / r,
-            motor_torque_nm: end.drive.shaft_torque_nm,
-            motor_speed_radps: end.motor_speed_radps,
+            motor_torque_nm: de.shaft_torque_nm,
+            motor_speed_radps: w,
             power_wheel_w: f_total * v_end,
-            power_wheel_powertrain_w: end.powertrain_force_n * v_end,
+            power_wheel_powertrain_w: ve.powertrain_force_n * v_end,
             power_motor_shaft_w: shaft_w,
-            power_motor_electrical_w: end.drive.electrical_power_w,
-            power_dc_bus_w: end.drive.dc_power_w,
-            power_auxiliary_w: end.auxiliary_w,
+            power_motor_electrical_w: de.electrical_power_w,
+            power_dc_bus_w: de.dc_power_w,
+            power_auxiliary_w: end.bus.auxiliary_w,
             power_battery_w: p,
-            power_battery_internal_w: end.battery_source_v * i,
-            power_battery_loss_w: (end.battery_source_v - end.battery_voltage_v) * i,
-            power_friction_brake_w: -end.brake_force_n * v_end,
+            power_battery_internal_w: end.bus.source_v * i,
+            power_battery_loss_w: (end.bus.source_v - end.bus.voltage_v) * i,
+            power_friction_brake_w: -ve.brake_force_n * v_end,
             battery_current_a: i,
-            battery_voltage_v: end.battery_voltage_v,
-            battery_ocv_v: end.battery_source_v,
-            soc: self.x[BATTERY],
+            battery_voltage_v: end.bus.voltage_v,
+            battery_ocv_v: end.bus.source_v,
+            soc: self.plant.soc(),
             limits,
             throttle: pedals.throttle,
             brake: pedals.brake,
-            winding_current_1_a: end.drive.current_a[0],
-            winding_current_2_a: end.drive.current_a[1],
+            winding_current_1_a: de.current_a[0],
+            winding_current_2_a: de.current_a[1],
             duty_1: cmd.duty[0],
             duty_2: cmd.duty[1],
         };
+        self.scratch = end;
         &self.record
     }
 
     /// The record of the current state (row 0 of a time series).
     pub fn initial_record(&self, v_ref: f64, grade_rad: f64) -> StepRecord {
         StepRecord {
-            time_s: self.time_s,
+            time_s: self.plant.time_s(),
             speed_ref_mps: v_ref,
-            speed_mps: self.x[SPEED],
-            mean_speed_mps: self.x[SPEED],
+            speed_mps: self.plant.node_speed(0),
+            mean_speed_mps: self.plant.node_speed(0),
             grade_rad,
-            soc: self.x[BATTERY],
-            battery_voltage_v: self.bus_voltage_v,
-            battery_ocv_v: self.bus_voltage_v,
+            soc: self.plant.soc(),
+            battery_voltage_v: self.plant.bus_voltage_v(),
+            battery_ocv_v: self.plant.bus_voltage_v(),
             ..StepRecord::default()
         }
     }
 
-    /// Chooses the integrator (the fixed-step RK4 unless set).
-    pub fn set_solver(&mut self, solver: Solver, dt_s: f64) {
-        use crate::sim::integrate::{AdaptiveOptions, Dopri5, Rodas4};
-        let opts = |rtol: f64| {
-            AdaptiveOptions::new(rtol, rtol * 1e-3)
-                .and_then(|o| o.with_max_step(dt_s))
-                .and_then(|o| o.with_initial_step(dt_s))
-        };
-        self.adaptive = match solver {
-            Solver::Rk4 => None,
-            Solver::Dopri5 { rtol } => opts(rtol).ok().map(|o| Adaptive::Dopri5(Dopri5::new(N, o))),
-            Solver::Rodas4 { rtol } => opts(rtol).ok().map(|o| Adaptive::Rodas4(Rodas4::new(N, o))),
-        };
+    /// Chooses the integrator (the fixed-step RK4 unless set); an adaptive one takes steps of at
+    /// most `dt_s` inside each control step.
+    pub fn set_solver(&mut self, solver: Solver, dt_s: f64) -> Result<(), PlantError> {
+        self.plant.set_solver(solver, dt_s)
     }
 
-    /// Runs a whole cycle at `opts.dt_s`, recording every `opts.sample_s`.
-    pub fn run<R: Recorder>(&mut self, cycle: &DriveCycle, opts: &DynamicOptions, recorder: &mut R) {
-        self.set_solver(opts.solver, opts.dt_s);
+    /// Runs a whole cycle at `opts.dt_s`, recording every `opts.sample_s`. A solver failure or a
+    /// state that leaves the numbers stops the run with the error (the record so far stays).
+    pub fn run<R: Recorder>(
+        &mut self,
+        cycle: &DriveCycle,
+        opts: &DynamicOptions,
+        recorder: &mut R,
+    ) -> Result<(), PlantError> {
+        self.set_solver(opts.solver, opts.dt_s)?;
         let t = cycle.time_s();
         let (t0, t_end) = (t[0], t[t.len() - 1]);
         // The reference as functions of time (the cycle was validated).
@@ -570,34 +534,35 @@ impl Dynamic {
             let now = t0 + k as f64 * dt;
             let next = if k + 1 == steps { t_end } else { t0 + (k + 1) as f64 * dt };
             let v_next = speed.at(next);
-            self.advance(v_now, || preview_speed.at(now + preview), v_next, grade.at(now), next - now);
+            self.advance(v_now, || preview_speed.at(now + preview), v_next, grade.at(now), next - now)?;
             v_now = v_next;
             if (k + 1) % every == 0 || k + 1 == steps {
                 recorder.record(self.finish_record());
             }
         }
+        Ok(())
     }
 
     /// The energy ledger so far.
     pub fn ledger(&self) -> EnergyLedger {
-        let e = |k: Energy| self.x[energy(k)];
+        let e = |c: Channel| self.plant.channel_j(c);
         EnergyLedger {
-            battery_internal_j: e(Energy::BatteryInternal),
-            battery_internal_discharge_j: e(Energy::BatteryInternalDischarge),
-            battery_discharge_j: e(Energy::BatteryDischarge),
-            battery_regen_j: e(Energy::BatteryRegen),
-            battery_loss_j: e(Energy::BatteryLoss),
-            auxiliary_j: e(Energy::Auxiliary),
-            converter_loss_j: e(Energy::ConverterLoss),
-            motor_loss_j: e(Energy::MotorLoss),
-            driveline_loss_j: e(Energy::DrivelineLoss),
-            friction_brake_j: e(Energy::FrictionBrake),
-            rolling_j: e(Energy::Rolling),
-            aero_j: e(Energy::Aero),
-            grade_j: e(Energy::Grade),
-            wheel_positive_j: e(Energy::WheelPositive),
-            wheel_braking_j: e(Energy::WheelBraking),
-            motor_regen_j: e(Energy::MotorRegen),
+            battery_internal_j: e(Channel::StoreInternal),
+            battery_internal_discharge_j: e(Channel::StoreInternalDischarge),
+            battery_discharge_j: e(Channel::StoreDischarge),
+            battery_regen_j: e(Channel::StoreRegen),
+            battery_loss_j: e(Channel::StoreLoss),
+            auxiliary_j: e(Channel::Auxiliary),
+            converter_loss_j: e(Channel::ConverterLoss),
+            motor_loss_j: e(Channel::MotorLoss),
+            driveline_loss_j: e(Channel::DrivelineLoss),
+            friction_brake_j: e(Channel::FrictionBrake),
+            rolling_j: e(Channel::Rolling),
+            aero_j: e(Channel::Aero),
+            grade_j: e(Channel::Grade),
+            wheel_positive_j: e(Channel::WheelPositive),
+            wheel_braking_j: e(Channel::WheelBraking),
+            motor_regen_j: e(Channel::MotorRegen),
         }
     }
 
@@ -605,10 +570,10 @@ impl Dynamic {
     pub fn summary(&self, cycle: &DriveCycle) -> Summary {
         let ledger = self.ledger();
         let m_e = self.vehicle.body.equivalent_mass_kg;
-        let v = self.x[SPEED];
+        let v = self.plant.node_speed(0);
         let kinetic = 0.5 * m_e * (v * v - self.initial_speed_mps * self.initial_speed_mps);
-        let stored = self.drive.stored_energy_j(&[self.x[DRIVE], self.x[DRIVE + 1]]) - self.initial_stored_j
-            + self.x[energy(Energy::BatteryStored)];
+        let stored = self.plant.drives_stored_energy_j() - self.initial_stored_j
+            + self.plant.channel_j(Channel::StoreStored);
         let mut s = Summary::from_parts(&RunTotals {
             mode: "dynamic",
             vehicle: &self.vehicle.name,
@@ -617,7 +582,7 @@ impl Dynamic {
             audit: ledger.audit(kinetic, stored),
             stats: &self.stats,
             soc_initial: self.initial_soc,
-            soc_final: self.x[BATTERY],
+            soc_final: self.plant.soc(),
             range: None,
         });
         let d = self.stats.duration_s;

@@ -320,6 +320,9 @@ pub fn evaluate_on_bus(
         motor_loss_w: p.losses_w(),
         electrical_power_w: p.electrical_input_w,
         current_a: xc,
+        electromagnetic_torque_nm: o.electromagnetic_torque_nm,
+        friction_torque_nm: o.friction_torque_nm,
+        terminal_voltage_v: [va, vf],
     };
     (eval, b)
 }

@@ -21,6 +21,7 @@
 
 pub mod dc;
 pub mod pmsm;
+pub mod terminals;
 
 use crate::control::pi::PiState;
 use crate::machines::dc::DcMachine;
@@ -38,6 +39,8 @@ pub struct DriveRequest {
     pub throttle: f64,
     /// The driver's brake, fraction in [0, 1].
     pub brake: f64,
+    /// Prescribed terminal voltages, V ([`Drive::Terminals`] only).
+    pub voltage_v: [f64; 2],
 }
 
 /// Commands the drive's controller holds over one step.
@@ -130,6 +133,13 @@ pub struct DriveEval {
     pub electrical_power_w: f64,
     /// Winding currents, A (first, second; 0 where not modelled).
     pub current_a: [f64; 2],
+    /// Electromagnetic torque, N·m (a map machine: its shaft torque).
+    pub electromagnetic_torque_nm: f64,
+    /// Friction (and iron-loss drag) torque inside the machine, opposing positive speed, N·m.
+    pub friction_torque_nm: f64,
+    /// Winding terminal voltages, V (DC: armature or series winding, field; PMSM: d, q; 0 where
+    /// not modelled).
+    pub terminal_voltage_v: [f64; 2],
 }
 
 /// An electric drive of the dynamic mode.
@@ -156,6 +166,9 @@ pub enum Drive {
         /// Both choppers are lossless (checked once here, not at every evaluation).
         ideal_choppers: bool,
     },
+    /// A machine fed at its terminals by prescribed voltages (a test bench's laboratory supplies):
+    /// no converter, no controller; the commands' `voltage_v` are the winding voltages.
+    Terminals(Box<terminals::TerminalMachine>),
     /// PMSM + averaged inverter + field-oriented current control.
     Pmsm {
         /// Machine, controller limits, inverter and envelope.
@@ -359,6 +372,8 @@ impl Drive {
             Drive::Pmsm { q, .. } => {
                 (q.max_motoring_torque_nm(speed_radps), -q.max_regen_torque_nm(speed_radps))
             }
+            // The supplies set the torque; there is no envelope to hold.
+            Drive::Terminals(_) => (f64::INFINITY, f64::NEG_INFINITY),
         }
     }
 
@@ -407,6 +422,9 @@ impl Drive {
                 dc_power_limits_w,
                 dt_s,
             ),
+            Drive::Terminals(_) => {
+                (*s, DriveCommand { voltage_v: req.voltage_v, bus_voltage_v, ..DriveCommand::default() })
+            }
         }
     }
 
@@ -421,6 +439,7 @@ impl Drive {
                 BusDemand::Current(dc::bus_current_a(armature_chopper, field_chopper, converter, x, cmd))
             }
             Drive::Pmsm { q, converter, .. } => BusDemand::Power(pmsm::dc_power_w(q, converter, x, cmd)),
+            Drive::Terminals(m) => BusDemand::Power(m.evaluate(x, cmd.voltage_v, speed_radps).dc_power_w),
         }
     }
 
@@ -470,6 +489,7 @@ impl Drive {
                 self.evaluate_on_bus(x, cmd, speed_radps, fixed).0
             }
             Drive::Pmsm { q, converter, .. } => pmsm::evaluate(q, converter, x, cmd, speed_radps),
+            Drive::Terminals(m) => m.evaluate(x, cmd.voltage_v, speed_radps),
             Drive::Map { machine, converter } => {
                 let t = cmd.torque_nm;
                 let p_e = machine.electrical_power_w(speed_radps, t);
@@ -482,6 +502,9 @@ impl Drive {
                     motor_loss_w: p_e - t * speed_radps,
                     electrical_power_w: p_e,
                     current_a: [0.0; 2],
+                    electromagnetic_torque_nm: t,
+                    friction_torque_nm: 0.0,
+                    terminal_voltage_v: [0.0; 2],
                 }
             }
         }
@@ -494,6 +517,7 @@ impl Drive {
             Drive::Map { .. } => 0.0,
             Drive::Dc { q, armature_chopper, .. } => dc::stored_energy_j(&q.machine, armature_chopper, x),
             Drive::Pmsm { q, .. } => pmsm::stored_energy_j(&q.machine, x),
+            Drive::Terminals(m) => m.stored_energy_j(x),
         }
     }
 
@@ -504,6 +528,7 @@ impl Drive {
             Drive::Map { .. } => 0.01,
             Drive::Dc { q, .. } => dc::recommended_dt_s(q),
             Drive::Pmsm { q, .. } => pmsm::recommended_dt_s(q),
+            Drive::Terminals(m) => m.recommended_dt_s(),
         }
     }
 

@@ -190,6 +190,9 @@ pub fn evaluate(
         motor_loss_w: pw.copper_loss_w + pw.iron_loss_w + pw.friction_loss_w + p_inv,
         electrical_power_w: p_e,
         current_a: *x,
+        electromagnetic_torque_nm: o.electromagnetic_torque_nm,
+        friction_torque_nm: o.electromagnetic_torque_nm - o.shaft_torque_nm,
+        terminal_voltage_v: cmd.voltage_v,
     }
 }
 

@@ -1,0 +1,422 @@
+//! The plant's right-hand side `dx/dt = f(x, held inputs)`: every part evaluated once, in the
+//! order the ports need — node speeds, then the drives and the DC bus together, then the
+//! couplings, then each node's balance of torques or forces, then every energy channel.
+//!
+//! Vehicle (004 §2.3, 002 eq. 1–4): `m_e·dv/dt = F_pt − F_b − F_R − F_D − F_G`, with the
+//! powertrain force through the driveline, `F_pt = T·N·η/r_w` motoring and `T·N/(η·r_w)`
+//! generating, and the friction-brake force `F_b = τ_b/r_w` while moving. At standstill the
+//! vehicle stays put until the powertrain force less the brake exceeds the breakaway force
+//! (static friction + grade, 000); it never rolls backwards.
+//!
+//! Shaft (002 eq. 13): `J·dω/dt = Σ T_drive − T_bearing − T_load ∓ T_coupling`. A speed source
+//! takes whatever torque holds its speed: `T_s = −Σ T` on it, its work `T_s·ω` enters the plant.
+//!
+//! DC bus: at a fixed state a Thevenin source `V = a − b·I`; a pack's `a`, `b` are sampled at the
+//! step's start and held over it ([`Held::pack`]), a dynamic store's come from its states. A power
+//! demand gives `I = 2P/(a + √(a² − 4bP))` (limited at the pack's limits, as the quasi-static
+//! mode); chopper current demands `I_dc` with power demands and auxiliaries `P` give
+//! `V = ((a − b·I_dc) + √((a − b·I_dc)² − 4b·P))/2`.
+
+use super::parts::{BusPart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, Store};
+use super::{Parts, StoreSample};
+use crate::battery::dynamic::StoreState;
+use crate::battery::{BatteryLimit, PackState, PowerSolution};
+use crate::drive::{BusDemand, BusState, DriveCommand, DriveEval};
+use crate::vehicle::RoadForces;
+
+/// Inputs held constant over one integration step (zero-order hold of the controllers and of
+/// the named inputs).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Held {
+    /// Each drive's commands.
+    pub cmd: [DriveCommand; MAX_DRIVES],
+    /// Auxiliary power on the bus, W.
+    pub auxiliary_w: f64,
+    /// The pack's state and Thevenin source `(a, b)` at the step's start (a [`Store::Pack`]).
+    pub pack: StoreSample,
+    /// Vehicle: grade, rad.
+    pub grade_rad: f64,
+    /// Vehicle: friction-brake torque at the wheels, N·m (≥ 0).
+    pub friction_brake_torque_nm: f64,
+    /// Per node: the load-torque input (shafts) or the imposed speed (speed sources).
+    pub node_input: [f64; MAX_NODES],
+}
+
+/// The vehicle node's forces at an instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct VehicleEval {
+    /// Road-load forces, N.
+    pub forces: RoadForces,
+    /// Powertrain force at the wheels, N.
+    pub powertrain_force_n: f64,
+    /// Friction-brake force (≤ 0), N.
+    pub brake_force_n: f64,
+    /// Held at standstill.
+    pub held: bool,
+}
+
+/// A shaft or speed source's torques at an instant, N·m.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ShaftEval {
+    /// Bearing friction (opposing positive speed).
+    pub friction_torque_nm: f64,
+    /// Load torque, input + law (opposing positive speed).
+    pub load_torque_nm: f64,
+    /// The torque a speed source applies to hold its speed.
+    pub source_torque_nm: f64,
+}
+
+/// The DC bus at an instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BusEval {
+    /// Store current, A (discharge positive).
+    pub current_a: f64,
+    /// Bus voltage, V.
+    pub voltage_v: f64,
+    /// The store's source voltage `a`, V.
+    pub source_v: f64,
+    /// Auxiliary power served, W.
+    pub auxiliary_w: f64,
+    /// A store limit was hit.
+    pub limited: bool,
+}
+
+/// Everything the right-hand side computes on the way (outputs and statistics read it).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Eval {
+    /// Node speeds (m/s for a vehicle, rad/s otherwise).
+    pub node_speed: [f64; MAX_NODES],
+    /// Node accelerations.
+    pub node_acceleration: [f64; MAX_NODES],
+    /// Each drive's shaft speed, rad/s.
+    pub shaft_speed_radps: [f64; MAX_DRIVES],
+    /// Each drive.
+    pub drive: [DriveEval; MAX_DRIVES],
+    /// The bus.
+    pub bus: BusEval,
+    /// The vehicle node (if any).
+    pub vehicle: VehicleEval,
+    /// Shafts and speed sources.
+    pub shaft: [ShaftEval; MAX_NODES],
+    /// Torque each coupling passes from `a` to `b`, N·m.
+    pub coupling_torque_nm: [f64; MAX_COUPLINGS],
+}
+
+/// The store's Thevenin source `(a, b)` at the present states.
+#[inline(always)]
+fn thevenin(bus: &BusPart, h: &Held, ss: &StoreState) -> (f64, f64) {
+    match &bus.store {
+        Store::Dynamic(st) => {
+            let a = st.terminal_voltage_v(ss, 0.0);
+            (a, a - st.terminal_voltage_v(ss, 1.0))
+        }
+        Store::Pack(_) => h.pack.thevenin_v_ohm,
+        Store::Ideal { voltage_v, resistance_ohm } => (*voltage_v, *resistance_ohm),
+    }
+}
+
+/// An ideal source's answer to a power demand: `I = 2P/(a + √(a² − 4bP))`, limited at its
+/// maximum power point `a²/4b`.
+#[inline]
+fn ideal_power(a: f64, b: f64, power_w: f64) -> PowerSolution {
+    let disc = a * a - 4.0 * b * power_w;
+    let (i, limit) = if disc >= 0.0 {
+        (2.0 * power_w / (a + disc.sqrt()), None)
+    } else {
+        (a / (2.0 * b), Some(BatteryLimit::MaxPower))
+    };
+    let v = a - b * i;
+    PowerSolution {
+        current_a: i,
+        voltage_v: v,
+        power_w: v * i,
+        open_circuit_voltage_v: a,
+        loss_w: (a - v) * i,
+        limit,
+    }
+}
+
+/// The bus for a demand, as the store and the auxiliaries settle it.
+#[inline(always)]
+fn settle(bus: &BusPart, h: &Held, ss: &StoreState, ab: (f64, f64), demand: BusDemand) -> BusState {
+    let (a, b) = ab;
+    match demand {
+        BusDemand::Power(p_dc) => {
+            let sol = match &bus.store {
+                Store::Dynamic(st) => st.solve_power(ss, p_dc + h.auxiliary_w),
+                Store::Pack(p) => p.solve_power(&h.pack.pack, p_dc + h.auxiliary_w),
+                Store::Ideal { .. } => ideal_power(a, b, p_dc + h.auxiliary_w),
+            };
+            BusState {
+                battery_current_a: sol.current_a,
+                voltage_v: sol.voltage_v,
+                auxiliary_w: h.auxiliary_w.min((sol.power_w - p_dc).max(0.0)),
+                limited: sol.limit.is_some() && !matches!(sol.limit, Some(BatteryLimit::InvalidDemand)),
+            }
+        }
+        BusDemand::Current(i_dc) => current_demand(a, b, i_dc, h.auxiliary_w),
+    }
+}
+
+/// The bus for a current demand `i_dc` beside a power `p_w` (auxiliaries, power-demanding drives).
+#[inline(always)]
+fn current_demand(a: f64, b: f64, i_dc: f64, p_w: f64) -> BusState {
+    let e = a - b * i_dc;
+    let disc = e * e - 4.0 * b * p_w;
+    if disc < 0.0 || e <= 0.0 {
+        let v = 0.5 * e.max(0.0);
+        let aux = if v > 0.0 { p_w.min(v * v / b.max(1e-300)) } else { 0.0 };
+        // The bus has collapsed to half the source: the power loads get what is left.
+        BusState {
+            battery_current_a: i_dc + if v > 0.0 { aux / v } else { 0.0 },
+            voltage_v: v,
+            auxiliary_w: aux,
+            limited: true,
+        }
+    } else {
+        let v = 0.5 * (e + disc.sqrt());
+        BusState { battery_current_a: i_dc + p_w / v, voltage_v: v, auxiliary_w: p_w, limited: false }
+    }
+}
+
+/// Evaluates `dx = f(x)` into `dx` and the instant's values into `ev`.
+#[inline(always)]
+pub fn rhs(p: &Parts, h: &Held, x: &[f64], dx: &mut [f64], ev: &mut Eval) {
+    // Node speeds, then each drive's shaft speed through its gear.
+    for (k, n) in p.nodes.iter().enumerate() {
+        ev.node_speed[k] = match &n.kind {
+            NodeKind::Vehicle(_) => x[n.offset].max(0.0),
+            NodeKind::Shaft { .. } => x[n.offset],
+            NodeKind::SpeedSource => h.node_input[k],
+        };
+    }
+    for (k, d) in p.drives.iter().enumerate() {
+        ev.shaft_speed_radps[k] = ev.node_speed[d.node] * d.gear / d.radius;
+    }
+
+    // The drives and the DC bus.
+    if let Some(bus) = &p.bus {
+        let ss = match bus.store {
+            Store::Ideal { .. } => StoreState::default(),
+            _ => StoreState::read(&x[bus.offset..bus.offset + 3]),
+        };
+        let ab = thevenin(bus, h, &ss);
+        let state = if p.single_bus_drive {
+            // One drive: it and the bus are solved together (a chopper's bus current does not
+            // depend on the bus voltage).
+            let d = &p.drives[0];
+            let xd = [x[d.offset], x[d.offset + 1]];
+            let (de, b) = d.drive.evaluate_on_bus(&xd, &h.cmd[0], ev.shaft_speed_radps[0], |demand| {
+                settle(bus, h, &ss, ab, demand)
+            });
+            ev.drive[0] = de;
+            b
+        } else {
+            let (mut i_dc, mut p_dc, mut any_current) = (0.0, 0.0, false);
+            for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| d.on_bus) {
+                let xd = [x[d.offset], x[d.offset + 1]];
+                match d.drive.bus_demand(&xd, &h.cmd[k], ev.shaft_speed_radps[k]) {
+                    BusDemand::Current(i) => {
+                        i_dc += i;
+                        any_current = true;
+                    }
+                    BusDemand::Power(w) => p_dc += w,
+                }
+            }
+            let b = if any_current {
+                let mut b = current_demand(ab.0, ab.1, i_dc, h.auxiliary_w + p_dc);
+                b.auxiliary_w = (b.auxiliary_w - p_dc).max(0.0);
+                b
+            } else {
+                settle(bus, h, &ss, ab, BusDemand::Power(p_dc))
+            };
+            for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| d.on_bus) {
+                let xd = [x[d.offset], x[d.offset + 1]];
+                ev.drive[k] = d.drive.evaluate(&xd, &h.cmd[k], ev.shaft_speed_radps[k], b.voltage_v);
+            }
+            b
+        };
+        let (current, voltage) = (state.battery_current_a, state.voltage_v);
+        ev.bus = BusEval {
+            current_a: current,
+            voltage_v: voltage,
+            source_v: ab.0,
+            auxiliary_w: state.auxiliary_w,
+            limited: state.limited,
+        };
+        // The store's states and energy terms: chemical input, losses, what its capacitances hold.
+        let p_term = voltage * current;
+        let (p_int, p_loss, p_stored) = match &bus.store {
+            Store::Dynamic(st) => {
+                st.derivatives(&ss, current).write(&mut dx[bus.offset..bus.offset + 3]);
+                let pb = st.outputs(&ss, current).power_balance;
+                (
+                    pb.chemical_input_w,
+                    pb.series_loss_w + pb.polarization_loss_w + pb.leakage_loss_w,
+                    pb.electric_stored_rate_w,
+                )
+            }
+            Store::Pack(pack) => {
+                dx[bus.offset] = pack.soc_rate_per_s(current);
+                dx[bus.offset + 1] = 0.0;
+                dx[bus.offset + 2] = 0.0;
+                (ab.0 * current, ab.0 * current - p_term, 0.0)
+            }
+            Store::Ideal { .. } => (ab.0 * current, ab.0 * current - p_term, 0.0),
+        };
+        let e = &mut dx[bus.energy..bus.energy + 7];
+        e[0] = p_int;
+        e[1] = p_int.max(0.0);
+        e[2] = p_loss;
+        e[3] = p_stored;
+        e[4] = p_term.max(0.0);
+        e[5] = (-p_term).max(0.0);
+        e[6] = state.auxiliary_w;
+    }
+    for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| !d.on_bus) {
+        let xd = [x[d.offset], x[d.offset + 1]];
+        ev.drive[k] = d.drive.evaluate(&xd, &h.cmd[k], ev.shaft_speed_radps[k], 0.0);
+    }
+    for (k, d) in p.drives.iter().enumerate() {
+        let de = &ev.drive[k];
+        dx[d.offset] = de.dx[0];
+        dx[d.offset + 1] = de.dx[1];
+        let t = de.shaft_torque_nm;
+        let w = ev.shaft_speed_radps[k];
+        let e = &mut dx[d.energy..d.energy + 3];
+        e[0] = if d.on_bus { de.converter_loss_w } else { de.electrical_power_w };
+        e[1] = de.motor_loss_w;
+        e[2] = (-t * w).max(0.0);
+    }
+
+    // Couplings.
+    for (k, c) in p.couplings.iter().enumerate() {
+        let (wa, wb) = (ev.node_speed[c.a], ev.node_speed[c.b]);
+        ev.coupling_torque_nm[k] = c.coupling.torque_nm(x[c.offset], wa, wb);
+        dx[c.offset] = wa - wb;
+        dx[c.energy] = c.coupling.loss_w(wa, wb);
+    }
+
+    // Each node's balance.
+    for (k, n) in p.nodes.iter().enumerate() {
+        let mut torque = 0.0;
+        for (c, cp) in p.couplings.iter().enumerate() {
+            if cp.a == k {
+                torque -= ev.coupling_torque_nm[c];
+            } else if cp.b == k {
+                torque += ev.coupling_torque_nm[c];
+            }
+        }
+        match &n.kind {
+            NodeKind::Vehicle(veh) => {
+                let v = ev.node_speed[k];
+                let r = veh.body.wheel_radius_m;
+                let n_g = veh.driveline.gear_ratio;
+                let (mut f_pt, mut p_driveline) = (0.0, 0.0);
+                for (j, _) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
+                    let t = ev.drive[j].shaft_torque_nm;
+                    let f = if t >= 0.0 {
+                        t * n_g * veh.driveline.efficiency_motoring / r
+                    } else {
+                        t * n_g / (veh.driveline.efficiency_regen * r)
+                    };
+                    f_pt += f;
+                    p_driveline += t * ev.shaft_speed_radps[j] - f * v;
+                }
+                // A coupling's torque acts at the wheel.
+                f_pt += torque / r;
+                let forces = veh.road_load.forces(v, h.grade_rad);
+                let f_b_cap = h.friction_brake_torque_nm / r;
+                let m_e = veh.body.equivalent_mass_kg;
+                let (acc, f_b, held) = if v <= 0.0 {
+                    let push = f_pt - f_b_cap;
+                    if push > veh.road_load.breakaway_force_n(h.grade_rad) && push > forces.total_n() {
+                        ((push - forces.total_n()) / m_e, -f_b_cap, false)
+                    } else {
+                        (0.0, 0.0, true)
+                    }
+                } else {
+                    ((f_pt - f_b_cap - forces.total_n()) / m_e, -f_b_cap, false)
+                };
+                dx[n.offset] = acc;
+                ev.node_acceleration[k] = acc;
+                ev.vehicle = VehicleEval { forces, powertrain_force_n: f_pt, brake_force_n: f_b, held };
+                let p_wheel = (f_pt + f_b) * v;
+                let e = &mut dx[n.energy..n.energy + 7];
+                e[0] = p_driveline;
+                e[1] = -f_b * v;
+                e[2] = forces.rolling_n * v;
+                e[3] = forces.aero_n * v;
+                e[4] = forces.grade_n * v;
+                e[5] = p_wheel.max(0.0);
+                e[6] = (-p_wheel).max(0.0);
+            }
+            NodeKind::Shaft { shaft, load } => {
+                let w = ev.node_speed[k];
+                for (j, d) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
+                    torque += ev.drive[j].shaft_torque_nm * d.gear;
+                }
+                let t_f = shaft.friction_torque_nm(w);
+                let t_l = h.node_input[k] + load.map_or(0.0, |l| l.torque_nm(w));
+                let acc = (torque - t_f - t_l) / shaft.inertia_kgm2;
+                dx[n.offset] = acc;
+                ev.node_acceleration[k] = acc;
+                ev.shaft[k] =
+                    ShaftEval { friction_torque_nm: t_f, load_torque_nm: t_l, source_torque_nm: 0.0 };
+                dx[n.energy] = t_f * w;
+                dx[n.energy + 1] = t_l * w;
+            }
+            NodeKind::SpeedSource => {
+                let w = ev.node_speed[k];
+                for (j, d) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
+                    torque += ev.drive[j].shaft_torque_nm * d.gear;
+                }
+                ev.node_acceleration[k] = 0.0;
+                ev.shaft[k] = ShaftEval { source_torque_nm: -torque, ..ShaftEval::default() };
+                dx[n.energy] = -torque * w;
+            }
+        }
+    }
+}
+
+/// One classical RK4 step of `dt` with the inputs held; allocation-free (ADR 0006). The stages
+/// form only the first `n_physical` states (the integrated energies feed nothing back). Returns
+/// the values at the start of the step (the first stage), for statistics, in `start`.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn rk4_step(
+    p: &Parts,
+    h: &Held,
+    x: &mut [f64],
+    k: &mut [Vec<f64>; 5],
+    n_physical: usize,
+    dt: f64,
+    start: &mut Eval,
+) {
+    let [k1, k2, k3, k4, y] = k;
+    let mut scratch = Eval::default();
+    y.copy_from_slice(x);
+    rhs(p, h, x, k1, start);
+    for i in 0..n_physical {
+        y[i] = x[i] + 0.5 * dt * k1[i];
+    }
+    rhs(p, h, y, k2, &mut scratch);
+    for i in 0..n_physical {
+        y[i] = x[i] + 0.5 * dt * k2[i];
+    }
+    rhs(p, h, y, k3, &mut scratch);
+    for i in 0..n_physical {
+        y[i] = x[i] + dt * k3[i];
+    }
+    rhs(p, h, y, k4, &mut scratch);
+    for i in 0..x.len() {
+        x[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+    p.clamp_states(x);
+}
+
+/// A pack's sample, held over a step.
+pub(crate) fn sample(pack: &crate::battery::Pack, soc: f64) -> StoreSample {
+    let s: PackState = pack.state_at_soc(soc);
+    StoreSample { pack: s, thevenin_v_ohm: pack.thevenin_v_ohm(&s) }
+}

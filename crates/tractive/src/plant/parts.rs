@@ -1,0 +1,317 @@
+//! The parts a plant is assembled from, and the assembly ([`PlantBuilder`]).
+//!
+//! A part declares its continuous states (the builder gives them offsets in the one state
+//! vector; there are no fixed slots), its energy channels ([`super::energy`]), its named inputs and
+//! its ports:
+//!
+//! | part | states | ports |
+//! |---|---|---|
+//! | [`Store`] on a DC bus (battery, supercapacitor, ideal source) | SOC, RC voltages (none for an ideal source) | DC: current ↔ voltage, shared by the drives on the bus |
+//! | [`DrivePart`]: machine + converter + its own controller | two winding currents | DC (or prescribed terminal voltages) ↔ mechanical: torque ↔ speed on a node |
+//! | [`NodeKind::Vehicle`]: body, road load, brakes, driveline | speed, m/s | longitudinal force ↔ speed; the drives' shafts through the gear `ω = N·v/r` |
+//! | [`NodeKind::Shaft`]: inertia, bearing friction, load torque | speed, rad/s | mechanical torque ↔ speed |
+//! | [`NodeKind::SpeedSource`]: a dynamometer in speed mode | none (speed is an input) | mechanical: imposes speed, returns the torque it takes |
+//! | [`CouplingPart`]: compliant shaft between two nodes | twist, rad | mechanical on both sides |
+//!
+//! Rigid connections merge inertias: a drive on a node adds its rotor to the node's inertia
+//! (the vehicle's equivalent mass already holds the rotor reflected through the gear,
+//! [`crate::vehicle::Body`]); a compliant coupling keeps two nodes apart and adds a twist state.
+
+use super::PlantError;
+use crate::battery::Pack;
+use crate::battery::dynamic::DynamicPack;
+use crate::control::{Pi, PiState};
+use crate::drive::{Drive, DriveCommand, DriveControlState};
+use crate::mechanics::{CompliantCoupling, LoadTorque, Shaft};
+use crate::vehicle::{Auxiliaries, Body, Driveline, RoadLoad};
+
+/// The most drives, nodes and couplings a plant holds (fixed so an evaluation is a plain `Copy`
+/// value on the stack: no allocation per step).
+pub const MAX_DRIVES: usize = 4;
+/// See [`MAX_DRIVES`].
+pub const MAX_NODES: usize = 4;
+/// See [`MAX_DRIVES`].
+pub const MAX_COUPLINGS: usize = 2;
+
+/// What holds the DC bus up.
+#[derive(Debug, Clone)]
+pub enum Store {
+    /// A pack whose only state is SOC (Rint, Shepherd): its Thevenin source is sampled at the
+    /// step's start and held over the step.
+    Pack(Pack),
+    /// A store with states beyond SOC (Thevenin RC, supercapacitor).
+    Dynamic(DynamicPack),
+    /// An ideal laboratory supply `V = V0 − R·I` (no SOC, no limit).
+    Ideal {
+        /// Open-circuit voltage V0, V.
+        voltage_v: f64,
+        /// Internal resistance R, Ω (≥ 0).
+        resistance_ohm: f64,
+    },
+}
+
+/// The DC bus: its store and the auxiliary loads on it.
+#[derive(Debug, Clone)]
+pub struct BusPart {
+    /// Part name (input and output prefix).
+    pub name: String,
+    /// The store.
+    pub store: Store,
+    /// Auxiliary loads, scheduled in time.
+    pub auxiliaries: Auxiliaries,
+    /// Offset of its three states (SOC, RC 1, RC 2); unused for an ideal source.
+    pub(crate) offset: usize,
+    /// Offset of its seven energy channels.
+    pub(crate) energy: usize,
+}
+
+/// How a drive's controller is commanded.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DriveMode {
+    /// Follows the input `torque_ref_nm` (and the pedals, for a pedal-driven controller).
+    Torque,
+    /// A speed loop turns `speed_ref_radps` into the torque reference (a load machine in speed
+    /// mode, 004): PI with anti-windup within the drive's torque envelope.
+    Speed {
+        /// The speed loop (k_p N·m·s/rad, k_i N·m/rad; output limits in N·m).
+        pi: Pi,
+    },
+    /// The inputs are the winding voltages ([`Drive::Terminals`]).
+    Voltage,
+}
+
+/// The input slots a drive reads.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct DriveInputs {
+    pub torque_ref: usize,
+    pub speed_ref: usize,
+    pub voltage: [usize; 2],
+    pub throttle: usize,
+    pub brake: usize,
+    pub torque_max: usize,
+    pub torque_min: usize,
+    pub bus_power_max: usize,
+    pub bus_power_min: usize,
+}
+
+/// A drive placed in a plant: the machine with its converter and its controller, the node that
+/// turns its shaft, and the controller's discrete state.
+#[derive(Debug, Clone)]
+pub struct DrivePart {
+    /// Part name.
+    pub name: String,
+    /// The drive.
+    pub drive: Drive,
+    /// How it is commanded.
+    pub mode: DriveMode,
+    /// The node that turns its shaft.
+    pub(crate) node: usize,
+    /// `ω_shaft = node speed · gear / radius` (a vehicle: N and r_w; a shaft: 1 and 1).
+    pub(crate) gear: f64,
+    pub(crate) radius: f64,
+    /// On the plant's DC bus (else fed at its terminals).
+    pub(crate) on_bus: bool,
+    pub(crate) offset: usize,
+    pub(crate) energy: usize,
+    pub(crate) inputs: DriveInputs,
+    /// The controller's state (current loops, references, filters, thermal budget).
+    pub(crate) control: DriveControlState,
+    /// The speed loop's integrator.
+    pub(crate) speed_loop: PiState,
+    /// The commands held over the present step.
+    pub(crate) cmd: DriveCommand,
+}
+
+/// A vehicle on the road, as a mechanical node.
+#[derive(Debug, Clone)]
+pub struct VehicleBody {
+    /// Masses and wheel.
+    pub body: Body,
+    /// Road load.
+    pub road_load: RoadLoad,
+    /// Gear and its efficiencies.
+    pub driveline: Driveline,
+}
+
+/// What a mechanical node is.
+#[derive(Debug, Clone)]
+pub enum NodeKind {
+    /// A vehicle's longitudinal motion (speed in m/s; it never rolls backwards).
+    Vehicle(Box<VehicleBody>),
+    /// A rigid shaft (speed in rad/s), with an optional speed-dependent load.
+    Shaft {
+        /// Inertia and bearing friction.
+        shaft: Shaft,
+        /// The load law (beside the `load_torque_nm` input).
+        load: Option<LoadTorque>,
+    },
+    /// A speed source: the speed is the input `speed_radps`.
+    SpeedSource,
+}
+
+/// A mechanical node in a plant.
+#[derive(Debug, Clone)]
+pub struct NodePart {
+    /// Part name.
+    pub name: String,
+    /// What it is.
+    pub kind: NodeKind,
+    pub(crate) offset: usize,
+    pub(crate) energy: usize,
+    /// Inputs: vehicle — grade, friction-brake torque; shaft — load torque; source — speed.
+    pub(crate) inputs: [usize; 2],
+}
+
+/// A compliant coupling between two nodes.
+#[derive(Debug, Clone)]
+pub struct CouplingPart {
+    /// Part name.
+    pub name: String,
+    /// Spring and damper.
+    pub coupling: CompliantCoupling,
+    pub(crate) a: usize,
+    pub(crate) b: usize,
+    pub(crate) offset: usize,
+    pub(crate) energy: usize,
+}
+
+/// A handle to a node while a plant is being built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NodeId(pub(crate) usize);
+
+/// Assembles a plant: add the parts, connect them, then [`Self::build`].
+#[derive(Debug, Clone, Default)]
+pub struct PlantBuilder {
+    pub(crate) bus: Option<BusPart>,
+    pub(crate) drives: Vec<DrivePart>,
+    pub(crate) nodes: Vec<NodePart>,
+    pub(crate) couplings: Vec<CouplingPart>,
+}
+
+impl PlantBuilder {
+    /// An empty plant.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The DC bus with its store and auxiliaries (one per plant).
+    pub fn bus(mut self, name: &str, store: Store, auxiliaries: Auxiliaries) -> Result<Self, PlantError> {
+        if self.bus.is_some() {
+            return Err(PlantError::Assembly("a plant has one DC bus".into()));
+        }
+        if let Store::Ideal { voltage_v, resistance_ohm } = store
+            && !(voltage_v.is_finite()
+                && voltage_v > 0.0
+                && resistance_ohm.is_finite()
+                && resistance_ohm >= 0.0)
+        {
+            return Err(PlantError::Assembly(format!(
+                "{name}: an ideal source needs a voltage > 0 and a resistance ≥ 0 (got {voltage_v} V, {resistance_ohm} Ω)"
+            )));
+        }
+        self.bus = Some(BusPart { name: name.into(), store, auxiliaries, offset: 0, energy: 0 });
+        Ok(self)
+    }
+
+    fn node(&mut self, name: &str, kind: NodeKind) -> Result<NodeId, PlantError> {
+        if self.nodes.len() == MAX_NODES {
+            return Err(PlantError::Assembly(format!("at most {MAX_NODES} mechanical nodes")));
+        }
+        if matches!(kind, NodeKind::Vehicle(_))
+            && self.nodes.iter().any(|n| matches!(n.kind, NodeKind::Vehicle(_)))
+        {
+            return Err(PlantError::Assembly("a plant holds one vehicle".into()));
+        }
+        self.nodes.push(NodePart { name: name.into(), kind, offset: 0, energy: 0, inputs: [0; 2] });
+        Ok(NodeId(self.nodes.len() - 1))
+    }
+
+    /// A vehicle body on the road.
+    pub fn vehicle(&mut self, name: &str, body: VehicleBody) -> Result<NodeId, PlantError> {
+        self.node(name, NodeKind::Vehicle(Box::new(body)))
+    }
+
+    /// A rigid shaft with an optional load law.
+    pub fn shaft(
+        &mut self,
+        name: &str,
+        shaft: Shaft,
+        load: Option<LoadTorque>,
+    ) -> Result<NodeId, PlantError> {
+        self.node(name, NodeKind::Shaft { shaft, load })
+    }
+
+    /// A speed source (its speed is the input `<name>.speed_radps`).
+    pub fn speed_source(&mut self, name: &str) -> Result<NodeId, PlantError> {
+        self.node(name, NodeKind::SpeedSource)
+    }
+
+    /// A drive turning `node`; fed from the bus unless it is a [`Drive::Terminals`] machine.
+    pub fn drive(
+        &mut self,
+        name: &str,
+        drive: Drive,
+        node: NodeId,
+        mode: DriveMode,
+    ) -> Result<(), PlantError> {
+        if self.drives.len() == MAX_DRIVES {
+            return Err(PlantError::Assembly(format!("at most {MAX_DRIVES} drives")));
+        }
+        let terminals = matches!(drive, Drive::Terminals(_));
+        if terminals != (mode == DriveMode::Voltage) {
+            return Err(PlantError::Assembly(format!(
+                "{name}: a machine fed at its terminals is commanded by voltages, a drive with a converter by torque or speed"
+            )));
+        }
+        if !terminals && self.bus.is_none() {
+            return Err(PlantError::Assembly(format!(
+                "{name}: a drive with a converter needs a DC bus (add it first)"
+            )));
+        }
+        let (gear, radius) = match &self.nodes[node.0].kind {
+            NodeKind::Vehicle(v) => (v.driveline.gear_ratio, v.body.wheel_radius_m),
+            _ => (1.0, 1.0),
+        };
+        self.drives.push(DrivePart {
+            name: name.into(),
+            drive,
+            mode,
+            node: node.0,
+            gear,
+            radius,
+            on_bus: !terminals,
+            offset: 0,
+            energy: 0,
+            inputs: DriveInputs::default(),
+            control: DriveControlState::default(),
+            speed_loop: PiState::default(),
+            cmd: DriveCommand::default(),
+        });
+        Ok(())
+    }
+
+    /// A compliant coupling from node `a` to node `b`.
+    pub fn coupling(
+        &mut self,
+        name: &str,
+        coupling: CompliantCoupling,
+        a: NodeId,
+        b: NodeId,
+    ) -> Result<(), PlantError> {
+        if self.couplings.len() == MAX_COUPLINGS {
+            return Err(PlantError::Assembly(format!("at most {MAX_COUPLINGS} couplings")));
+        }
+        if a == b {
+            return Err(PlantError::Assembly(format!("{name}: a coupling joins two different nodes")));
+        }
+        self.couplings.push(CouplingPart {
+            name: name.into(),
+            coupling,
+            a: a.0,
+            b: b.0,
+            offset: 0,
+            energy: 0,
+        });
+        Ok(())
+    }
+}

@@ -1,0 +1,262 @@
+//! A machine on a test bench (the open plant with a shaft instead of a vehicle): 002's PM DC rig
+//! motor under a voltage step against the closed form, 000's separately excited motor on Table
+//! 2's no-load runs, 004's two PMSMs on one compliant shaft, and the stepping API (named inputs
+//! and outputs, errors as values, clones that stay identical).
+
+use std::path::PathBuf;
+
+use tractive::bench::{Bench, BenchOptions, Profile, run_bench};
+use tractive::mechanics::{CompliantCoupling, Shaft};
+use tractive::plant::{DriveMode, Initial, Plant, PlantBuilder, PlantError, Store};
+use tractive::vehicle::Auxiliaries;
+
+fn examples() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/bench")
+}
+
+/// 002's parameters, as the example file holds them (the test states them again, so that the
+/// expected values do not come from the code under test).
+const R: f64 = 0.46;
+const L: f64 = 3.1e-3;
+const K: f64 = 0.1286;
+const D_M: f64 = 8.362e-4;
+const T_C: f64 = 0.1086;
+const J: f64 = 6.03e-3;
+
+#[test]
+fn pm_dc_voltage_step_follows_the_closed_form_first_order_response() {
+    let bench = Bench::from_path(&examples().join("pm-dc-rig-motor.toml")).unwrap();
+    let v = 12.0;
+    let profile =
+        Profile::from_csv_str(&format!("time_s,armature_voltage_v\n0,{v}\n2.0,{v}\n"), "step.csv").unwrap();
+    let run =
+        run_bench(&bench, &profile, &BenchOptions { step_s: Some(1e-4), ..BenchOptions::default() }).unwrap();
+    let col = |name: &str| &run.columns[run.names.iter().position(|n| n == name).unwrap()];
+    let (t, w, i) = (col("time_s"), col("speed_radps"), col("armature_current_a"));
+
+    // 002 eq. 15–18: K_s = (K·V/R − T_c)/(d_m + K_T·K_emf/R), τ = J·R/(d_m·R + K_T·K_emf).
+    let k_s = (K * v / R - T_C) / (D_M + K * K / R);
+    let tau = J * R / (D_M * R + K * K);
+    // The exact solution with the inductance kept (for ω > 0 the Coulomb term is constant):
+    // x' = A·x + b, x = x_ss + e^{At}(x0 − x_ss), e^{At} by Sylvester's formula (real eigenvalues).
+    let a = [[-R / L, -K / L], [K / J, -D_M / J]];
+    let (tr, det) = (a[0][0] + a[1][1], a[0][0] * a[1][1] - a[0][1] * a[1][0]);
+    let disc = (tr * tr / 4.0 - det).sqrt();
+    let (l1, l2) = (tr / 2.0 + disc, tr / 2.0 - disc);
+    let i_ss = (D_M * k_s + T_C) / K;
+    let exact = |t: f64| {
+        let (e1, e2) = ((l1 * t).exp(), (l2 * t).exp());
+        // e^{At} = [(A − λ2)e^{λ1 t} − (A − λ1)e^{λ2 t}]/(λ1 − λ2); x0 − x_ss = (−i_ss, −k_s).
+        let m = |r: usize, c: usize| {
+            let id = if r == c { 1.0 } else { 0.0 };
+            ((a[r][c] - l2 * id) * e1 - (a[r][c] - l1 * id) * e2) / (l1 - l2)
+        };
+        k_s + m(1, 0) * (-i_ss) + m(1, 1) * (-k_s)
+    };
+    let (mut worst_exact, mut worst_first_late, mut worst_first) = (0.0f64, 0.0f64, 0.0f64);
+    for k in 1..t.len() {
+        let first = k_s * (1.0 - (-t[k] / tau).exp());
+        worst_exact = worst_exact.max((w[k] - exact(t[k])).abs() / k_s);
+        worst_first = worst_first.max((w[k] - first).abs() / k_s);
+        if t[k] >= 3.0 * tau {
+            worst_first_late = worst_first_late.max((w[k] - first).abs() / k_s);
+        }
+    }
+    let w_end = *w.last().unwrap();
+    eprintln!(
+        "002 step: K_s {k_s:.4} rad/s (end {w_end:.4}), τ {tau:.5} s; worst vs the exact 2nd-order {worst_exact:.2e}, \
+         vs the first-order curve {worst_first:.2e} (t ≥ 3τ: {worst_first_late:.2e}) of K_s"
+    );
+    // Within 0.5 % of K_s: the steady speed, and the first-order curve once the electrical
+    // transient (τ_e = L/R = 6.7 ms, which 002's first-order model neglects) has died out.
+    assert!((w_end - k_s).abs() / k_s < 0.005, "steady speed {w_end} vs {k_s}");
+    assert!(worst_first_late < 0.005, "first order, t ≥ 3τ: {worst_first_late}");
+    // Before that the neglected inductance delays the response by about τ_e: the gap to the first-
+    // order curve stays below τ_e/(τ − τ_e) of K_s, its closed-form bound.
+    let tau_e = L / R;
+    assert!(worst_first < tau_e / (tau - tau_e), "first order: {worst_first}");
+    // With the inductance the closed form holds everywhere.
+    assert!(worst_exact < 0.005, "exact: {worst_exact}");
+    // The steady current carries the friction: K·i = d_m·ω + T_c.
+    assert!((i.last().unwrap() - i_ss).abs() / i_ss < 0.005);
+    // The energy ledger closes: supply = copper + friction + kinetic + magnetic.
+    assert!(run.summary.audit_residual_fraction < 1e-6, "audit {}", run.summary.audit_residual_fraction);
+}
+
+#[test]
+fn separately_excited_motor_reproduces_table_2_no_load_speeds_within_10_percent() {
+    let bench = Bench::from_path(&examples().join("muev-motor.toml")).unwrap();
+    let profile = Profile::from_path(&examples().join("table2-no-load.csv")).unwrap();
+    let run = run_bench(&bench, &profile, &BenchOptions { sample_s: Some(0.01), ..BenchOptions::default() })
+        .unwrap();
+    let col = |name: &str| &run.columns[run.names.iter().position(|n| n == name).unwrap()];
+    let (t, w) = (col("time_s"), col("speed_radps"));
+    // 000 Table 2 (measured), from the validation data.
+    let table = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("validation/dc/000-table2-no-load/table2.csv"),
+    )
+    .unwrap();
+    for (level, line) in table.lines().skip(1).enumerate() {
+        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let rpm_measured = f[4];
+        // The end of the level's 2 s hold.
+        let t_end = 2.0 * (level + 1) as f64 - 0.01;
+        let k = t.iter().position(|&x| x >= t_end - 1e-9).unwrap();
+        let rpm = w[k] * 60.0 / (2.0 * std::f64::consts::PI);
+        let err = (rpm - rpm_measured) / rpm_measured;
+        eprintln!("{} V: {rpm:.0} rpm vs {rpm_measured} ({:+.1} %)", f[0], 100.0 * err);
+        assert!(err.abs() < 0.10, "{} V: {rpm} vs {rpm_measured}", f[0]);
+    }
+    assert!(run.summary.audit_residual_fraction < 1e-4, "audit {}", run.summary.audit_residual_fraction);
+}
+
+/// 004's bench PMSM (p = 4, K_e = 4.75 V/krpm, R_s = 0.36 Ω, L = 0.201 mH, J_r = 7 kg·mm², 6 krpm)
+/// with its inverter limits, on a 37.3 V bus.
+fn bench_pmsm() -> Bench {
+    let text = r#"
+name = "004 bench PMSM"
+[motor]
+model = "pmsm"
+pole_pairs = 4
+stator_resistance_ohm = 0.36
+d_axis_inductance_h = 0.201e-3
+q_axis_inductance_h = 0.201e-3
+back_emf_line_rms_v_per_krpm = 4.75
+max_phase_current_peak_a = 8.0
+max_speed_rpm = 6000.0
+rotor_inertia_kgm2 = 7e-6
+[motor.friction]
+coulomb_torque_nm = 0.004
+viscous_nm_s_per_rad = 2e-5
+[motor_controller]
+max_armature_current_a = 8.0
+max_speed_rpm = 6000.0
+current_loop_bandwidth_hz = 500.0
+[bench]
+load_inertia_kgm2 = 0.0
+supply_voltage_v = 37.3
+"#;
+    Bench::from_toml_str(text, "004 bench", None).unwrap()
+}
+
+/// 004's topology: the motor under test in torque mode and the load machine in speed mode on one
+/// compliant (spider) coupling, both inverters on a 37.3 V supply.
+fn two_pmsm_bench() -> Plant {
+    let m = bench_pmsm();
+    let (drive, v, r) = m.controlled.clone().unwrap();
+    let pi = tractive::control::Pi::new("speed_loop", 1e-3, 0.02, -0.3, 0.3).unwrap();
+    let mut b = PlantBuilder::new()
+        .bus("supply", Store::Ideal { voltage_v: v, resistance_ohm: r }, Auxiliaries::none())
+        .unwrap();
+    let a = b.shaft("mut_shaft", Shaft::new("j", m.inertia_kgm2, None).unwrap(), None).unwrap();
+    let l = b.shaft("load_shaft", Shaft::new("j", m.inertia_kgm2, None).unwrap(), None).unwrap();
+    b.coupling("spider", CompliantCoupling { stiffness_nm_per_rad: 20.0, damping_nm_s_per_rad: 1e-3 }, a, l)
+        .unwrap();
+    b.drive("mut", drive.clone(), a, DriveMode::Torque).unwrap();
+    b.drive("load", drive, l, DriveMode::Speed { pi }).unwrap();
+    b.build(&Initial::default()).unwrap()
+}
+
+#[test]
+fn two_pmsms_on_a_compliant_shaft_balance_their_torques_and_close_the_ledger() {
+    let mut p = two_pmsm_bench();
+    let h = 2e-5;
+    let w_ref = 2000.0 * std::f64::consts::PI / 30.0;
+    p.set_input("load.speed_ref_radps", w_ref).unwrap();
+    p.set_input("mut.torque_ref_nm", 0.15).unwrap();
+    for _ in 0..(1.0 / h) as usize {
+        p.step(h).unwrap();
+    }
+    let o = |n: &str| p.output(n).unwrap();
+    let (t_mut, t_load, t_c) = (o("mut.shaft_torque_nm"), o("load.shaft_torque_nm"), o("spider.torque_nm"));
+    let (w_a, w_b) = (o("mut_shaft.speed_radps"), o("load_shaft.speed_radps"));
+    let audit = p.audit();
+    eprintln!(
+        "004 bench: ω {w_a:.3}/{w_b:.3} rad/s (ref {w_ref:.3}); torques mut {t_mut:.6}, coupling {t_c:.6}, load {t_load:.6} N·m; audit {:.2e} (in {:.3} J)",
+        audit.residual_fraction, audit.input_j
+    );
+    assert!((w_b - w_ref).abs() / w_ref < 1e-3, "speed loop: {w_b} vs {w_ref}");
+    assert!((w_a - w_b).abs() / w_ref < 1e-4);
+    // Steady state: what the motor under test gives, the coupling carries and the load takes.
+    assert!((t_mut - t_c).abs() < 1e-4 * t_mut.abs().max(1e-3), "{t_mut} vs {t_c}");
+    assert!((t_load + t_c).abs() < 1e-4 * t_mut.abs().max(1e-3), "{t_load} vs {t_c}");
+    // The motor under test follows its shaft-torque reference (its controller's operating point
+    // covers its own friction).
+    assert!((t_mut - 0.15).abs() < 1e-3 * 0.15, "{t_mut}");
+    assert!(audit.residual_fraction < 1e-3, "ledger residual {}", audit.residual_fraction);
+}
+
+#[test]
+fn a_plant_is_stepped_by_name_cloned_mid_run_and_reports_errors_as_values() {
+    fn is_send<T: Send + Sync + Clone>() {}
+    is_send::<Plant>();
+    let mut p = two_pmsm_bench();
+    p.set_input("load.speed_ref_radps", 150.0).unwrap();
+    p.set_input("mut.torque_ref_nm", 0.1).unwrap();
+    for _ in 0..5000 {
+        p.step(2e-5).unwrap();
+    }
+    let mut twin = p.clone();
+    let worker = std::thread::spawn(move || {
+        for _ in 0..5000 {
+            twin.step(2e-5).unwrap();
+        }
+        twin
+    });
+    for _ in 0..5000 {
+        p.step(2e-5).unwrap();
+    }
+    let twin = worker.join().unwrap();
+    assert_eq!(p.state(), twin.state(), "a clone stepped on another thread stays identical");
+    assert_eq!(p.ledger(), twin.ledger());
+
+    assert!(matches!(p.set_input("mut.nonsense", 1.0), Err(PlantError::UnknownInput { .. })));
+    assert!(matches!(p.set_input("mut.torque_ref_nm", f64::NAN), Err(PlantError::NonFiniteInput { .. })));
+    assert!(matches!(p.output("warp_factor"), Err(PlantError::UnknownOutput { .. })));
+    assert!(matches!(p.step(0.0), Err(PlantError::BadStep { .. })));
+    assert!(matches!(p.step(f64::NAN), Err(PlantError::BadStep { .. })));
+    // A bare name works where it is unique, and names the same input as the full one.
+    assert_eq!(p.input("speed_ref_radps").unwrap(), p.input("load.speed_ref_radps").unwrap());
+    assert!(p.input("torque_ref_nm").is_ok());
+    // Unique state names, one per state.
+    assert_eq!(p.state_names().len(), p.parts().nodes.len() + 2 * p.parts().drives.len() + 1);
+    assert_eq!(p.state().len() - p.ledger().len(), p.state_names().len());
+}
+
+#[test]
+fn bench_errors_name_the_file_line_and_column() {
+    let bench = Bench::from_path(&examples().join("pm-dc-rig-motor.toml")).unwrap();
+    let bad = |csv: &str| Profile::from_csv_str(csv, "p.csv").unwrap_err().to_string();
+    assert!(
+        bad("time_s,armature_voltage_v,flux_capacitor_v\n0,1,2\n1,1,2\n")
+            .contains("p.csv:1, column `flux_capacitor_v`: unknown column")
+    );
+    assert!(bad("time_s,armature_voltage_v\n0,1\n0,1\n").contains("p.csv:3, column `time_s`"));
+    assert!(bad("time_s,armature_voltage_v\n0,1\n1,NaN\n").contains("p.csv:3, column `armature_voltage_v`"));
+    assert!(bad("time_s,armature_voltage_v\n0,1\n1,x\n").contains("`x` is not a number"));
+    assert!(bad("time_s\n0\n1\n").contains("no input column"));
+    // A column the machine does not take, and no column for the machine at all.
+    let p = Profile::from_csv_str("time_s,field_voltage_v\n0,1\n1,1\n", "f.csv").unwrap();
+    let e = run_bench(&bench, &p, &BenchOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("field_voltage_v") && e.contains("armature_voltage_v"), "{e}");
+    let p = Profile::from_csv_str("time_s,load_torque_nm\n0,1\n1,1\n", "l.csv").unwrap();
+    let e = run_bench(&bench, &p, &BenchOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("no input column for the machine"), "{e}");
+    // A bad bench file: the key and its line.
+    let e = Bench::from_toml_str(
+        "name = \"x\"\n[motor]\nmodel = \"constant_efficiency\"\nefficiency = 0.9\n[bench]\nload_inertia_kgm2 = 1.0\n",
+        "b.toml",
+        None,
+    );
+    assert!(e.is_err());
+    let e = Bench::from_toml_str(
+        &std::fs::read_to_string(examples().join("pm-dc-rig-motor.toml"))
+            .unwrap()
+            .replace("load_inertia_kgm2 = 0.0", "load_inertia_kgm2 = -1.0"),
+        "b.toml",
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("b.toml:") && e.contains("bench.load_inertia_kgm2"), "{e}");
+}
