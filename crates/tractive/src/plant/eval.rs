@@ -17,7 +17,10 @@
 //! mode); chopper current demands `I_dc` with power demands and auxiliaries `P` give
 //! `V = ((a − b·I_dc) + √((a − b·I_dc)² − 4b·P))/2`.
 
-use super::parts::{BusPart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, Store};
+use super::parts::{
+    BusPart, DrivePart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, NodePart, STATE_CAPACITY, Store,
+    VehicleBody,
+};
 use super::{Parts, StoreSample};
 use crate::battery::dynamic::StoreState;
 use crate::battery::{BatteryLimit, PackState, PowerSolution};
@@ -36,6 +39,8 @@ pub struct Held {
     pub pack: StoreSample,
     /// Vehicle: grade, rad.
     pub grade_rad: f64,
+    /// Vehicle: `(sin, cos)` of the grade.
+    pub grade_sin_cos: (f64, f64),
     /// Vehicle: friction-brake torque at the wheels, N·m (≥ 0).
     pub friction_brake_torque_nm: f64,
     /// Per node: the load-torque input (shafts) or the imposed speed (speed sources).
@@ -179,64 +184,27 @@ fn current_demand(a: f64, b: f64, i_dc: f64, p_w: f64) -> BusState {
     }
 }
 
-/// Evaluates `dx = f(x)` into `dx` and the instant's values into `ev`.
+/// The store's state (an ideal source has none).
 #[inline(always)]
-pub fn rhs(p: &Parts, h: &Held, x: &[f64], dx: &mut [f64], ev: &mut Eval) {
-    // Node speeds, then each drive's shaft speed through its gear.
-    for (k, n) in p.nodes.iter().enumerate() {
-        ev.node_speed[k] = match &n.kind {
-            NodeKind::Vehicle(_) => x[n.offset].max(0.0),
-            NodeKind::Shaft { .. } => x[n.offset],
-            NodeKind::SpeedSource => h.node_input[k],
-        };
+fn store_state(bus: &BusPart, x: &State) -> StoreState {
+    match bus.store {
+        Store::Ideal { .. } => StoreState::default(),
+        _ => StoreState::read(&x[bus.offset..bus.offset + 3]),
     }
-    for (k, d) in p.drives.iter().enumerate() {
-        ev.shaft_speed_radps[k] = ev.node_speed[d.node] * d.gear / d.radius;
-    }
+}
 
-    // The drives and the DC bus.
-    if let Some(bus) = &p.bus {
-        let ss = match bus.store {
-            Store::Ideal { .. } => StoreState::default(),
-            _ => StoreState::read(&x[bus.offset..bus.offset + 3]),
-        };
-        let ab = thevenin(bus, h, &ss);
-        let state = if p.single_bus_drive {
-            // One drive: it and the bus are solved together (a chopper's bus current does not
-            // depend on the bus voltage).
-            let d = &p.drives[0];
-            let xd = [x[d.offset], x[d.offset + 1]];
-            let (de, b) = d.drive.evaluate_on_bus(&xd, &h.cmd[0], ev.shaft_speed_radps[0], |demand| {
-                settle(bus, h, &ss, ab, demand)
-            });
-            ev.drive[0] = de;
-            b
-        } else {
-            let (mut i_dc, mut p_dc, mut any_current) = (0.0, 0.0, false);
-            for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| d.on_bus) {
-                let xd = [x[d.offset], x[d.offset + 1]];
-                match d.drive.bus_demand(&xd, &h.cmd[k], ev.shaft_speed_radps[k]) {
-                    BusDemand::Current(i) => {
-                        i_dc += i;
-                        any_current = true;
-                    }
-                    BusDemand::Power(w) => p_dc += w,
-                }
-            }
-            let b = if any_current {
-                let mut b = current_demand(ab.0, ab.1, i_dc, h.auxiliary_w + p_dc);
-                b.auxiliary_w = (b.auxiliary_w - p_dc).max(0.0);
-                b
-            } else {
-                settle(bus, h, &ss, ab, BusDemand::Power(p_dc))
-            };
-            for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| d.on_bus) {
-                let xd = [x[d.offset], x[d.offset + 1]];
-                ev.drive[k] = d.drive.evaluate(&xd, &h.cmd[k], ev.shaft_speed_radps[k], b.voltage_v);
-            }
-            b
-        };
-        let (current, voltage) = (state.battery_current_a, state.voltage_v);
+/// The store's derivatives and energy channels for the bus as settled.
+#[inline(always)]
+fn store_terms<const KEEP: bool>(
+    bus: &BusPart,
+    ss: &StoreState,
+    ab: (f64, f64),
+    state: &BusState,
+    dx: &mut State,
+    ev: &mut Eval,
+) {
+    let (current, voltage) = (state.battery_current_a, state.voltage_v);
+    if KEEP {
         ev.bus = BusEval {
             current_a: current,
             voltage_v: voltage,
@@ -244,49 +212,247 @@ pub fn rhs(p: &Parts, h: &Held, x: &[f64], dx: &mut [f64], ev: &mut Eval) {
             auxiliary_w: state.auxiliary_w,
             limited: state.limited,
         };
-        // The store's states and energy terms: chemical input, losses, what its capacitances hold.
-        let p_term = voltage * current;
-        let (p_int, p_loss, p_stored) = match &bus.store {
-            Store::Dynamic(st) => {
-                st.derivatives(&ss, current).write(&mut dx[bus.offset..bus.offset + 3]);
-                let pb = st.outputs(&ss, current).power_balance;
-                (
-                    pb.chemical_input_w,
-                    pb.series_loss_w + pb.polarization_loss_w + pb.leakage_loss_w,
-                    pb.electric_stored_rate_w,
-                )
-            }
-            Store::Pack(pack) => {
-                dx[bus.offset] = pack.soc_rate_per_s(current);
-                dx[bus.offset + 1] = 0.0;
-                dx[bus.offset + 2] = 0.0;
-                (ab.0 * current, ab.0 * current - p_term, 0.0)
-            }
-            Store::Ideal { .. } => (ab.0 * current, ab.0 * current - p_term, 0.0),
-        };
-        let e = &mut dx[bus.energy..bus.energy + 7];
-        e[0] = p_int;
-        e[1] = p_int.max(0.0);
-        e[2] = p_loss;
-        e[3] = p_stored;
-        e[4] = p_term.max(0.0);
-        e[5] = (-p_term).max(0.0);
-        e[6] = state.auxiliary_w;
     }
-    for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| !d.on_bus) {
-        let xd = [x[d.offset], x[d.offset + 1]];
-        ev.drive[k] = d.drive.evaluate(&xd, &h.cmd[k], ev.shaft_speed_radps[k], 0.0);
+    // Chemical input, losses, and what the store's capacitances hold.
+    let p_term = voltage * current;
+    let (p_int, p_loss, p_stored) = match &bus.store {
+        Store::Dynamic(st) => {
+            st.derivatives(ss, current).write(&mut dx[bus.offset..bus.offset + 3]);
+            let pb = st.outputs(ss, current).power_balance;
+            (
+                pb.chemical_input_w,
+                pb.series_loss_w + pb.polarization_loss_w + pb.leakage_loss_w,
+                pb.electric_stored_rate_w,
+            )
+        }
+        Store::Pack(pack) => {
+            dx[bus.offset] = pack.soc_rate_per_s(current);
+            dx[bus.offset + 1] = 0.0;
+            dx[bus.offset + 2] = 0.0;
+            (ab.0 * current, ab.0 * current - p_term, 0.0)
+        }
+        Store::Ideal { .. } => (ab.0 * current, ab.0 * current - p_term, 0.0),
+    };
+    let e = &mut dx[bus.energy..bus.energy + 7];
+    e[0] = p_int;
+    e[1] = p_int.max(0.0);
+    e[2] = p_loss;
+    e[3] = p_stored;
+    e[4] = p_term.max(0.0);
+    e[5] = (-p_term).max(0.0);
+    e[6] = state.auxiliary_w;
+}
+
+/// A drive's derivatives and energy channels.
+#[inline(always)]
+fn drive_terms(d: &DrivePart, de: &DriveEval, w: f64, dx: &mut State) {
+    dx[d.offset] = de.dx[0];
+    dx[d.offset + 1] = de.dx[1];
+    let e = &mut dx[d.energy..d.energy + 3];
+    e[0] = if d.on_bus { de.converter_loss_w } else { de.electrical_power_w };
+    e[1] = de.motor_loss_w;
+    e[2] = (-de.shaft_torque_nm * w).max(0.0);
+}
+
+/// A drive's shaft torque `t` at shaft speed `w` through a vehicle's driveline at speed `v`: the
+/// force at the wheels (`T·N·η/r_w` motoring, `T·N/(η·r_w)` generating) and the driveline loss.
+#[inline(always)]
+fn driveline(veh: &VehicleBody, t: f64, w: f64, v: f64) -> (f64, f64) {
+    let (r, n_g) = (veh.body.wheel_radius_m, veh.driveline.gear_ratio);
+    let f = if t >= 0.0 {
+        t * n_g * veh.driveline.efficiency_motoring / r
+    } else {
+        t * n_g / (veh.driveline.efficiency_regen * r)
+    };
+    (f, t * w - f * v)
+}
+
+/// A vehicle node's balance for powertrain force `f_pt` (N) and driveline loss (W).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn vehicle_balance<const KEEP: bool>(
+    n: &NodePart,
+    veh: &VehicleBody,
+    k: usize,
+    v: f64,
+    f_pt: f64,
+    p_driveline: f64,
+    h: &Held,
+    dx: &mut State,
+    ev: &mut Eval,
+) {
+    let r = veh.body.wheel_radius_m;
+    let forces = veh.road_load.forces_on(v, h.grade_sin_cos);
+    let f_b_cap = h.friction_brake_torque_nm / r;
+    let m_e = veh.body.equivalent_mass_kg;
+    let (acc, f_b, held) = if v <= 0.0 {
+        let push = f_pt - f_b_cap;
+        if push > veh.road_load.breakaway_force_on(h.grade_sin_cos) && push > forces.total_n() {
+            ((push - forces.total_n()) / m_e, -f_b_cap, false)
+        } else {
+            (0.0, 0.0, true)
+        }
+    } else {
+        ((f_pt - f_b_cap - forces.total_n()) / m_e, -f_b_cap, false)
+    };
+    dx[n.offset] = acc;
+    if KEEP {
+        ev.node_acceleration[k] = acc;
+        ev.vehicle = VehicleEval { forces, powertrain_force_n: f_pt, brake_force_n: f_b, held };
+    }
+    let p_wheel = (f_pt + f_b) * v;
+    let e = &mut dx[n.energy..n.energy + 7];
+    e[0] = p_driveline;
+    e[1] = -f_b * v;
+    e[2] = forces.rolling_n * v;
+    e[3] = forces.aero_n * v;
+    e[4] = forces.grade_n * v;
+    e[5] = p_wheel.max(0.0);
+    e[6] = (-p_wheel).max(0.0);
+}
+
+/// A shaft or speed source's balance for the net drive and coupling torque on it (N·m).
+#[inline(always)]
+fn shaft_balance<const KEEP: bool>(
+    n: &NodePart,
+    k: usize,
+    w: f64,
+    torque: f64,
+    h: &Held,
+    dx: &mut State,
+    ev: &mut Eval,
+) {
+    match &n.kind {
+        NodeKind::Shaft { shaft, load } => {
+            let t_f = shaft.friction_torque_nm(w);
+            let t_l = h.node_input[k] + load.map_or(0.0, |l| l.torque_nm(w));
+            let acc = (torque - t_f - t_l) / shaft.inertia_kgm2;
+            dx[n.offset] = acc;
+            if KEEP {
+                ev.node_acceleration[k] = acc;
+                ev.shaft[k] =
+                    ShaftEval { friction_torque_nm: t_f, load_torque_nm: t_l, source_torque_nm: 0.0 };
+            }
+            dx[n.energy] = t_f * w;
+            dx[n.energy + 1] = t_l * w;
+        }
+        NodeKind::SpeedSource => {
+            if KEEP {
+                ev.node_acceleration[k] = 0.0;
+                ev.shaft[k] = ShaftEval { source_torque_nm: -torque, ..ShaftEval::default() };
+            }
+            dx[n.energy] = -torque * w;
+        }
+        NodeKind::Vehicle(_) => {}
+    }
+}
+
+/// A node's speed: a vehicle never rolls backwards; a speed source's is its input.
+#[inline(always)]
+fn node_speed(n: &NodePart, k: usize, x: &State, h: &Held) -> f64 {
+    match &n.kind {
+        NodeKind::Vehicle(_) => x[n.offset].max(0.0),
+        NodeKind::Shaft { .. } => x[n.offset],
+        NodeKind::SpeedSource => h.node_input[k],
+    }
+}
+
+/// Evaluates `dx = f(x)` into `dx` and, with `KEEP`, the instant's values into `ev` (the inner
+/// stages of a step do without them). A plant of one node with at most one drive and no coupling
+/// (a vehicle on the road, a machine on a bench) takes a straight-line schedule; any other the
+/// general one. Both call the same part functions.
+#[inline(always)]
+pub fn rhs<const KEEP: bool>(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
+    if p.single_node { rhs_single::<KEEP>(p, h, x, dx, ev) } else { rhs_general(p, h, x, dx, ev) }
+}
+
+/// One node, at most one drive, no coupling.
+#[inline(always)]
+fn rhs_single<const KEEP: bool>(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
+    let n = &p.nodes[0];
+    let v = node_speed(n, 0, x, h);
+    if KEEP {
+        ev.node_speed[0] = v;
+    }
+    let Some(d) = p.drives.first() else {
+        if !matches!(n.kind, NodeKind::Vehicle(_)) {
+            shaft_balance::<KEEP>(n, 0, v, 0.0, h, dx, ev);
+        }
+        return;
+    };
+    let w = v * d.gear / d.radius;
+    let xd = [x[d.offset], x[d.offset + 1]];
+    let de = match &p.bus {
+        Some(bus) if d.on_bus => {
+            let ss = store_state(bus, x);
+            let ab = thevenin(bus, h, &ss);
+            // The drive and the bus are solved together (a chopper's bus current does not depend
+            // on the bus voltage).
+            let (de, state) =
+                d.drive.evaluate_on_bus(&xd, &h.cmd[0], w, |demand| settle(bus, h, &ss, ab, demand));
+            store_terms::<KEEP>(bus, &ss, ab, &state, dx, ev);
+            de
+        }
+        _ => d.drive.evaluate(&xd, &h.cmd[0], w, 0.0),
+    };
+    if KEEP {
+        ev.shaft_speed_radps[0] = w;
+        ev.drive[0] = de;
+    }
+    drive_terms(d, &de, w, dx);
+    match &n.kind {
+        NodeKind::Vehicle(veh) => {
+            let (f_pt, p_driveline) = driveline(veh, de.shaft_torque_nm, w, v);
+            vehicle_balance::<KEEP>(n, veh, 0, v, f_pt, p_driveline, h, dx, ev);
+        }
+        _ => shaft_balance::<KEEP>(n, 0, v, de.shaft_torque_nm * d.gear, h, dx, ev),
+    }
+}
+
+/// Any number of nodes, drives and couplings (within the plant's capacity).
+fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
+    for (k, n) in p.nodes.iter().enumerate() {
+        ev.node_speed[k] = node_speed(n, k, x, h);
     }
     for (k, d) in p.drives.iter().enumerate() {
-        let de = &ev.drive[k];
-        dx[d.offset] = de.dx[0];
-        dx[d.offset + 1] = de.dx[1];
-        let t = de.shaft_torque_nm;
-        let w = ev.shaft_speed_radps[k];
-        let e = &mut dx[d.energy..d.energy + 3];
-        e[0] = if d.on_bus { de.converter_loss_w } else { de.electrical_power_w };
-        e[1] = de.motor_loss_w;
-        e[2] = (-t * w).max(0.0);
+        ev.shaft_speed_radps[k] = ev.node_speed[d.node] * d.gear / d.radius;
+    }
+
+    // The drives on the bus: their demands summed, the bus settled, each evaluated at its voltage.
+    if let Some(bus) = &p.bus {
+        let ss = store_state(bus, x);
+        let ab = thevenin(bus, h, &ss);
+        let (mut i_dc, mut p_dc, mut any_current) = (0.0, 0.0, false);
+        for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| d.on_bus) {
+            let xd = [x[d.offset], x[d.offset + 1]];
+            match d.drive.bus_demand(&xd, &h.cmd[k], ev.shaft_speed_radps[k]) {
+                BusDemand::Current(i) => {
+                    i_dc += i;
+                    any_current = true;
+                }
+                BusDemand::Power(w) => p_dc += w,
+            }
+        }
+        let state = if any_current {
+            let mut b = current_demand(ab.0, ab.1, i_dc, h.auxiliary_w + p_dc);
+            b.auxiliary_w = (b.auxiliary_w - p_dc).max(0.0);
+            b
+        } else {
+            settle(bus, h, &ss, ab, BusDemand::Power(p_dc))
+        };
+        for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| d.on_bus) {
+            let xd = [x[d.offset], x[d.offset + 1]];
+            ev.drive[k] = d.drive.evaluate(&xd, &h.cmd[k], ev.shaft_speed_radps[k], state.voltage_v);
+        }
+        store_terms::<true>(bus, &ss, ab, &state, dx, ev);
+    }
+    for (k, d) in p.drives.iter().enumerate() {
+        if !d.on_bus {
+            let xd = [x[d.offset], x[d.offset + 1]];
+            ev.drive[k] = d.drive.evaluate(&xd, &h.cmd[k], ev.shaft_speed_radps[k], 0.0);
+        }
+        let de = ev.drive[k];
+        drive_terms(d, &de, ev.shaft_speed_radps[k], dx);
     }
 
     // Couplings.
@@ -307,110 +473,94 @@ pub fn rhs(p: &Parts, h: &Held, x: &[f64], dx: &mut [f64], ev: &mut Eval) {
                 torque += ev.coupling_torque_nm[c];
             }
         }
+        let v = ev.node_speed[k];
         match &n.kind {
             NodeKind::Vehicle(veh) => {
-                let v = ev.node_speed[k];
-                let r = veh.body.wheel_radius_m;
-                let n_g = veh.driveline.gear_ratio;
-                let (mut f_pt, mut p_driveline) = (0.0, 0.0);
-                for (j, _) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
-                    let t = ev.drive[j].shaft_torque_nm;
-                    let f = if t >= 0.0 {
-                        t * n_g * veh.driveline.efficiency_motoring / r
-                    } else {
-                        t * n_g / (veh.driveline.efficiency_regen * r)
-                    };
-                    f_pt += f;
-                    p_driveline += t * ev.shaft_speed_radps[j] - f * v;
-                }
                 // A coupling's torque acts at the wheel.
-                f_pt += torque / r;
-                let forces = veh.road_load.forces(v, h.grade_rad);
-                let f_b_cap = h.friction_brake_torque_nm / r;
-                let m_e = veh.body.equivalent_mass_kg;
-                let (acc, f_b, held) = if v <= 0.0 {
-                    let push = f_pt - f_b_cap;
-                    if push > veh.road_load.breakaway_force_n(h.grade_rad) && push > forces.total_n() {
-                        ((push - forces.total_n()) / m_e, -f_b_cap, false)
-                    } else {
-                        (0.0, 0.0, true)
-                    }
-                } else {
-                    ((f_pt - f_b_cap - forces.total_n()) / m_e, -f_b_cap, false)
-                };
-                dx[n.offset] = acc;
-                ev.node_acceleration[k] = acc;
-                ev.vehicle = VehicleEval { forces, powertrain_force_n: f_pt, brake_force_n: f_b, held };
-                let p_wheel = (f_pt + f_b) * v;
-                let e = &mut dx[n.energy..n.energy + 7];
-                e[0] = p_driveline;
-                e[1] = -f_b * v;
-                e[2] = forces.rolling_n * v;
-                e[3] = forces.aero_n * v;
-                e[4] = forces.grade_n * v;
-                e[5] = p_wheel.max(0.0);
-                e[6] = (-p_wheel).max(0.0);
+                let (mut f_pt, mut p_driveline) = (torque / veh.body.wheel_radius_m, 0.0);
+                for (j, _) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
+                    let (f, loss) = driveline(veh, ev.drive[j].shaft_torque_nm, ev.shaft_speed_radps[j], v);
+                    f_pt += f;
+                    p_driveline += loss;
+                }
+                vehicle_balance::<true>(n, veh, k, v, f_pt, p_driveline, h, dx, ev);
             }
-            NodeKind::Shaft { shaft, load } => {
-                let w = ev.node_speed[k];
+            _ => {
                 for (j, d) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
                     torque += ev.drive[j].shaft_torque_nm * d.gear;
                 }
-                let t_f = shaft.friction_torque_nm(w);
-                let t_l = h.node_input[k] + load.map_or(0.0, |l| l.torque_nm(w));
-                let acc = (torque - t_f - t_l) / shaft.inertia_kgm2;
-                dx[n.offset] = acc;
-                ev.node_acceleration[k] = acc;
-                ev.shaft[k] =
-                    ShaftEval { friction_torque_nm: t_f, load_torque_nm: t_l, source_torque_nm: 0.0 };
-                dx[n.energy] = t_f * w;
-                dx[n.energy + 1] = t_l * w;
-            }
-            NodeKind::SpeedSource => {
-                let w = ev.node_speed[k];
-                for (j, d) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
-                    torque += ev.drive[j].shaft_torque_nm * d.gear;
-                }
-                ev.node_acceleration[k] = 0.0;
-                ev.shaft[k] = ShaftEval { source_torque_nm: -torque, ..ShaftEval::default() };
-                dx[n.energy] = -torque * w;
+                shaft_balance::<true>(n, k, v, torque, h, dx, ev);
             }
         }
     }
 }
 
-/// One classical RK4 step of `dt` with the inputs held; allocation-free (ADR 0006). The stages
-/// form only the first `n_physical` states (the integrated energies feed nothing back). Returns
-/// the values at the start of the step (the first stage), for statistics, in `start`.
+/// The state vector: a fixed capacity, of which a plant uses the first
+/// [`super::Plant::state`]`.len()` slots; the rest stay 0.
+pub type State = [f64; STATE_CAPACITY];
+
+/// Lanes the integrator's loops work in: the slots in use are rounded up to a multiple of it
+/// (the slots beyond hold zeros), so each loop is whole blocks the compiler vectorises.
+const LANES: usize = 8;
+
+/// The slots in use rounded up to whole [`LANES`].
+#[inline(always)]
+fn blocks(len: usize) -> usize {
+    len.div_ceil(LANES).min(STATE_CAPACITY / LANES)
+}
+
+/// Block `b` of [`LANES`] slots.
+#[inline(always)]
+fn block(v: &State, b: usize) -> &[f64; LANES] {
+    let s = &v[b * LANES..(b + 1) * LANES];
+    // A slice of exactly LANES elements: the conversion cannot fail.
+    s.try_into().unwrap_or(&[0.0; LANES])
+}
+
+/// `y = x + c·k` over the first `blocks` blocks of [`LANES`] slots.
+#[inline(always)]
+fn axpy(y: &mut State, x: &State, c: f64, k: &State, blocks: usize) {
+    for b in 0..blocks {
+        let (xb, kb) = (block(x, b), block(k, b));
+        let yb = &mut y[b * LANES..(b + 1) * LANES];
+        for i in 0..LANES {
+            yb[i] = xb[i] + c * kb[i];
+        }
+    }
+}
+
+/// One classical RK4 step of `dt` with the inputs held; allocation-free (ADR 0006). Returns the
+/// values at the start of the step (the first stage), for statistics, in `start`. The inner
+/// stages form only the physical slots (the integrated energies feed nothing back); the update
+/// covers every slot in use.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn rk4_step(
     p: &Parts,
     h: &Held,
-    x: &mut [f64],
-    k: &mut [Vec<f64>; 5],
-    n_physical: usize,
+    x: &mut State,
+    k: &mut [State; 5],
+    (n_physical, n): (usize, usize),
     dt: f64,
     start: &mut Eval,
+    scratch: &mut Eval,
 ) {
     let [k1, k2, k3, k4, y] = k;
-    let mut scratch = Eval::default();
-    y.copy_from_slice(x);
-    rhs(p, h, x, k1, start);
-    for i in 0..n_physical {
-        y[i] = x[i] + 0.5 * dt * k1[i];
-    }
-    rhs(p, h, y, k2, &mut scratch);
-    for i in 0..n_physical {
-        y[i] = x[i] + 0.5 * dt * k2[i];
-    }
-    rhs(p, h, y, k3, &mut scratch);
-    for i in 0..n_physical {
-        y[i] = x[i] + dt * k3[i];
-    }
-    rhs(p, h, y, k4, &mut scratch);
-    for i in 0..x.len() {
-        x[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    let (m, n) = (blocks(n_physical), blocks(n));
+    rhs::<true>(p, h, x, k1, start);
+    axpy(y, x, 0.5 * dt, k1, m);
+    rhs::<false>(p, h, y, k2, scratch);
+    axpy(y, x, 0.5 * dt, k2, m);
+    rhs::<false>(p, h, y, k3, scratch);
+    axpy(y, x, dt, k3, m);
+    rhs::<false>(p, h, y, k4, scratch);
+    let c = dt / 6.0;
+    for b in 0..n {
+        let (a, bb, cc, d) = (block(k1, b), block(k2, b), block(k3, b), block(k4, b));
+        let xb = &mut x[b * LANES..(b + 1) * LANES];
+        for i in 0..LANES {
+            xb[i] += c * (a[i] + 2.0 * (bb[i] + cc[i]) + d[i]);
+        }
     }
     p.clamp_states(x);
 }

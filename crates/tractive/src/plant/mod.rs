@@ -28,10 +28,10 @@ mod signals;
 use thiserror::Error;
 
 pub use energy::{Channel, LedgerEntry, PlantAudit, Role};
-pub use eval::{BusEval, Eval, Held, ShaftEval, VehicleEval};
+pub use eval::{BusEval, Eval, Held, ShaftEval, State, VehicleEval};
 pub use parts::{
     BusPart, CouplingPart, DriveMode, DrivePart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeId, NodeKind,
-    NodePart, PlantBuilder, Store, VehicleBody,
+    NodePart, PlantBuilder, STATE_CAPACITY, Store, VehicleBody,
 };
 pub use signals::OutputSignal;
 
@@ -137,8 +137,8 @@ pub struct Parts {
     pub nodes: Vec<NodePart>,
     /// The compliant couplings.
     pub couplings: Vec<CouplingPart>,
-    /// One drive, on the bus: solved together with it.
-    pub(crate) single_bus_drive: bool,
+    /// One node, at most one drive, no coupling: the straight-line schedule.
+    pub(crate) single_node: bool,
     /// Where the vehicle's speed lives (it never goes negative).
     pub(crate) no_reverse: Option<usize>,
 }
@@ -166,8 +166,10 @@ enum Adaptive {
 #[derive(Debug, Clone)]
 pub struct Plant {
     parts: Parts,
-    x: Vec<f64>,
-    x0: Vec<f64>,
+    x: State,
+    x0: State,
+    /// Slots in use.
+    n: usize,
     n_physical: usize,
     inputs: Vec<f64>,
     signals: signals::Signals,
@@ -175,8 +177,10 @@ pub struct Plant {
     time_s: f64,
     /// The bus voltage the controllers last measured (the first stage of the last step), V.
     bus_voltage_v: f64,
-    stages: [Vec<f64>; 5],
+    stages: [State; 5],
     start: Eval,
+    /// The inner stages' values (not read; kept to avoid zeroing one each step).
+    scratch: Eval,
     adaptive: Option<Adaptive>,
     initial_stored_j: f64,
 }
@@ -253,11 +257,15 @@ impl PlantBuilder {
             channels(&c.name, &[CouplingLoss], &mut c.energy);
         }
         let n_total = n.get();
+        if n_total > STATE_CAPACITY {
+            return Err(PlantError::Assembly(format!(
+                "the parts need {n_total} states and energy channels; a plant holds at most {STATE_CAPACITY}"
+            )));
+        }
 
         let signals = signals::Signals::assign(&mut self, ledger)?;
-        let bus_drives = self.drives.iter().filter(|d| d.on_bus).count();
         let parts = Parts {
-            single_bus_drive: bus_drives == 1 && self.drives.len() == 1,
+            single_node: self.nodes.len() == 1 && self.drives.len() <= 1 && self.couplings.is_empty(),
             no_reverse: self.nodes.iter().find(|n| matches!(n.kind, NodeKind::Vehicle(_))).map(|n| n.offset),
             bus: self.bus,
             drives: self.drives,
@@ -265,7 +273,7 @@ impl PlantBuilder {
             couplings: self.couplings,
         };
 
-        let mut x = vec![0.0; n_total];
+        let mut x = [0.0; STATE_CAPACITY];
         let mut bus_voltage_v = 0.0;
         if let Some(b) = &parts.bus {
             match &b.store {
@@ -289,16 +297,18 @@ impl PlantBuilder {
         }
         let inputs = signals.defaults();
         let mut plant = Plant {
-            x0: x.clone(),
+            x0: x,
             x,
+            n: n_total,
             n_physical,
             inputs,
             signals,
-            held: Held::default(),
+            held: Held { grade_sin_cos: (0.0, 1.0), ..Held::default() },
             time_s: 0.0,
             bus_voltage_v,
-            stages: std::array::from_fn(|_| vec![0.0; n_total]),
+            stages: [[0.0; STATE_CAPACITY]; 5],
             start: Eval::default(),
+            scratch: Eval::default(),
             adaptive: None,
             initial_stored_j: 0.0,
             parts,
@@ -321,7 +331,7 @@ impl Plant {
 
     /// The state vector (offsets as assigned at assembly; [`Self::state_names`]).
     pub fn state(&self) -> &[f64] {
-        &self.x
+        &self.x[..self.n]
     }
 
     /// The names of the states, `<part>.<state>`, in state-vector order.
@@ -478,9 +488,9 @@ impl Plant {
     pub fn evaluate(&self) -> Eval {
         let mut held = self.held;
         self.sample_store(&mut held);
-        let mut dx = vec![0.0; self.x.len()];
+        let mut dx = [0.0; STATE_CAPACITY];
         let mut ev = Eval::default();
-        eval::rhs(&self.parts, &held, &self.x, &mut dx, &mut ev);
+        eval::rhs::<true>(&self.parts, &held, &self.x, &mut dx, &mut ev);
         ev
     }
 
@@ -490,7 +500,7 @@ impl Plant {
         let mut held = self.held;
         self.sample_store(&mut held);
         let [k1, ..] = &mut self.stages;
-        eval::rhs(&self.parts, &held, &self.x, k1, ev);
+        eval::rhs::<true>(&self.parts, &held, &self.x, k1, ev);
     }
 
     /// The values at the start of the last step (its first stage: what the statistics see).
@@ -519,7 +529,7 @@ impl Plant {
                 .and_then(|o| o.with_max_step(max_step_s))
                 .and_then(|o| o.with_initial_step(max_step_s))
         };
-        let n = self.x.len();
+        let n = self.n;
         self.adaptive = match solver {
             Solver::Rk4 => None,
             Solver::Dopri5 { rtol } => Some(Adaptive::Dopri5(Dopri5::new(n, opts(rtol).map_err(err)?))),
@@ -547,7 +557,7 @@ impl Plant {
     /// The drives' controllers for a step of `h_s` with auxiliaries `aux` W.
     #[inline]
     fn control(&mut self, aux: f64, h_s: f64) {
-        let auto_power = self.store_power_limits_w();
+        let mut auto_power = None;
         for k in 0..self.parts.drives.len() {
             let w = self.drive_speed_radps(k);
             let d = &self.parts.drives[k];
@@ -560,10 +570,15 @@ impl Plant {
             };
             let pick = |v: f64, auto: f64| if v.is_nan() { auto } else { v };
             let torque_limits = (pick(u[i.torque_max], env.0), pick(u[i.torque_min], env.1));
-            let power_limits = (
-                pick(u[i.bus_power_max], ((auto_power.0 - aux) * 0.999).max(0.0)),
-                pick(u[i.bus_power_min], ((auto_power.1 + aux) * 0.999).max(0.0)),
-            );
+            let power_limits = if u[i.bus_power_max].is_nan() || u[i.bus_power_min].is_nan() {
+                let (dis, chg) = *auto_power.get_or_insert_with(|| self.store_power_limits_w());
+                (
+                    pick(u[i.bus_power_max], ((dis - aux) * 0.999).max(0.0)),
+                    pick(u[i.bus_power_min], ((chg + aux) * 0.999).max(0.0)),
+                )
+            } else {
+                (u[i.bus_power_max], u[i.bus_power_min])
+            };
             let mut speed_loop = d.speed_loop;
             let torque_nm = match &d.mode {
                 DriveMode::Torque => u[i.torque_ref],
@@ -601,7 +616,11 @@ impl Plant {
         for (k, n) in self.parts.nodes.iter().enumerate() {
             match n.kind {
                 NodeKind::Vehicle(_) => {
-                    self.held.grade_rad = self.inputs[n.inputs[0]];
+                    let g = self.inputs[n.inputs[0]];
+                    if g != self.held.grade_rad {
+                        self.held.grade_rad = g;
+                        self.held.grade_sin_cos = crate::vehicle::road_load::grade_sin_cos(g);
+                    }
                     self.held.friction_brake_torque_nm = self.inputs[n.inputs[1]];
                 }
                 _ => self.held.node_input[k] = self.inputs[n.inputs[0]],
@@ -611,9 +630,11 @@ impl Plant {
 
     /// Integrates over `h_s` with the held commands.
     fn advance(&mut self, h_s: f64) -> Result<(), PlantError> {
-        let mut held = self.held;
-        self.sample_store(&mut held);
-        self.held = held;
+        if let Some(b) = &self.parts.bus
+            && let Store::Pack(p) = &b.store
+        {
+            self.held.pack = eval::sample(p, self.x[b.offset]);
+        }
         let t0 = self.time_s;
         match &mut self.adaptive {
             None => eval::rk4_step(
@@ -621,19 +642,25 @@ impl Plant {
                 &self.held,
                 &mut self.x,
                 &mut self.stages,
-                self.n_physical,
+                (self.n_physical, self.n),
                 h_s,
                 &mut self.start,
+                &mut self.scratch,
             ),
             Some(solver) => {
-                let [k1, ..] = &mut self.stages;
-                eval::rhs(&self.parts, &self.held, &self.x, k1, &mut self.start);
-                let (parts, held) = (&self.parts, &self.held);
-                let mut scratch = Eval::default();
-                let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| eval::rhs(parts, held, y, dy, &mut scratch);
+                let [k1, y, dy, ..] = &mut self.stages;
+                eval::rhs::<true>(&self.parts, &self.held, &self.x, k1, &mut self.start);
+                let (parts, held, n) = (&self.parts, &self.held, self.n);
+                let scratch = &mut self.scratch;
+                // The solver sees the slots in use; the right-hand side works on the full array.
+                let mut f = |_t: f64, ys: &[f64], dys: &mut [f64]| {
+                    y[..n].copy_from_slice(ys);
+                    eval::rhs::<false>(parts, held, y, dy, scratch);
+                    dys.copy_from_slice(&dy[..n]);
+                };
                 let r = match solver {
-                    Adaptive::Dopri5(s) => s.integrate(&mut f, t0, t0 + h_s, &mut self.x),
-                    Adaptive::Rodas4(s) => s.integrate(&mut f, t0, t0 + h_s, &mut self.x),
+                    Adaptive::Dopri5(s) => s.integrate(&mut f, t0, t0 + h_s, &mut self.x[..n]),
+                    Adaptive::Rodas4(s) => s.integrate(&mut f, t0, t0 + h_s, &mut self.x[..n]),
                 };
                 parts.clamp_states(&mut self.x);
                 r.map_err(|error| PlantError::Solver { time_s: t0, error })?;

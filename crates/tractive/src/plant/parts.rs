@@ -27,11 +27,13 @@ use crate::vehicle::{Auxiliaries, Body, Driveline, RoadLoad};
 
 /// The most drives, nodes and couplings a plant holds (fixed so an evaluation is a plain `Copy`
 /// value on the stack: no allocation per step).
-pub const MAX_DRIVES: usize = 4;
+pub const MAX_DRIVES: usize = 2;
 /// See [`MAX_DRIVES`].
-pub const MAX_NODES: usize = 4;
+pub const MAX_NODES: usize = 3;
 /// See [`MAX_DRIVES`].
 pub const MAX_COUPLINGS: usize = 2;
+/// The most states (physical and integrated energies) a plant holds.
+pub const STATE_CAPACITY: usize = 40;
 
 /// What holds the DC bus up.
 #[derive(Debug, Clone)]

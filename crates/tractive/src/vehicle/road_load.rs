@@ -82,6 +82,13 @@ impl RoadForces {
     }
 }
 
+/// `(sin θ, cos θ)` of a grade θ (rad): exactly `(0, 1)` on the flat road most cycles are, with no
+/// trigonometry there.
+#[inline]
+pub fn grade_sin_cos(grade_rad: f64) -> (f64, f64) {
+    if grade_rad == 0.0 { (0.0, 1.0) } else { grade_rad.sin_cos() }
+}
+
 /// Validated road-load model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RoadLoad {
@@ -147,8 +154,14 @@ impl RoadLoad {
     /// The road-load forces at speed `v` (m/s, ≥ 0) on grade `θ` (rad).
     #[inline]
     pub fn forces(&self, speed_mps: f64, grade_rad: f64) -> RoadForces {
-        // Most cycles are flat: skip the trigonometry there.
-        let (sin, cos) = if grade_rad == 0.0 { (0.0, 1.0) } else { grade_rad.sin_cos() };
+        self.forces_on(speed_mps, grade_sin_cos(grade_rad))
+    }
+
+    /// As [`Self::forces`], with the grade given as `(sin θ, cos θ)` (held over a step, so the
+    /// trigonometry runs once per step, not once per integrator stage).
+    #[inline]
+    pub fn forces_on(&self, speed_mps: f64, grade_sin_cos: (f64, f64)) -> RoadForces {
+        let (sin, cos) = grade_sin_cos;
         let grade_n = self.weight_n * sin;
         if speed_mps <= 0.0 {
             return RoadForces { rolling_n: 0.0, aero_n: 0.0, grade_n };
@@ -166,7 +179,13 @@ impl RoadLoad {
     /// flat or downhill.
     #[inline]
     pub fn breakaway_force_n(&self, grade_rad: f64) -> f64 {
-        let (sin, cos) = if grade_rad == 0.0 { (0.0, 1.0) } else { grade_rad.sin_cos() };
+        self.breakaway_force_on(grade_sin_cos(grade_rad))
+    }
+
+    /// As [`Self::breakaway_force_n`], with the grade given as `(sin θ, cos θ)`.
+    #[inline]
+    pub fn breakaway_force_on(&self, grade_sin_cos: (f64, f64)) -> f64 {
+        let (sin, cos) = grade_sin_cos;
         (self.breakaway_n * cos + self.weight_n * sin).max(0.0)
     }
 

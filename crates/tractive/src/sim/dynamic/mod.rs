@@ -356,7 +356,9 @@ impl Dynamic {
     ) -> Result<(), PlantError> {
         let aux = self.plant.auxiliary_power_w(self.plant.time_s() + 0.5 * dt_s);
         self.vehicle_control(v_ref, v_preview, grade_rad, aux, dt_s);
-        self.set(self.wiring.grade, grade_rad);
+        if grade_rad != self.last.grade_rad {
+            self.set(self.wiring.grade, grade_rad);
+        }
         let (t_max, _) = self.torque_limits_nm;
         let pedals = self.pedals;
         let req = self.request;
