@@ -10,8 +10,15 @@
 //! - [`machines`]: traction machines (envelope, constant efficiency, efficiency maps);
 //! - [`power`]: the converter between battery and machine;
 //! - [`battery`]: Rint and Shepherd cells in series/parallel packs;
-//! - [`control`]: regeneration policy;
-//! - [`sim`]: the quasi-static (backward) simulation, recorder, ledger, summary, range;
+//! - [`control`]: regeneration policy, PI, drivers, the VCU, 000's Alltrax controller;
+//! - [`drive`]: a machine with its converter and its own controller (DC choppers, FOC), or on
+//!   prescribed terminal voltages;
+//! - [`mechanics`]: shafts, load torques, compliant couplings;
+//! - [`plant`]: the open plant — parts joined by ports, named inputs and outputs, stepped from
+//!   outside (ADR 0006);
+//! - [`bench`]: a machine alone on a test bench, driven by an input profile;
+//! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
+//!   with driver and VCU), recorder, ledger, summary, range;
 //! - [`presets`]: the documents' vehicles, embedded.
 //!
 //! ```

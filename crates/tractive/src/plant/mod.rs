@@ -16,6 +16,20 @@
 //! plant of a store, a drive and a vehicle node with the driver and VCU connected to its inputs;
 //! a machine on a test bench ([`crate::bench`]) is a plant of a drive on a shaft.
 //!
+//! ```
+//! use tractive::{sim::vehicle_plant, vehicle::Vehicle};
+//! // The i3's battery, motor and body, without driver or VCU: the torque reference is an input.
+//! let mut p = vehicle_plant(&Vehicle::load("bmw-i3").unwrap(), None).unwrap();
+//! p.set_input("motor.torque_ref_nm", 120.0).unwrap();
+//! for _ in 0..1000 {
+//!     p.step(0.01).unwrap();
+//! }
+//! let v = p.output("vehicle.speed_mps").unwrap();
+//! assert!(v > 10.0 && v < 30.0, "{v} m/s after 10 s at 120 N·m");
+//! assert!(p.output("battery.current_a").unwrap() > 0.0);
+//! assert!(p.audit().residual_fraction < 1e-6);
+//! ```
+//!
 //! Controllers inside a drive run every step (its current loops) or at their own period (its
 //! reference updates, 1 kHz); controllers outside the plant — driver, VCU, a co-simulation master —
 //! set inputs between steps, and the plant holds them (zero-order hold).

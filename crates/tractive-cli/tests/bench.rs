@@ -1,0 +1,116 @@
+//! `tractive bench` as a user runs it: the README's two examples, the run folder, and bad bench
+//! files and profiles refused with the file, line and column, exit code 2 and nothing in `--out`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tractive(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tractive")).args(args).output().expect("the binary runs")
+}
+
+fn examples() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/bench")
+}
+
+fn path(p: &Path) -> String {
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn the_002_step_writes_a_whole_run_folder_with_every_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("step");
+    let machine = path(&examples().join("pm-dc-rig-motor.toml"));
+    let input = path(&examples().join("voltage-step.csv"));
+    let o = tractive(&["bench", "--machine", &machine, "--input", &input, "--out", &path(&out), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // 002 eq. 15: K_s = (K·V/R − T_c)/(d_m + K²/R) = 88.24 rad/s at 12 V; 2 s is 12 τ.
+    let k_s = (0.1286 * 12.0 / 0.46 - 0.1086) / (8.362e-4 + 0.1286 * 0.1286 / 0.46);
+    let w = v["speed_final_radps"].as_f64().unwrap();
+    assert!((w - k_s).abs() / k_s < 1e-3, "{w} vs {k_s}");
+    assert!(v["audit_residual_fraction"].as_f64().unwrap() < 1e-6);
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    for f in ["timeseries.csv", "timeseries.parquet", "summary.json"] {
+        assert!(names.iter().any(|n| n == f), "{f} missing: {names:?}");
+    }
+    assert_eq!(names.len(), 3, "nothing but the three files: {names:?}");
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for c in [
+        "time_s",
+        "speed_radps",
+        "armature_current_a",
+        "torque_nm",
+        "shaft_torque_nm",
+        "friction_torque_nm",
+        "power_electrical_w",
+    ] {
+        assert!(header.split(',').any(|h| h == c), "column {c} missing: {header}");
+    }
+    // Every 0.1 ms step of the 2 s profile, and the initial row.
+    assert_eq!(csv.lines().count(), 1 + 20_001);
+}
+
+#[test]
+fn the_000_table_2_example_runs_as_the_readme_shows() {
+    let machine = path(&examples().join("muev-motor.toml"));
+    let input = path(&examples().join("table2-no-load.csv"));
+    let o = tractive(&["bench", "--machine", &machine, "--input", &input, "--sample", "0.01", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // 000 Table 2 at 30 V: 1717 rpm.
+    let rpm = v["speed_final_radps"].as_f64().unwrap() * 30.0 / std::f64::consts::PI;
+    assert!((rpm - 1717.0).abs() / 1717.0 < 0.10, "{rpm} rpm");
+}
+
+/// Runs `bench` with `--out` into a fresh folder; checks exit 2, a clean message and no output.
+fn fails_cleanly(machine: &Path, input: &Path) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = tractive(&["bench", "--machine", &path(machine), "--input", &path(input), "--out", &path(&out)]);
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "exit code 2 expected, stderr: {e}");
+    assert!(e.starts_with("error: ") && !e.contains("panicked"), "{e}");
+    assert!(!out.exists(), "nothing may be left in --out");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "no staging folder left");
+    e
+}
+
+#[test]
+fn bad_profiles_and_bench_files_name_the_file_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let machine = examples().join("pm-dc-rig-motor.toml");
+    let csv = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let e = fails_cleanly(&machine, &csv("a.csv", "time_s,armature_voltage_v,warp_v\n0,1,2\n1,1,2\n"));
+    assert!(e.contains("a.csv:1, column `warp_v`: unknown column"), "{e}");
+    let e = fails_cleanly(&machine, &csv("b.csv", "time_s,load_torque_nm\n0,1\n1,1\n"));
+    assert!(e.contains("no input column for the machine") && e.contains("armature_voltage_v"), "{e}");
+    let e = fails_cleanly(&machine, &csv("c.csv", "time_s,armature_voltage_v\n0,1\n2,1\n1,1\n"));
+    assert!(e.contains("c.csv:4, column `time_s`") && e.contains("strictly increasing"), "{e}");
+    let e = fails_cleanly(&machine, &csv("d.csv", "time_s,armature_voltage_v\n0,1\n1,NaN\n"));
+    assert!(e.contains("d.csv:3, column `armature_voltage_v`"), "{e}");
+    let e = fails_cleanly(&machine, &csv("e.csv", ""));
+    assert!(e.contains("e.csv") && e.contains("empty"), "{e}");
+    // A bench file with an unknown key and one with a value out of range.
+    let text = std::fs::read_to_string(&machine).unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        text.replace("load_inertia_kgm2 = 0.0", "load_inertia_kgm2 = 0.0\nflywheel_kg = 3.0"),
+    )
+    .unwrap();
+    let e = fails_cleanly(&bad, &examples().join("voltage-step.csv"));
+    assert!(e.contains("bad.toml:") && e.contains("flywheel_kg"), "{e}");
+    std::fs::write(&bad, text.replace("armature_resistance_ohm = 0.46", "armature_resistance_ohm = -0.46"))
+        .unwrap();
+    let e = fails_cleanly(&bad, &examples().join("voltage-step.csv"));
+    assert!(e.contains("bad.toml:") && e.contains("motor.armature_resistance_ohm"), "{e}");
+}
