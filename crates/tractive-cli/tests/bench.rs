@@ -114,3 +114,54 @@ fn bad_profiles_and_bench_files_name_the_file_line_and_column() {
     let e = fails_cleanly(&bad, &examples().join("voltage-step.csv"));
     assert!(e.contains("bad.toml:") && e.contains("motor.armature_resistance_ohm"), "{e}");
 }
+
+#[test]
+fn the_library_api_reproduces_the_cli_dynamic_run_bit_for_bit() {
+    use tractive::cycle::DriveCycle;
+    use tractive::sim::{RunOptions, run_dynamic};
+    use tractive::vehicle::Vehicle;
+    let dir = tempfile::tempdir().unwrap();
+    // The first 60 s of UDDS as a cycle file.
+    let udds = DriveCycle::builtin("udds").unwrap();
+    let mut text = String::from("time_s,speed_mps\n");
+    for k in 0..=60 {
+        text.push_str(&format!("{},{}\n", udds.time_s()[k], udds.speed_mps()[k]));
+    }
+    let cycle_path = dir.path().join("udds60.csv");
+    std::fs::write(&cycle_path, &text).unwrap();
+    for vehicle in ["muev", "bmw-i3"] {
+        let out = dir.path().join(vehicle);
+        let o = tractive(&[
+            "run",
+            "--mode",
+            "dynamic",
+            "--vehicle",
+            vehicle,
+            "--cycle",
+            &path(&cycle_path),
+            "--json",
+            "--format",
+            "csv",
+            "--out",
+            &path(&out),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // The JSON text itself (serde_json's default float parser is not correctly rounded).
+        let cli = String::from_utf8(o.stdout).unwrap();
+        let v = Vehicle::load(vehicle).unwrap();
+        let cycle = DriveCycle::load(&path(&cycle_path)).unwrap();
+        let lib = run_dynamic(&v, &cycle, &RunOptions { record: true, ..RunOptions::default() }).unwrap();
+        assert_eq!(
+            serde_json::to_string_pretty(&lib.summary).unwrap().trim(),
+            cli.trim(),
+            "{vehicle}: summary"
+        );
+        let mut csv = Vec::new();
+        tractive::output::csv::write_csv(lib.series.as_ref().unwrap(), &mut csv).unwrap();
+        assert_eq!(
+            String::from_utf8(csv).unwrap(),
+            std::fs::read_to_string(out.join("timeseries.csv")).unwrap(),
+            "{vehicle}: series"
+        );
+    }
+}

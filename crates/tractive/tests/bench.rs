@@ -260,3 +260,22 @@ fn bench_errors_name_the_file_line_and_column() {
     .to_string();
     assert!(e.contains("b.toml:") && e.contains("bench.load_inertia_kgm2"), "{e}");
 }
+
+#[test]
+fn a_bad_solver_choice_is_an_error_not_a_silent_fallback() {
+    use tractive::plant::Solver;
+    let mut p = two_pmsm_bench();
+    // A tolerance the adaptive solvers refuse: reported, and the plant keeps its integrator.
+    let e = p.set_solver(Solver::Dopri5 { rtol: 2.0 }, 1e-4).unwrap_err();
+    assert!(matches!(e, PlantError::Solver { .. }), "{e}");
+    assert!(e.to_string().contains("rtol"), "{e}");
+    assert!(p.set_solver(Solver::Rodas4 { rtol: 1e-6 }, 1e-4).is_ok());
+    p.set_input("load.speed_ref_radps", 100.0).unwrap();
+    for _ in 0..10 {
+        p.step(1e-4).unwrap();
+    }
+    // The vehicle run refuses it the same way.
+    let v = tractive::vehicle::Vehicle::load("bmw-i3").unwrap();
+    let mut sim = tractive::sim::Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
+    assert!(sim.set_solver(Solver::Rodas4 { rtol: f64::NAN }, 0.01).is_err());
+}
