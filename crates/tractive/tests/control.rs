@@ -529,3 +529,19 @@ fn the_limit_folds_back_to_the_continuous_rating_and_recovers() {
     .unwrap();
     assert_eq!(CurrentLimit::from_config(&c).unwrap(), lim);
 }
+
+#[test]
+fn loading_a_vehicle_reads_no_pedal_file_the_dynamic_run_does() {
+    // Vehicle::from_config reads no files: an open-loop driver's pedal CSV is a run input.
+    let text = tractive::presets::vehicle_toml("bmw-i3").unwrap().to_owned()
+        + "\n[driver]\nmodel = \"open_loop\"\nfile = \"missing-pedals.csv\"\n";
+    let dir = tempfile::tempdir().unwrap();
+    let v = tractive::vehicle::Vehicle::from_toml_str(&text, "car.toml", Some(dir.path())).unwrap();
+    let e = v.dynamic_parts().unwrap_err().to_string();
+    assert!(e.contains("missing-pedals.csv"), "{e}");
+    // A bad [driver] value is still reported at load, with its key.
+    let bad = tractive::presets::vehicle_toml("bmw-i3").unwrap().to_owned()
+        + "\n[driver]\nmodel = \"pi_anticipative\"\npreview_s = -1.0\nswitch_threshold = 0.05\n[driver.throttle]\nkp_s_per_m = 1.0\nki_per_m = 1.0\nka_s2_per_m = 1.0\n[driver.brake]\nkp_s_per_m = 1.0\nki_per_m = 1.0\nka_s2_per_m = 1.0\n";
+    let e = tractive::vehicle::Vehicle::from_toml_str(&bad, "car.toml", None).unwrap_err().to_string();
+    assert!(e.contains("driver.preview_s"), "{e}");
+}

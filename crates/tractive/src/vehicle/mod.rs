@@ -16,7 +16,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::battery::{BatteryConfig, Pack};
-use crate::control::{DriverConfig, RegenConfig, RegenPolicy, VcuConfig};
+use crate::control::{DriverConfig, RegenConfig, RegenPolicy, Vcu, VcuConfig};
 use crate::error::{LoadError, Location, find_key_line, line_column};
 use crate::machines::{Machine, MotorConfig, MotorControllerConfig};
 use crate::params::ParamError;
@@ -135,19 +135,20 @@ impl Vehicle {
             base_dir: base_dir.map(Path::to_path_buf),
         };
         // The dynamic-only sections are checked now, so a bad one is reported with its line
-        // whichever mode runs.
-        vehicle.dynamic_parts()?;
+        // whichever mode runs (an open-loop driver's pedal file is a run input, read when the
+        // dynamic run builds its driver: `sim::dynamic::setup`).
+        if let Some(d) = &c.driver {
+            d.check()?;
+        }
+        if let Some(v) = &c.vcu {
+            Vcu::new(
+                v,
+                vehicle.regen,
+                vehicle.driveline.gear_ratio,
+                vehicle.brakes.max_force_n * vehicle.body.wheel_radius_m,
+            )?;
+        }
         Ok(vehicle)
-    }
-
-    /// The driver and VCU of the dynamic mode, from `[driver]` and `[vcu]` or their defaults.
-    pub fn dynamic_parts(&self) -> Result<crate::sim::DynamicParts, ParamError> {
-        crate::sim::DynamicParts::new(
-            self,
-            self.config.driver.as_ref(),
-            self.config.vcu.as_ref(),
-            self.base_dir.as_deref(),
-        )
     }
 
     /// Parses and validates TOML text; `source` names it in errors.

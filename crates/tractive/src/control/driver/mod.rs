@@ -119,9 +119,28 @@ pub enum DriverState {
     OpenLoop,
 }
 
+impl DriverConfig {
+    /// Checks the parameters without reading any file (an open-loop driver's pedal file is read
+    /// when the run builds its driver, [`Driver::from_config`]).
+    pub fn check(&self) -> Result<(), ParamError> {
+        match self {
+            DriverConfig::PiAnticipative(c) => PiAnticipative::from_config(c).map(|_| ()),
+            DriverConfig::FeedForwardPi(c) => FeedForwardPi::from_config(c).map(|_| ()),
+            DriverConfig::OpenLoop(c) => {
+                if c.file.as_os_str().is_empty() {
+                    Err(ParamError::invalid("driver.file", "must name the pedal CSV file"))
+                } else {
+                    Ok(())
+                }
+            }
+        }
+    }
+}
+
 impl Driver {
     /// Validates `[driver]`; an open-loop driver's file is read relative to `base_dir`.
     pub fn from_config(c: &DriverConfig, base_dir: &Path) -> Result<Self, DriverError> {
+        c.check()?;
         Ok(match c {
             DriverConfig::PiAnticipative(c) => Self::PiAnticipative(PiAnticipative::from_config(c)?),
             DriverConfig::FeedForwardPi(c) => Self::FeedForwardPi(FeedForwardPi::from_config(c)?),

@@ -71,3 +71,16 @@ impl DynamicParts {
         Ok(Self { driver, vcu })
     }
 }
+
+impl Vehicle {
+    /// The driver and VCU of the dynamic mode, from `[driver]` and `[vcu]` or their defaults; an
+    /// open-loop driver's pedal file is read now, relative to the vehicle file's folder.
+    pub fn dynamic_parts(&self) -> Result<DynamicParts, ParamError> {
+        DynamicParts::new(
+            self,
+            self.config.driver.as_ref(),
+            self.config.vcu.as_ref(),
+            self.base_dir.as_deref(),
+        )
+    }
+}
