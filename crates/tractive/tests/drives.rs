@@ -579,3 +579,103 @@ fn pmsm_current_loops_recover_from_saturation_in_field_weakening() {
         assert!(dev[1] < 8.0 && dev[5] < 2.0 && dev[9] < 1.0, "{dev:?}");
     }
 }
+
+/// The MUEV with the Alltrax controller under an open-loop pedal: `throttle` (fraction) held
+/// from t = 0 for `seconds`, from rest; every step recorded.
+fn alltrax_pedal_run(throttle: f64, seconds: u32) -> (Vec<StepRecord>, tractive::sim::Summary) {
+    alltrax_pedal_run_on(throttle, seconds, 0.0, &[])
+}
+
+/// As [`alltrax_pedal_run`] on a constant grade (rad), with `edits` (from, to) to the vehicle file.
+fn alltrax_pedal_run_on(
+    throttle: f64,
+    seconds: u32,
+    grade_rad: f64,
+    edits: &[(&str, &str)],
+) -> (Vec<StepRecord>, tractive::sim::Summary) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("pedals.csv"),
+        format!("time_s,throttle\n0,{throttle}\n{seconds},{throttle}\n"),
+    )
+    .unwrap();
+    let mut text = std::fs::read_to_string(example("muev-alltrax.toml")).unwrap()
+        + "\n[driver]\nmodel = \"open_loop\"\nfile = \"pedals.csv\"\n";
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let v = Vehicle::from_toml_str(&text, "muev-alltrax+pedals", Some(dir.path())).unwrap();
+    let t: Vec<f64> = (0..=seconds).map(f64::from).collect();
+    let n = t.len();
+    let cycle = DriveCycle::new("pedal", t, vec![0.0; n], vec![grade_rad; n]).unwrap();
+    let mut sim = dynamic(&v);
+    let dt = sim.recommended_dt_s();
+    let mut rows = Rows::default();
+    sim.run(&cycle, &DynamicOptions::new(dt, dt).unwrap(), &mut rows);
+    let s = sim.summary(&cycle);
+    (rows.0, s)
+}
+
+#[test]
+fn alltrax_full_throttle_from_rest_honours_the_battery_and_field_limits() {
+    // 000 Fig. 15: 100 % throttle for 10 s from rest. The pack is limited to 300 A (000
+    // §III.D.2, `battery.max_discharge_current_a`), the field to 17.4 A
+    // (`motor_controller.max_field_current_a`, Table 2's largest), the armature to 600 A
+    // (`motor_controller.max_armature_current_a`, the DC-X 600's 2-minute rating). Before the
+    // correction the duties followed the pedal law alone: 554.6 A from the pack, 22.2 A in the
+    // field, no limit flagged.
+    let (rows, s) = alltrax_pedal_run(1.0, 10);
+    let peak = |f: fn(&StepRecord) -> f64| rows.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+    let battery_a = peak(|r| r.battery_current_a);
+    let field_a = peak(|r| r.winding_current_2_a);
+    let armature_a = peak(|r| r.winding_current_1_a);
+    eprintln!(
+        "MUEV + Alltrax, 100 % throttle 10 s: battery {battery_a:.1} A (summary {:.1} A), field {field_a:.2} A, armature {armature_a:.1} A, battery-limited {:.3} s, motor-limited {:.3} s, {:.2} m/s at 10 s, audit {:.2e}",
+        s.peak_discharge_current_a,
+        s.battery_limited_s,
+        s.motor_limited_s,
+        rows.last().unwrap().speed_mps,
+        s.audit_residual_fraction
+    );
+    // Tolerance: the limit loop acts once per control step (the duty is held over a step of
+    // ~0.1 ms), so the current may overshoot by what it moves in one step, and the loop's
+    // integrator settles within a few milliseconds: 1 % of the limit.
+    assert!(battery_a <= 300.0 * 1.01, "battery {battery_a} A");
+    assert!(s.peak_discharge_current_a <= 300.0 * 1.01, "{}", s.peak_discharge_current_a);
+    assert!(field_a <= 17.4 * 1.01, "field {field_a} A");
+    assert!(armature_a <= 600.0 * 1.01, "armature {armature_a} A");
+    // The limit is used, not undercut: the pack delivers its 300 A at launch.
+    assert!(battery_a >= 300.0 * 0.99, "battery {battery_a} A");
+    // And flagged, in the summary and in the records.
+    assert!(s.battery_limited_s > 0.1, "battery-limited {} s", s.battery_limited_s);
+    assert!(rows.iter().any(|r| r.limits.contains(tractive::sim::Limits::BATTERY)));
+    assert!(s.audit_residual_fraction < 5e-3, "audit {}", s.audit_residual_fraction);
+
+    // With two strings (a 600 A pack) the bus no longer sags enough to hold the field down: the
+    // law's field duty (1 above ≈ 340 A at full throttle) drove 19.6 A into the field and 760 A
+    // through the armature before the correction. The field and armature limits hold now, flagged
+    // as motor-limited time.
+    let (rows, s) = alltrax_pedal_run_on(
+        1.0,
+        10,
+        0.0,
+        &[
+            ("strings_in_parallel = 1", "strings_in_parallel = 2"),
+            ("max_discharge_current_a = 300.0", "max_discharge_current_a = 600.0"),
+        ],
+    );
+    let peak = |f: fn(&StepRecord) -> f64| rows.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+    let (battery_a, field_a, armature_a) =
+        (peak(|r| r.battery_current_a), peak(|r| r.winding_current_2_a), peak(|r| r.winding_current_1_a));
+    eprintln!(
+        "MUEV + Alltrax, two strings, 100 % throttle 10 s: battery {battery_a:.1} A, field {field_a:.3} A, armature {armature_a:.1} A, battery-limited {:.3} s, motor-limited {:.3} s",
+        s.battery_limited_s, s.motor_limited_s
+    );
+    assert!(field_a <= 17.4 * 1.001, "field {field_a} A");
+    assert!(field_a >= 17.4 * 0.999, "field {field_a} A");
+    assert!(armature_a <= 600.0 * 1.01, "armature {armature_a} A");
+    assert!(battery_a <= 600.0 * 1.01, "battery {battery_a} A");
+    assert!(s.motor_limited_s > 0.1, "motor-limited {} s", s.motor_limited_s);
+    assert!(s.audit_residual_fraction < 5e-3, "audit {}", s.audit_residual_fraction);
+}

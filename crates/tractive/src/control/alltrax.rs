@@ -15,8 +15,27 @@
 //!   or below the throttle (000's wording; steps at each band edge).
 //!
 //! Both duties are clamped to [0, 1]; the field polynomial is fitted for 10–137 A (Table 6) and
-//! extrapolated outside it. Regeneration (000's parallel controller path at zero throttle), current
-//! limits (600 A for 2 min, 350 A for 5 min, 250 A for 1 h) and the PWM ripple are not modelled.
+//! extrapolated outside it. Regeneration (000's parallel controller path at zero throttle) and the
+//! PWM ripple are not modelled.
+//!
+//! **Limits** ([`limit_duties`]). The duty law alone knows no limit: at full throttle from rest
+//! it drew 554.6 A from 000's 300 A pack and drove 22.2 A into a field rated 17.4 A. The DC-X
+//! limits its currents as any chopper controller does, so here the law's duties are only upper
+//! bounds: every control step a current-limit loop lowers each duty to the largest one that keeps
+//! its limited quantity within its limit at the end of the held step, predicted from the measured
+//! currents with the winding's first-order response (`L·di/dt = d·V_bus − R·i − E`, R, L, E and
+//! V_bus held over the step: i(Δt) = i·a + (1 − a)·(d·V_bus − E)/R, a = e^(−Δt·R/L)):
+//!
+//! - field current ≤ its limit (`motor_controller.max_field_current_a`);
+//! - armature current ≤ the controller's (`motor_controller.max_armature_current_a`, or its time
+//!   rating, `[motor_controller.current_limit]`);
+//! - the choppers' bus current `d_a·i_a + d_f·i_f` ≤ what the battery can deliver now (its power
+//!   limit at the bus voltage: current, voltage and SOC limits alike), the field served first.
+//!
+//! The prediction is exact for a linear winding at constant speed, field and bus voltage; R_a(i_a)
+//! and the battery's sag make it approximate, and the next step's measurement corrects it (the
+//! loop is a one-step-ahead, deadbeat limiter). Which limit bound is reported, so the run flags
+//! battery- and motor-limited time.
 
 use serde::{Deserialize, Serialize};
 
@@ -177,6 +196,114 @@ impl Alltrax {
     }
 }
 
+/// One winding over one held control step, as the current-limit loop predicts it:
+/// `L·di/dt = d·V_bus − R·i − E` with R, L, E and V_bus held at their values at the step's start.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WindingPrediction {
+    /// Measured current at the step's start, A (≥ 0: one-quadrant chopper).
+    pub current_a: f64,
+    /// Resistance at that current, Ω (> 0).
+    pub resistance_ohm: f64,
+    /// Time constant L/R, s (> 0).
+    pub time_constant_s: f64,
+    /// Counter-EMF, V (the armature's K(i_f)·ω; 0 for a field winding).
+    pub back_emf_v: f64,
+}
+
+impl WindingPrediction {
+    /// `(a, (1 − a)·V_bus/R, (1 − a)·E/R)` of `i(Δt) = i·a + d·(1 − a)·V_bus/R − (1 − a)·E/R`.
+    #[inline]
+    fn response(&self, bus_voltage_v: f64, dt_s: f64) -> (f64, f64, f64) {
+        let a = (-dt_s / self.time_constant_s).exp();
+        let g = -(-dt_s / self.time_constant_s).exp_m1() / self.resistance_ohm;
+        (a, g * bus_voltage_v, g * self.back_emf_v)
+    }
+
+    /// The current at the end of a step of `dt_s` with `duty` (fraction) of `bus_voltage_v`, A.
+    #[inline]
+    pub fn current_after(&self, duty: f64, bus_voltage_v: f64, dt_s: f64) -> f64 {
+        let (a, gv, ge) = self.response(bus_voltage_v, dt_s);
+        self.current_a * a + duty * gv - ge
+    }
+
+    /// The largest duty in [0, 1] whose current at the step's end is at most `max_current_a`.
+    #[inline]
+    pub fn max_duty_for_current(&self, max_current_a: f64, bus_voltage_v: f64, dt_s: f64) -> f64 {
+        let (a, gv, ge) = self.response(bus_voltage_v, dt_s);
+        ((max_current_a - self.current_a * a + ge) / gv).clamp(0.0, 1.0)
+    }
+
+    /// The largest duty `d` in [0, 1] whose bus current at the step's end, `d·i(Δt)`, is at most
+    /// `max_bus_current_a`: the positive root of `d²·g_V + d·(i·a − g_E) = I_max`.
+    #[inline]
+    pub fn max_duty_for_bus_current(&self, max_bus_current_a: f64, bus_voltage_v: f64, dt_s: f64) -> f64 {
+        if max_bus_current_a <= 0.0 {
+            return 0.0;
+        }
+        let (a, gv, ge) = self.response(bus_voltage_v, dt_s);
+        let b = self.current_a * a - ge;
+        // 2c/(b + √(b² + 4ac)) is the positive root without cancellation for b > 0; for b ≤ 0
+        // the textbook form is the stable one.
+        let disc = (b * b + 4.0 * gv * max_bus_current_a).sqrt();
+        let d = if b > 0.0 { 2.0 * max_bus_current_a / (b + disc) } else { (disc - b) / (2.0 * gv) };
+        d.clamp(0.0, 1.0)
+    }
+}
+
+/// The limits one control step must respect.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DutyLimits {
+    /// Armature current the controller allows now, A.
+    pub max_armature_current_a: f64,
+    /// Field current limit, A.
+    pub max_field_current_a: f64,
+    /// Bus current the two choppers together may draw, A (the battery's deliverable power at the
+    /// bus voltage, through the converter's efficiency).
+    pub max_chopper_bus_current_a: f64,
+}
+
+/// The duties after the limits, and which limit bound.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LimitedDuties {
+    /// Armature duty, fraction.
+    pub armature: f64,
+    /// Field duty, fraction.
+    pub field: f64,
+    /// The bus-current (battery) limit lowered a duty.
+    pub battery_limited: bool,
+    /// The armature- or field-current limit lowered a duty.
+    pub motor_limited: bool,
+}
+
+/// The law's duties `law` (armature, field) lowered to the limits (module header): the field to
+/// its current limit and to the battery's bus current, then the armature to its current limit and
+/// to the bus current the field leaves. `dt_s`: the step the duties are held over.
+pub fn limit_duties(
+    law: (f64, f64),
+    armature: &WindingPrediction,
+    field: &WindingPrediction,
+    limits: &DutyLimits,
+    bus_voltage_v: f64,
+    dt_s: f64,
+) -> LimitedDuties {
+    let (v, i_bus) = (bus_voltage_v, limits.max_chopper_bus_current_a);
+    let field_for_current = field.max_duty_for_current(limits.max_field_current_a, v, dt_s);
+    let field_for_bus = field.max_duty_for_bus_current(i_bus, v, dt_s);
+    let df = law.1.min(field_for_current).min(field_for_bus);
+    let left = i_bus - df * field.current_after(df, v, dt_s);
+    let armature_for_current = armature.max_duty_for_current(limits.max_armature_current_a, v, dt_s);
+    let armature_for_bus = armature.max_duty_for_bus_current(left, v, dt_s);
+    let da = law.0.min(armature_for_current).min(armature_for_bus);
+    LimitedDuties {
+        armature: da,
+        field: df,
+        battery_limited: (field_for_bus < law.1 && field_for_bus <= field_for_current)
+            || (armature_for_bus < law.0 && armature_for_bus <= armature_for_current),
+        motor_limited: (field_for_current < law.1 && field_for_current < field_for_bus)
+            || (armature_for_current < law.0 && armature_for_current < armature_for_bus),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -215,6 +342,51 @@ coefficients = [0.08, -3e-4, 8e-6]
         assert!((b.field_duty(0.775, 20.0) - low).abs() < 1e-15);
         assert_eq!(a.field_duty(1.0, 1e4), 1.0); // clamped
         assert_eq!(a.duties(0.1, 20.0), (a.armature_duty(0.1), a.field_duty(0.1, 20.0)));
+    }
+
+    #[test]
+    fn the_limit_loop_predicts_the_winding_and_meets_each_limit_at_the_step_end() {
+        // A winding of 0.03 Ω, τ = 2.4 ms, E = 6 V, 100 A now; 36 V bus, 0.3 ms step.
+        let w = WindingPrediction {
+            current_a: 100.0,
+            resistance_ohm: 0.03,
+            time_constant_s: 2.4e-3,
+            back_emf_v: 6.0,
+        };
+        let (v, dt) = (36.0, 3e-4);
+        let a = (-dt / 2.4e-3f64).exp();
+        let end = |d: f64| 100.0 * a + (1.0 - a) * (d * v - 6.0) / 0.03;
+        assert!((w.current_after(0.7, v, dt) - end(0.7)).abs() < 1e-9);
+        let d = w.max_duty_for_current(150.0, v, dt);
+        assert!((end(d) - 150.0).abs() < 1e-9, "{}", end(d));
+        let d = w.max_duty_for_bus_current(90.0, v, dt);
+        assert!((d * end(d) - 90.0).abs() < 1e-9, "{}", d * end(d));
+        assert_eq!(w.max_duty_for_bus_current(0.0, v, dt), 0.0);
+        assert_eq!(w.max_duty_for_current(1e6, v, dt), 1.0);
+        // A field (no EMF) at 10 A of 17.4 A, R_f = 1.35 Ω, τ_f = 0.293 s; armature as above.
+        let f = WindingPrediction {
+            current_a: 10.0,
+            resistance_ohm: 1.35,
+            time_constant_s: 0.293,
+            back_emf_v: 0.0,
+        };
+        let lim = DutyLimits {
+            max_armature_current_a: 600.0,
+            max_field_current_a: 17.4,
+            max_chopper_bus_current_a: 80.0,
+        };
+        let l = limit_duties((1.0, 1.0), &w, &f, &lim, v, dt);
+        let fe = f.current_after(l.field, v, dt);
+        assert!(l.field == 1.0 && fe < 17.4);
+        assert!((l.armature * end(l.armature) + l.field * fe - 80.0).abs() < 1e-9);
+        assert!(l.battery_limited && !l.motor_limited);
+        // Within every limit the law's duties pass unchanged.
+        let l = limit_duties((0.2, 0.3), &w, &f, &lim, v, dt);
+        assert_eq!((l.armature, l.field, l.battery_limited, l.motor_limited), (0.2, 0.3, false, false));
+        // At the field limit the field duty is lowered to reach it exactly.
+        let at = WindingPrediction { current_a: 17.4, ..f };
+        let l = limit_duties((0.2, 1.0), &w, &at, &lim, v, dt);
+        assert!((at.current_after(l.field, v, dt) - 17.4).abs() < 1e-9 && l.motor_limited);
     }
 
     #[test]

@@ -28,6 +28,7 @@ use crate::machines::pmsm::{CurrentController, CurrentControllerState};
 use crate::machines::{LossModel, Machine};
 use crate::power::current_limit::CurrentLimitState;
 use crate::power::{Chopper, Converter, Topology};
+use crate::sim::step::Limits;
 
 /// What the vehicle's control asks of the drive in one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -53,6 +54,9 @@ pub struct DriveCommand {
     pub voltage_v: [f64; 2],
     /// The bus voltage the command was computed at, V (the inverter's switching loss).
     pub bus_voltage_v: f64,
+    /// Limits the controller saturated at to compute the command (e.g. 000's Alltrax lowering
+    /// its duties to the battery's or the windings' limit): `Limits::BATTERY`, `Limits::MOTOR_TORQUE`.
+    pub limits: Limits,
 }
 
 /// Discrete controller state of a drive: current-loop integrators, the held references, the

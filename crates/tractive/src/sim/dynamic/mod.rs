@@ -418,12 +418,13 @@ impl Dynamic {
         }
         st.trace_miss_max_mps = st.trace_miss_max_mps.max(err.abs());
         let mut limits = Limits::default();
-        if end.battery_limited {
+        if end.battery_limited || cmd.limits.contains(Limits::BATTERY) {
             limits |= Limits::BATTERY;
             st.battery_limited_s += dt_s;
         }
         if (cmd.torque_nm >= t_max && t_max < req.motor_torque_nm + 1e-9 && pedals.throttle >= 1.0)
             || req.motor_torque_nm > t_max
+            || cmd.limits.contains(Limits::MOTOR_TORQUE)
         {
             limits |= Limits::MOTOR_TORQUE;
             st.motor_limited_s += dt_s;

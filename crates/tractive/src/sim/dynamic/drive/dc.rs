@@ -13,7 +13,9 @@
 //!   (ω_c = 2π·bandwidth); conditional-integration anti-windup when a duty saturates.
 //! - **000's Alltrax DC-X** (`[motor_controller.alltrax]`, [`crate::control::alltrax`]): armature
 //!   duty from the throttle look-up (000 Table 5), field duty from the armature-current polynomial
-//!   of the throttle band (000 Table 6); the torque request is not used. The armature chopper is
+//!   of the throttle band (000 Table 6), both lowered every step by the controller's current-limit
+//!   loop to the field, armature and battery limits (flagged in the command's `limits`); the
+//!   torque request is not used. The armature chopper is
 //!   one-quadrant: at zero throttle the current freewheels to zero (000's regeneration path is not
 //!   modelled; the VCU gives the braking to the friction brakes).
 //!
@@ -39,6 +41,7 @@ use super::{
     BusDemand, BusState, DriveCommand, DriveControlState, DriveEval, DriveRequest, feasible_fraction,
     filter_bus_voltage, ramped, reference_due, set_references, through,
 };
+use crate::control::alltrax::{DutyLimits, WindingPrediction, limit_duties};
 use crate::machines::DcQuasiStatic;
 use crate::machines::dc::DcOperatingPoint;
 use crate::machines::dc::{
@@ -46,6 +49,7 @@ use crate::machines::dc::{
     SeriesState,
 };
 use crate::power::{Chopper, Converter, Topology};
+use crate::sim::step::Limits;
 
 /// Resolution of the torque back-off: 2⁻¹⁶ of the request. (2⁻¹² is visible: the references
 /// then step by the resolution each millisecond and the duties wiggle — `tests/drives.rs`.)
@@ -212,12 +216,42 @@ pub fn control(
     let base = DriveCommand { bus_voltage_v: v_bus, ..DriveCommand::default() };
 
     if let Some(a) = &q.alltrax {
-        // The controller measures the conducting armature current.
+        // The controller measures the conducting currents; its duty law's duties are lowered to
+        // the field, armature and battery limits by the current-limit loop
+        // (`control::alltrax::limit_duties`).
         let xc = conducting(d.armature_chopper, x);
-        let (da, df) = a.duties(req.throttle, xc[0]);
-        let (_, o) = dc_eval(&q.machine, &xc, [da * v_bus, df * v_bus], speed_radps);
+        let law = a.duties(req.throttle, xc[0]);
+        let (_, o) = dc_eval(&q.machine, &xc, [law.0 * v_bus, law.1 * v_bus], speed_radps);
+        let (r, l) = dc_circuits(&q.machine, &xc);
+        let winding = |k: usize, emf: f64| WindingPrediction {
+            current_a: xc[k],
+            resistance_ohm: r[k],
+            time_constant_s: l[k] / r[k],
+            back_emf_v: emf,
+        };
+        let limits = DutyLimits {
+            max_armature_current_a: i_max,
+            max_field_current_a: q.controller.max_field_current_a,
+            max_chopper_bus_current_a: d.converter.efficiency * dc_power_limits_w.0 / v_bus,
+        };
+        let ld = limit_duties(law, &winding(0, o.back_emf_v), &winding(1, 0.0), &limits, v_bus, dt_s);
+        let mut flags = Limits::default();
+        if ld.battery_limited {
+            flags |= Limits::BATTERY;
+        }
+        if ld.motor_limited {
+            flags |= Limits::MOTOR_TORQUE;
+        }
         next.reference_torque_nm = o.shaft_torque_nm;
-        return (next, DriveCommand { torque_nm: o.shaft_torque_nm, duty: [da, df], ..base });
+        return (
+            next,
+            DriveCommand {
+                torque_nm: o.shaft_torque_nm,
+                duty: [ld.armature, ld.field],
+                limits: flags,
+                ..base
+            },
+        );
     }
 
     let (due, since) = reference_due(s, dt_s);

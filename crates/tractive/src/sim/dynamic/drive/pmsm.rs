@@ -147,6 +147,7 @@ pub fn control(
             duty: [vd / v_max, vq / v_max],
             voltage_v: [vd, vq],
             bus_voltage_v: v_bus,
+            ..DriveCommand::default()
         },
     )
 }
