@@ -1052,3 +1052,85 @@ fn quasi_static_operating_points_equal_the_dynamic_steady_state_at_their_voltage
     assert!(pm.operating_point_for_torque(0.1286 * 15.0, 10.0, &esc).is_none());
     assert!(pm.operating_point_for_torque(0.1286 * 14.0 - 0.2, 10.0, &esc).is_some());
 }
+
+// ---------------------------------------------------------------- zero torque, standstill
+
+/// A separately excited machine with round parameters (constant R_a, K = K_m·I_f^α, explicit
+/// friction smoothing) under a 48 V, 10 A field controller, as the quasi-static mode sees it.
+const ZERO_TORQUE_MOTOR: &str = r#"
+[motor]
+model = "separately_excited_dc"
+rotor_inertia_kgm2 = 0.1
+field_resistance_ohm = 3.0
+field_inductance_h = 0.6
+[motor.armature_resistance]
+model = "constant"
+resistance_ohm = 0.025
+[motor.armature_inductance]
+model = "constant"
+inductance_h = 7.5e-5
+[motor.flux]
+model = "power_law"
+coefficient_v_s_per_rad = 0.0307
+exponent = 0.7
+[motor.friction]
+coulomb_torque_nm = 0.3
+viscous_nm_s_per_rad = 0.001
+smoothing_speed_radps = 1.0
+[motor_controller]
+max_armature_current_a = 400.0
+max_field_current_a = 10.0
+max_speed_rpm = 4000.0
+"#;
+
+#[test]
+fn zero_torque_and_standstill_book_the_field_copper_and_friction_losses() {
+    #[derive(Deserialize)]
+    struct File {
+        motor: tractive::machines::MotorConfig,
+        motor_controller: tractive::machines::MotorControllerConfig,
+    }
+    let f: File = toml::from_str(ZERO_TORQUE_MOTOR).unwrap();
+    let m =
+        tractive::machines::Machine::from_config(&f.motor, Some(&f.motor_controller), 48.0, None).unwrap();
+    // By hand: the field at its 10 A (below base speed), K = 0.0307·10^0.7; shaft torque T means
+    // the armature carries T + T_f, i_a = (T + T_f)/K, T_f = 0.3·tanh(ω/1) + 0.001·ω; the
+    // terminals take R_f·I_f² + R_a·i_a² + K·ω·i_a (the last = (T + T_f)·ω).
+    let (r_f, i_f, r_a) = (3.0, 10.0, 0.025);
+    let k = 0.0307 * 10f64.powf(0.7);
+    let expected = |w: f64, t: f64| {
+        let i_a = (t + 0.3 * w.tanh() + 0.001 * w) / k;
+        r_f * i_f * i_f + r_a * i_a * i_a + k * w * i_a
+    };
+    for rpm in [100.0, 1000.0, 1800.0] {
+        let w = rpm_to_radps(rpm);
+        let (p, want) = (m.electrical_power_w(w, 0.0), expected(w, 0.0));
+        eprintln!("T = 0 at {rpm} rpm: P_e {p:.6} W, by hand {want:.6} W (field {} W)", r_f * i_f * i_f);
+        assert!((p - want).abs() < 1e-9 * want, "{rpm} rpm: {p} vs {want}");
+    }
+    // Standstill (T·ω = 0, was booked as 0 W): the field stays on. The quasi-static look-up
+    // evaluates standstill at 10⁻³ rad/s (`TabulatedEnvelope::power_near_envelope`), where friction
+    // adds < 10⁻⁶ W to the field's 300 W; with a torque, the copper loss of the current holding it.
+    for t in [0.0, 10.0] {
+        let (p, want) = (m.electrical_power_w(0.0, t), expected(1e-3, t));
+        eprintln!("T = {t} N·m at standstill: P_e {p:.6} W, by hand {want:.6} W");
+        assert!((p - want).abs() < 1e-9 * want, "{t} N·m: {p} vs {want}");
+    }
+    assert!((m.electrical_power_w(0.0, 0.0) - 300.0).abs() < 1e-6);
+}
+
+#[test]
+fn quasi_static_standstill_books_the_parcar_field_loss() {
+    // The parcar preset parked for 60 s: its field stays at 10 A (001 §II.C) through R_f = 3 Ω
+    // (the preset's estimate), 300 W, as the dynamic mode's drive holds it; the quasi-static mode
+    // booked nothing at standstill.
+    let v = tractive::vehicle::Vehicle::load("parcar").unwrap();
+    let t: Vec<f64> = (0..=60).map(f64::from).collect();
+    let n = t.len();
+    let parked = tractive::cycle::DriveCycle::new("parked", t, vec![0.0; n], vec![0.0; n]).unwrap();
+    let s = tractive::sim::run_quasi_static(&v, &parked, None, false, false).unwrap().summary;
+    let want_kwh = 3.0 * 10.0 * 10.0 * 60.0 / 3.6e6;
+    eprintln!("parcar parked 60 s: motor loss {:.6e} kWh, by hand {want_kwh:.6e} kWh", s.losses_kwh["motor"]);
+    assert!((s.losses_kwh["motor"] - want_kwh).abs() < 1e-6 * want_kwh, "{}", s.losses_kwh["motor"]);
+    assert!(s.audit_residual_fraction < 1e-9, "audit {}", s.audit_residual_fraction);
+}

@@ -286,15 +286,19 @@ impl Machine {
 
     /// Electrical power at the terminals for torque `T` (N·m, motoring positive) at speed
     /// `ω` (rad/s ≥ 0), W. The loss is `P_e − T·ω ≥ 0`.
+    ///
+    /// The physical models (DC machines, PMSM) answer from their own steady state at every
+    /// point, `T·ω = 0` included: at zero torque or at standstill they still take their field
+    /// copper loss `R_f·I_f²`, the friction loss `T_f·ω` and the copper loss of the current that
+    /// holds the torque. The efficiency models (constant η, map) have no loss without mechanical
+    /// power: 0 there by definition.
     #[inline]
     pub fn electrical_power_w(&self, speed_radps: f64, torque_nm: f64) -> f64 {
         let p_m = torque_nm * speed_radps;
-        if p_m == 0.0 {
-            return 0.0;
-        }
         let eta = match &self.losses {
             LossModel::Dc(q) => return q.electrical_power_w(speed_radps, torque_nm),
             LossModel::Pmsm(q) => return q.electrical_power_w(speed_radps, torque_nm),
+            _ if p_m == 0.0 => return 0.0,
             LossModel::ConstantEfficiency(eta) => *eta,
             LossModel::Map { motoring, regen } => match regen {
                 Some(r) if p_m < 0.0 => r.efficiency(speed_radps, torque_nm),

@@ -260,6 +260,12 @@ pub(crate) fn evaluate(
         rec.power_motor_electrical_w = p_e;
         rec.power_dc_bus_w = p_dc;
         rec.power_friction_brake_w = -f_brake * v;
+    } else {
+        // Standstill: no torque, but a physical machine still takes what holds it ready (a wound
+        // field stays excited, as in the dynamic mode's drive); 0 for an efficiency model.
+        let p_e = veh.machine.electrical_power_w(0.0, 0.0);
+        rec.power_motor_electrical_w = p_e;
+        rec.power_dc_bus_w = veh.converter.dc_power_w(p_e);
     }
     let demand = rec.power_dc_bus_w + p_aux;
     let sol = veh.battery.solve_power(battery, demand);
