@@ -985,7 +985,12 @@ fn quasi_static_operating_points_equal_the_dynamic_steady_state_at_their_voltage
     println!();
     // Separately excited 000 motor, 36 V, 10 A field below base speed (001's strategy).
     let m = separately_excited(&motor_000());
-    let lim = DcLimits { max_voltage_v: 36.0, max_armature_current_a: 600.0, max_field_current_a: 10.0 };
+    let lim = DcLimits {
+        max_voltage_v: 36.0,
+        max_armature_current_a: 600.0,
+        max_field_current_a: 10.0,
+        base_speed_radps: f64::INFINITY,
+    };
     for (t, w) in [(10.0, 100.0), (5.0, 200.0), (2.0, 400.0), (-5.0, 150.0)] {
         let p = m.operating_point_for_torque(t, w, &lim).unwrap();
         let u = SeparatelyExcitedInputs {
@@ -1034,7 +1039,12 @@ fn quasi_static_operating_points_equal_the_dynamic_steady_state_at_their_voltage
         .operating_point_for_torque(
             1.0,
             100.0,
-            &DcLimits { max_voltage_v: 24.0, max_armature_current_a: 30.0, max_field_current_a: 0.0 },
+            &DcLimits {
+                max_voltage_v: 24.0,
+                max_armature_current_a: 30.0,
+                max_field_current_a: 0.0,
+                base_speed_radps: f64::INFINITY,
+            },
         )
         .unwrap();
     let u = DcInputs { voltage_v: p.armature_voltage_v, speed_radps: 100.0 };
@@ -1048,7 +1058,12 @@ fn quasi_static_operating_points_equal_the_dynamic_steady_state_at_their_voltage
     );
     // Limits: 000's 600 A, the PM driver's ±15 A (002).
     assert!(m.operating_point_for_torque(150.0, 10.0, &lim).is_none());
-    let esc = DcLimits { max_voltage_v: 24.0, max_armature_current_a: 15.0, max_field_current_a: 0.0 };
+    let esc = DcLimits {
+        max_voltage_v: 24.0,
+        max_armature_current_a: 15.0,
+        max_field_current_a: 0.0,
+        base_speed_radps: f64::INFINITY,
+    };
     assert!(pm.operating_point_for_torque(0.1286 * 15.0, 10.0, &esc).is_none());
     assert!(pm.operating_point_for_torque(0.1286 * 14.0 - 0.2, 10.0, &esc).is_some());
 }
@@ -1133,4 +1148,86 @@ fn quasi_static_standstill_books_the_parcar_field_loss() {
     eprintln!("parcar parked 60 s: motor loss {:.6e} kWh, by hand {want_kwh:.6e} kWh", s.losses_kwh["motor"]);
     assert!((s.losses_kwh["motor"] - want_kwh).abs() < 1e-6 * want_kwh, "{}", s.losses_kwh["motor"]);
     assert!(s.audit_residual_fraction < 1e-9, "audit {}", s.audit_residual_fraction);
+}
+
+// ---------------------------------------------------------------- 001's base speed
+
+/// The parcar preset's separately excited machine and its quasi-static limits.
+fn parcar_machine(v: &tractive::vehicle::Vehicle) -> (&SeparatelyExcited, DcLimits) {
+    let tractive::machines::LossModel::Dc(q) = &v.machine.losses else { panic!("parcar is a DC machine") };
+    let DcMachine::SeparatelyExcited(m) = &q.machine else { panic!("separately excited") };
+    (m, q.limits)
+}
+
+#[test]
+fn parcar_field_is_weakened_above_001s_2000_rpm_base_speed() {
+    // 001 §II.C: below the 2000 rpm base speed the field is fixed at 10 A; above it the field is
+    // weakened (Fig. 3: constant power). The controller holds the back-EMF at its base-speed
+    // value, K(I_f)·ω = K(10 A)·ω_b, so with 001's K = K_m·I_f^α (eq. 3; the preset's K_m =
+    // 0.0307, α = 0.7) I_f = 10 A·(2000 rpm/n)^(1/0.7), whatever the torque, and
+    // i_a = (T + T_f)/K. Before the correction the field stayed at 10 A up to ≈ 2500 rpm.
+    let v = tractive::vehicle::Vehicle::load("parcar").unwrap();
+    let (m, lim) = parcar_machine(&v);
+    assert!((radps_to_rpm(lim.base_speed_radps) - 2000.0).abs() < 1e-9);
+    let k = |i_f: f64| 0.0307 * i_f.powf(0.7);
+    let friction = |w: f64| 0.3 * w.tanh() + 0.001 * w;
+    let mut last = f64::INFINITY;
+    for rpm in [1500.0, 2000.0, 2100.0, 2200.0, 2500.0, 3000.0, 3500.0, 4000.0] {
+        let w = rpm_to_radps(rpm);
+        let i_f = if rpm <= 2000.0 { 10.0 } else { 10.0 * (2000.0 / rpm).powf(1.0 / 0.7) };
+        for t in [5.0, 20.0, 40.0] {
+            let Some(p) = m.operating_point_for_torque(t, w, &lim) else {
+                // Beyond the constant-power envelope (400 A·K(10 A)·ω_b = 12.9 kW).
+                assert!(t * w > 0.95 * 400.0 * k(10.0) * rpm_to_radps(2000.0), "{t} N·m at {rpm} rpm");
+                continue;
+            };
+            let i_a = (t + friction(w)) / k(i_f);
+            eprintln!(
+                "{rpm} rpm, {t} N·m: I_f {:.4} A (closed form {i_f:.4}), I_a {:.2} A ({i_a:.2}), V_a {:.2} V",
+                p.field_current_a, p.armature_current_a, p.armature_voltage_v
+            );
+            assert!((p.field_current_a - i_f).abs() < 1e-9 * i_f, "{rpm} rpm {t} N·m: {}", p.field_current_a);
+            assert!((p.armature_current_a - i_a).abs() < 1e-9 * i_a, "{rpm} rpm {t} N·m");
+            // The back-EMF V_a − R_a·i_a holds at K(10 A)·ω_b above base speed.
+            let emf = p.armature_voltage_v - 0.025 * p.armature_current_a;
+            assert!((emf - k(10.0) * rpm_to_radps(rpm.min(2000.0))).abs() < 1e-9, "{emf} V");
+            assert_eq!(p.field_weakened, rpm > 2000.0);
+        }
+        // The field falls with speed above base speed.
+        assert!(i_f < last || rpm <= 2000.0);
+        last = i_f;
+    }
+    // The envelope above base speed is 001 Fig. 3's constant power: 400 A at K = K(10 A)·ω_b/ω,
+    // less friction.
+    for rpm in [2500.0, 3500.0] {
+        let w = rpm_to_radps(rpm);
+        let t_max = 400.0 * k(10.0) * 2000.0 / rpm - friction(w);
+        let got = v.machine.max_motoring_torque_nm(w);
+        assert!((got - t_max).abs() < 0.01 * t_max, "{rpm} rpm: {got} vs {t_max}");
+    }
+
+    // The key is checked: range (0, max_speed_rpm], separately excited only.
+    let text = tractive::presets::vehicle_toml("parcar").unwrap();
+    let load = |t: &str| tractive::vehicle::Vehicle::from_toml_str(t, "parcar", None);
+    for bad in ["base_speed_rpm = 5000.0", "base_speed_rpm = 0.0", "base_speed_rpm = -1.0"] {
+        let e = load(&text.replace("base_speed_rpm = 2000.0", bad)).unwrap_err().to_string();
+        assert!(
+            e.contains("motor_controller.base_speed_rpm") && e.contains("(0, max_speed_rpm = 4430]"),
+            "{e}"
+        );
+    }
+    let golf = tractive::presets::vehicle_toml("golf-cart").unwrap();
+    let series = golf.replacen("[motor_controller]\n", "[motor_controller]\nbase_speed_rpm = 1000.0\n", 1);
+    assert_ne!(series, golf);
+    let e = load(&series).unwrap_err().to_string();
+    assert!(e.contains("motor_controller.base_speed_rpm") && e.contains("separately excited"), "{e}");
+    let i3 = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/vehicles/bmw-i3-pmsm.toml"),
+    )
+    .unwrap();
+    let at = i3.find("[motor_controller]").unwrap();
+    let line_end = at + i3[at..].find('\n').unwrap() + 1;
+    let pmsm = format!("{}base_speed_rpm = 4000.0\n{}", &i3[..line_end], &i3[line_end..]);
+    let e = load(&pmsm).unwrap_err().to_string();
+    assert!(e.contains("motor_controller.base_speed_rpm"), "{e}");
 }

@@ -679,3 +679,23 @@ fn alltrax_full_throttle_from_rest_honours_the_battery_and_field_limits() {
     assert!(s.motor_limited_s > 0.1, "motor-limited {} s", s.motor_limited_s);
     assert!(s.audit_residual_fraction < 5e-3, "audit {}", s.audit_residual_fraction);
 }
+
+#[test]
+fn parcar_dynamic_field_follows_001s_base_speed_weakening() {
+    // The parcar cruising with its motor at 2500 and 3000 rpm, above 001's 2000 rpm base speed:
+    // the dynamic drive's field current settles on 10 A·(2000/n)^(1/0.7) (K = K_m·I_f^0.7 held at
+    // K(10 A)·ω_b/ω), and both modes take the same electrical power. Before the correction the
+    // field stayed at 10 A at both speeds (the supply voltage was never reached at cruise).
+    let v = Vehicle::load("parcar").unwrap();
+    for rpm in [2500.0, 3000.0] {
+        let speed = rpm * std::f64::consts::PI / 30.0 * v.body.wheel_radius_m / v.driveline.gear_ratio;
+        let (d, q) = cruise_both_modes(&v, speed);
+        let i_f = 10.0 * (2000.0 / rpm).powf(1.0 / 0.7);
+        eprintln!(
+            "parcar at {rpm} rpm: field {:.6} A (closed form {i_f:.6} A), P_e {:.3} W dynamic, {:.3} W quasi-static",
+            d.winding_current_2_a, d.power_motor_electrical_w, q.power_motor_electrical_w
+        );
+        assert!(rel(d.winding_current_2_a, i_f) < 1e-6, "{rpm} rpm: {}", d.winding_current_2_a);
+        assert!(rel(d.power_motor_electrical_w, q.power_motor_electrical_w) < 1e-6);
+    }
+}

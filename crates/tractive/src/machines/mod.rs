@@ -319,6 +319,12 @@ fn pmsm_quasi_static(
     if cfg.max_field_current_a.is_some() {
         return refuse("max_field_current_a", "a PMSM has no field winding: leave the key out");
     }
+    if cfg.base_speed_rpm.is_some() {
+        return refuse(
+            "base_speed_rpm",
+            "a PMSM weakens its field where its voltage limit requires it (docs/machines-pmsm.md): leave the key out",
+        );
+    }
     if cfg.alltrax.is_some() {
         return refuse(
             "alltrax",

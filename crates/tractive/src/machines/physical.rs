@@ -41,6 +41,12 @@ pub struct MotorControllerConfig {
     pub max_field_current_a: Option<f64>,
     /// Top speed of the drive, rpm.
     pub max_speed_rpm: f64,
+    /// Separately excited only: base speed, rpm, in (0, `max_speed_rpm`]. Above it the controller
+    /// weakens the field to hold the back-EMF at its base-speed value, `K(I_f)·ω = K_max·ω_base`
+    /// (001 §II.C: 2000 rpm, field 10 A below it). Absent: the field is weakened only where the
+    /// supply voltage requires it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_speed_rpm: Option<f64>,
     /// Bandwidth of the PI current loops of the dynamic mode, Hz (default 200 Hz; a PMSM may
     /// give it in `[motor]` instead).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -68,6 +74,8 @@ pub struct MotorController {
     pub max_field_current_a: f64,
     /// rad/s.
     pub max_speed_radps: f64,
+    /// Base speed, rad/s (`f64::INFINITY` when not given): field weakening above it.
+    pub base_speed_radps: f64,
     /// Hz.
     pub current_loop_bandwidth_hz: f64,
     /// The time-rated current limit, if any.
@@ -90,6 +98,24 @@ pub(crate) fn prefixed(prefix: &str, e: ParamError) -> ParamError {
 impl MotorController {
     /// Validates `[motor_controller]`.
     pub fn from_config(c: &MotorControllerConfig) -> Result<Self, ParamError> {
+        let max_speed_rpm = params::positive("motor_controller.max_speed_rpm", c.max_speed_rpm)?;
+        let base_speed_radps = match c.base_speed_rpm {
+            None => f64::INFINITY,
+            Some(v) => {
+                let key = "motor_controller.base_speed_rpm";
+                if !v.is_finite() {
+                    return Err(ParamError::NotFinite { field: key.to_owned() });
+                }
+                if !(v > 0.0 && v <= max_speed_rpm) {
+                    return Err(ParamError::OutOfRange {
+                        field: key.to_owned(),
+                        value: v,
+                        allowed: format!("(0, max_speed_rpm = {max_speed_rpm}]"),
+                    });
+                }
+                rpm_to_radps(v)
+            }
+        };
         Ok(Self {
             max_armature_current_a: params::positive(
                 "motor_controller.max_armature_current_a",
@@ -99,10 +125,8 @@ impl MotorController {
                 Some(v) => params::positive("motor_controller.max_field_current_a", v)?,
                 None => 0.0,
             },
-            max_speed_radps: rpm_to_radps(params::positive(
-                "motor_controller.max_speed_rpm",
-                c.max_speed_rpm,
-            )?),
+            max_speed_radps: rpm_to_radps(max_speed_rpm),
+            base_speed_radps,
             current_loop_bandwidth_hz: params::within(
                 "motor_controller.current_loop_bandwidth_hz",
                 c.current_loop_bandwidth_hz.unwrap_or(200.0),
@@ -143,10 +167,18 @@ impl DcQuasiStatic {
                 "a wound-field machine needs the field current limit (001: 10 A)",
             ));
         }
+        if controller.base_speed_radps.is_finite() && !matches!(machine, DcMachine::SeparatelyExcited(_)) {
+            return Err(ParamError::invalid(
+                "motor_controller.base_speed_rpm",
+                "field weakening above a base speed needs a separately excited machine \
+                 (model = \"separately_excited_dc\"): leave the key out",
+            ));
+        }
         let limits = DcLimits {
             max_voltage_v: supply_v,
             max_armature_current_a: controller.max_armature_current_a,
             max_field_current_a: controller.max_field_current_a,
+            base_speed_radps: controller.base_speed_radps,
         };
         let feasible = |t: f64, w: f64| machine.operating_point_for_torque(t, w, &limits).is_some();
         // The largest feasible torque magnitude in direction `sign`: doubled until infeasible,

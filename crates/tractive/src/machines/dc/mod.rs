@@ -122,6 +122,11 @@ pub struct DcLimits {
     /// Separately excited only: the field current held below base speed and the most the field
     /// may take, A (001: 10 A). Ignored by the other models.
     pub max_field_current_a: f64,
+    /// Separately excited only: the base speed, rad/s, above which the controller weakens the
+    /// field to hold the back-EMF at its base-speed value, `K(I_f)·ω = K(I_f,max)·ω_base` (001:
+    /// 2000 rpm); `f64::INFINITY`: no base speed (the field is weakened only where the voltage
+    /// limit requires it). Ignored by the other models.
+    pub base_speed_radps: f64,
 }
 
 impl DcLimits {

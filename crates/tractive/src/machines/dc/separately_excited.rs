@@ -14,8 +14,12 @@
 //! Steady state: `i_f = V_f/R_f`, `R_a(i_a)·i_a = V_a − K(i_f)·ω`.
 //!
 //! Quasi-static inverse (001 eq. 15–18): below base speed the field is held at
-//! `limits.max_field_current_a` (001: 10 A) and `i_a = (T + T_f)/K`; where that needs
-//! `V_a > limits.max_voltage_v` (above base speed) the field is weakened to the strongest field
+//! `limits.max_field_current_a` (001: 10 A) and `i_a = (T + T_f)/K`. Above the controller's base
+//! speed ω_b (`limits.base_speed_radps`; 001: 2000 rpm) the field is weakened to hold the back-EMF
+//! at its base-speed value, `K(i_f)·ω = K_max·ω_b`, so `K = K_max·ω_b/ω` and `i_f = K⁻¹(K)` (for
+//! 001's `K = K_m·I_f^α`: `i_f = I_f,max·(ω_b/ω)^(1/α)`), which makes the constant-power region of
+//! 001 Fig. 3 (`P_max = K_max·ω_b·I_a,max`). Where even that field needs `V_a > limits.max_voltage_v`
+//! (no base speed given, or a sagging supply) the field is weakened further, to the strongest field
 //! meeting the voltage limit: `R_a(T_e/K)·T_e/K + K·ω = V_max` (001 eq. 18 is this with constant
 //! R_a, the larger root in K), then `i_f = K⁻¹(K)`.
 //!
@@ -165,11 +169,18 @@ impl SeparatelyExcited {
         let te = torque_nm + self.friction.torque_nm(w);
         let i_f_full = limits.max_field_current_a.min(limits.max_voltage_v / self.field_resistance_ohm);
         let k_full = self.flux.k(i_f_full);
-        let excess = |k: f64| self.armature.drop_v(te / k) + k * w - limits.max_voltage_v;
-        let (k, i_f) = if excess(k_full) <= 0.0 {
-            (k_full, i_f_full)
+        // Above base speed: the field that holds the back-EMF at K_max·ω_b.
+        let (k_top, i_f_top) = if w > limits.base_speed_radps {
+            let k = k_full * limits.base_speed_radps / w;
+            (k, self.flux.field_current_for(k, i_f_full)?)
         } else {
-            let k = self.weakened_flux(te, w, limits.max_voltage_v, k_full, &excess)?;
+            (k_full, i_f_full)
+        };
+        let excess = |k: f64| self.armature.drop_v(te / k) + k * w - limits.max_voltage_v;
+        let (k, i_f) = if excess(k_top) <= 0.0 {
+            (k_top, i_f_top)
+        } else {
+            let k = self.weakened_flux(te, w, limits.max_voltage_v, k_top, &excess)?;
             (k, self.flux.field_current_for(k, i_f_full)?)
         };
         let ia = te / k;
@@ -324,7 +335,12 @@ viscous_nm_s_per_rad = 0.002
     #[test]
     fn operating_points_hold_the_field_below_base_speed_and_weaken_it_above() {
         let m = machine();
-        let lim = DcLimits { max_voltage_v: 48.0, max_armature_current_a: 400.0, max_field_current_a: 10.0 };
+        let lim = DcLimits {
+            max_voltage_v: 48.0,
+            max_armature_current_a: 400.0,
+            max_field_current_a: 10.0,
+            base_speed_radps: f64::INFINITY,
+        };
         let k10 = m.flux().k(10.0);
         // Below base speed: full field, i_a = (T + T_f)/K, and the steady state at those voltages
         // gives back the same currents and shaft torque.

@@ -216,7 +216,12 @@ mod tests {
             },
         };
         let m = Series::from_config(&c, "motor").unwrap();
-        let lim = DcLimits { max_voltage_v: 36.0, max_armature_current_a: 300.0, max_field_current_a: 0.0 };
+        let lim = DcLimits {
+            max_voltage_v: 36.0,
+            max_armature_current_a: 300.0,
+            max_field_current_a: 0.0,
+            base_speed_radps: f64::INFINITY,
+        };
         assert!(m.operating_point_for_torque(-1.0, 100.0, &lim).is_none());
         let p = m.operating_point_for_torque(4.0, 300.0, &lim).unwrap();
         let u = DcInputs { voltage_v: p.armature_voltage_v, speed_radps: 300.0 };
