@@ -28,7 +28,7 @@ use crate::machines::dc::DcMachine;
 use crate::machines::pmsm::{CurrentController, CurrentControllerState};
 use crate::machines::{LossModel, Machine};
 use crate::power::current_limit::CurrentLimitState;
-use crate::power::{Chopper, Converter, Topology};
+use crate::power::{Chopper, ChopperModel, Converter, Topology};
 use crate::sim::step::Limits;
 
 /// What the vehicle's control asks of the drive in one step.
@@ -88,6 +88,10 @@ pub struct DriveControlState {
     /// The time-rated current limit's thermal state.
     pub current_limit: CurrentLimitState,
 }
+
+/// Steps per carrier period the dynamic mode takes with a switched chopper (the gate is held
+/// over a step, so the duty resolves to 1/200).
+pub const SWITCHED_STEPS_PER_PERIOD: f64 = 200.0;
 
 /// How often a drive recomputes its current references from the torque request, s (1 kHz,
 /// a typical torque-loop rate; the current loops themselves run every step).
@@ -337,13 +341,15 @@ pub fn drive_for(machine: &Machine, converter: Converter) -> Drive {
     match &machine.losses {
         LossModel::Dc(q) => {
             // A series motor cannot reverse its current; 000's Alltrax motors only (regeneration
-            // is not modelled: the friction brakes take the braking). Ideal averaged choppers.
+            // is not modelled: the friction brakes take the braking). `[motor_controller]`'s
+            // choppers where given (validated against the machine), else ideal averaged ones at
+            // 18 kHz (000's Alltrax DC-X).
             let one_quadrant = matches!(q.machine, DcMachine::Series(_)) || q.alltrax.is_some();
-            let armature = Chopper::ideal(
+            let armature = q.controller.armature_chopper.unwrap_or(Chopper::ideal(
                 if one_quadrant { Topology::OneQuadrant } else { Topology::TwoQuadrant },
                 18_000.0,
-            );
-            let field = Chopper::ideal(Topology::OneQuadrant, 18_000.0);
+            ));
+            let field = q.controller.field_chopper.unwrap_or(Chopper::ideal(Topology::OneQuadrant, 18_000.0));
             Drive::Dc {
                 q: q.clone(),
                 ideal_choppers: armature.is_ideal() && field.is_ideal(),
@@ -530,10 +536,50 @@ impl Drive {
     pub fn recommended_dt_s(&self) -> f64 {
         match self {
             Drive::Map { .. } => 0.01,
-            Drive::Dc { q, .. } => dc::recommended_dt_s(q),
+            Drive::Dc { q, armature_chopper, field_chopper, .. } => {
+                let mut dt = dc::recommended_dt_s(q);
+                for c in [armature_chopper, field_chopper] {
+                    if c.model == ChopperModel::Switched {
+                        dt = dt.min(c.period_s() / SWITCHED_STEPS_PER_PERIOD);
+                    }
+                }
+                dt
+            }
             Drive::Pmsm { q, .. } => pmsm::recommended_dt_s(q),
             Drive::Terminals(m) => m.recommended_dt_s(),
         }
+    }
+
+    /// Whether a chopper of the drive is switched ([`ChopperModel::Switched`]).
+    pub fn has_switched_chopper(&self) -> bool {
+        matches!(self, Drive::Dc { armature_chopper: a, field_chopper: f, .. }
+            if a.model == ChopperModel::Switched || f.model == ChopperModel::Switched)
+    }
+
+    /// The commands the windings see over the step `[t0, t1]`: a switched chopper's gate-on share
+    /// of the step (1 or 0 between edges, the exact part at an edge) for the duty latched at its
+    /// period's start (`latch`: `(period, duty)` per winding, updated here: regular sampling); an
+    /// averaged chopper's duty unchanged.
+    pub fn modulate(
+        &self,
+        cmd: &DriveCommand,
+        t0_s: f64,
+        t1_s: f64,
+        latch: &mut [(f64, f64); 2],
+    ) -> DriveCommand {
+        let mut out = *cmd;
+        if let Drive::Dc { armature_chopper, field_chopper, .. } = self {
+            for (k, c) in [armature_chopper, field_chopper].into_iter().enumerate() {
+                if c.model == ChopperModel::Switched {
+                    let period = c.period_index(0.5 * (t0_s + t1_s));
+                    if period != latch[k].0 {
+                        latch[k] = (period, cmd.duty[k]);
+                    }
+                    out.duty[k] = c.gate_share(latch[k].1, t0_s, t1_s);
+                }
+            }
+        }
+        out
     }
 
     /// Initial electrical states.

@@ -279,3 +279,111 @@ fn a_bad_solver_choice_is_an_error_not_a_silent_fallback() {
     let mut sim = tractive::sim::Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
     assert!(sim.set_solver(Solver::Rodas4 { rtol: f64::NAN }, 0.01).is_err());
 }
+
+/// 002's PM DC motor through a current-controlled chopper of `chopper` (TOML lines), on a 36 V
+/// supply, its speed imposed.
+fn chopper_bench(chopper: &str) -> Bench {
+    let text = format!(
+        r#"
+name = "PM DC on a chopper"
+[motor]
+model = "permanent_magnet_dc"
+rotor_inertia_kgm2 = 6.03e-3
+armature_resistance_ohm = 0.46
+armature_inductance_h = 3.1e-3
+flux_constant_v_s_per_rad = 0.1286
+[motor.friction]
+coulomb_torque_nm = 0.1086
+viscous_nm_s_per_rad = 8.362e-4
+[motor_controller]
+max_armature_current_a = 40.0
+max_speed_rpm = 3000.0
+[motor_controller.armature_chopper]
+{chopper}
+[bench]
+load_inertia_kgm2 = 0.0
+supply_voltage_v = 36.0
+"#
+    );
+    Bench::from_toml_str(&text, "chopper bench", None).unwrap()
+}
+
+#[test]
+fn a_switched_chopper_from_the_file_ripples_as_the_closed_form_says() {
+    let f_sw = 1000.0;
+    let bench = chopper_bench(&format!(
+        "model = \"switched\"\ntopology = \"two_quadrant\"\nswitching_frequency_hz = {f_sw}\nswitch_resistance_ohm = 0.0\nswitch_threshold_v = 0.0\ndiode_resistance_ohm = 0.0\ndiode_forward_v = 0.0"
+    ));
+    let w = 100.0;
+    let profile = Profile::from_csv_str(
+        &format!("time_s,speed_radps,torque_ref_nm\n0,{w},1.0\n0.4,{w},1.0\n"),
+        "p.csv",
+    )
+    .unwrap();
+    let run = run_bench(&bench, &profile, &BenchOptions::default()).unwrap();
+    let col = |name: &str| &run.columns[run.names.iter().position(|n| n == name).unwrap()];
+    let (t, i) = (col("time_s"), col("armature_current_a"));
+    assert!((run.summary.step_s - 1.0 / f_sw / 200.0).abs() < 1e-12, "step {}", run.summary.step_s);
+    // The last 20 carrier periods, at steady state (the recording starts on a period boundary:
+    // 200 steps a period). Each period's duty is its share of gate-on steps (the current rises
+    // exactly while the gate is on); its peak-to-peak ripple must be the CCM closed form of an
+    // ideal chopper on an R-L(-E) load (chopper.rs):
+    // Δi = (V/R)(1 − e^{−DT/τ})(1 − e^{−(1−D)T/τ})/(1 − e^{−T/τ}).
+    let (r, l, v) = (0.46, 3.1e-3, 36.0);
+    let (tp, tau) = (1.0 / f_sw, l / r);
+    let closed = |d: f64| {
+        (v / r) * (1.0 - (-d * tp / tau).exp()) * (1.0 - (-(1.0 - d) * tp / tau).exp())
+            / (1.0 - (-tp / tau).exp())
+    };
+    let from = t.iter().position(|&x| x >= 0.38 - 1e-9).unwrap();
+    let mut worst = 0.0f64;
+    for p in 0..20 {
+        let seg = &i[from + p * 200..=from + (p + 1) * 200];
+        let (lo, hi) = seg.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let d = seg.windows(2).filter(|w| w[1] > w[0]).count() as f64 / 200.0;
+        let err = ((hi - lo) - closed(d)).abs() / closed(d);
+        worst = worst.max(err);
+        if p < 2 {
+            eprintln!(
+                "switched chopper, period {p}: D {d:.3}, ripple {:.4} A vs closed form {:.4} A",
+                hi - lo,
+                closed(d)
+            );
+        }
+    }
+    assert!(worst < 0.005, "ripple off the closed form by {worst}");
+    let mean = i[from..].iter().sum::<f64>() / (i.len() - from) as f64;
+    // The energy ledger still closes with the current switching.
+    assert!(run.summary.audit_residual_fraction < 1e-6, "audit {}", run.summary.audit_residual_fraction);
+    // The averaged chopper of the same file has no ripple and the same mean.
+    let averaged = chopper_bench(
+        "model = \"averaged\"\ntopology = \"two_quadrant\"\nswitching_frequency_hz = 1000.0\nswitch_resistance_ohm = 0.0\nswitch_threshold_v = 0.0\ndiode_resistance_ohm = 0.0\ndiode_forward_v = 0.0",
+    );
+    let a = run_bench(&averaged, &profile, &BenchOptions { step_s: Some(5e-6), ..BenchOptions::default() })
+        .unwrap();
+    let ia = &a.columns[a.names.iter().position(|n| n == "armature_current_a").unwrap()];
+    let (alo, ahi) =
+        ia[from..].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(x, y), &c| (x.min(c), y.max(c)));
+    assert!(ahi - alo < 1e-6 * ahi, "averaged ripple {}", ahi - alo);
+    assert!((ia[ia.len() - 1] - mean).abs() / mean < 0.01, "{} vs {mean}", ia[ia.len() - 1]);
+}
+
+#[test]
+fn a_lossy_chopper_from_the_file_books_its_conduction_loss() {
+    let lossy = chopper_bench(
+        "topology = \"two_quadrant\"\nswitching_frequency_hz = 18000.0\nswitch_resistance_ohm = 0.02\nswitch_threshold_v = 0.0\ndiode_resistance_ohm = 0.02\ndiode_forward_v = 0.0",
+    );
+    let profile =
+        Profile::from_csv_str("time_s,speed_radps,torque_ref_nm\n0,100,1.0\n0.3,100,1.0\n", "p.csv").unwrap();
+    let run = run_bench(&lossy, &profile, &BenchOptions::default()).unwrap();
+    let conv = run.summary.energy_kwh["motor.converter_loss"] * 3.6e6;
+    // r_s = r_d = 0.02 Ω: the devices dissipate 0.02·i² whichever conducts; i ≈ 9.3 A at steady
+    // state, so about 1.7 W over most of the 0.3 s.
+    let i = run.columns[run.names.iter().position(|n| n == "armature_current_a").unwrap()]
+        .last()
+        .copied()
+        .unwrap();
+    let expected = 0.02 * i * i * 0.3;
+    eprintln!("lossy chopper: converter loss {conv:.4} J (steady {expected:.4} J over 0.3 s)");
+    assert!(conv > 0.8 * expected && conv < 1.05 * expected, "{conv} vs {expected}");
+}

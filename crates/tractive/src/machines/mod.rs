@@ -164,6 +164,21 @@ impl Machine {
             }
             let ctrl = MotorController::from_config(cfg)?;
             let machine = dc::DcMachine::from_config(&dc_cfg, "motor")?;
+            let one_quadrant = matches!(machine, dc::DcMachine::Series(_)) || cfg.alltrax.is_some();
+            if one_quadrant
+                && ctrl.armature_chopper.is_some_and(|c| c.topology == crate::power::Topology::TwoQuadrant)
+            {
+                return Err(ParamError::invalid(
+                    "motor_controller.armature_chopper.topology",
+                    "a series motor (or 000's Alltrax, which does not regenerate) cannot reverse its current: use \"one_quadrant\"",
+                ));
+            }
+            if ctrl.field_chopper.is_some() && !matches!(machine, dc::DcMachine::SeparatelyExcited(_)) {
+                return Err(ParamError::invalid(
+                    "motor_controller.field_chopper",
+                    "only a separately excited machine has a field supply of its own: leave the table out",
+                ));
+            }
             let rotor = machine.rotor_inertia_kgm2();
             let mut q = DcQuasiStatic::new(machine, ctrl, supply_v)?;
             if let Some(a) = &cfg.alltrax {
@@ -318,6 +333,12 @@ fn pmsm_quasi_static(
     let refuse = |key: &str, why: &str| Err(ParamError::invalid(format!("motor_controller.{key}"), why));
     if cfg.max_field_current_a.is_some() {
         return refuse("max_field_current_a", "a PMSM has no field winding: leave the key out");
+    }
+    if cfg.armature_chopper.is_some() || cfg.field_chopper.is_some() {
+        return refuse(
+            if cfg.armature_chopper.is_some() { "armature_chopper" } else { "field_chopper" },
+            "a PMSM is fed by its inverter ([motor_controller.inverter]), not by choppers",
+        );
     }
     if cfg.base_speed_rpm.is_some() {
         return refuse(

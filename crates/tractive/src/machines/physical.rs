@@ -27,6 +27,7 @@ use crate::control::alltrax::{Alltrax, AlltraxConfig};
 use crate::params::{self, ParamError};
 use crate::power::current_limit::{CurrentLimit, CurrentLimitConfig};
 use crate::power::inverter::InverterConfig;
+use crate::power::{Chopper, ChopperConfig};
 use crate::units::rpm_to_radps;
 
 /// `[motor_controller]`: the controller limits and current-loop tuning of a physical machine.
@@ -55,6 +56,14 @@ pub struct MotorControllerConfig {
     /// absent: `max_armature_current_a` at any time.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub current_limit: Option<CurrentLimitConfig>,
+    /// `[motor_controller.armature_chopper]`: the armature (or series-winding) chopper of a DC
+    /// drive (dynamic mode); absent: an ideal averaged chopper at 18 kHz (000's Alltrax DC-X).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub armature_chopper: Option<ChopperConfig>,
+    /// `[motor_controller.field_chopper]`: a separately excited machine's field chopper (one
+    /// quadrant); absent: ideal, averaged, 18 kHz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field_chopper: Option<ChopperConfig>,
     /// `[motor_controller.alltrax]`: 000's empirical controller — armature duty from the throttle,
     /// field duty from the armature current (dynamic mode, separately excited machines);
     /// absent: torque control with PI current loops.
@@ -80,6 +89,10 @@ pub struct MotorController {
     pub current_loop_bandwidth_hz: f64,
     /// The time-rated current limit, if any.
     pub current_limit: Option<CurrentLimit>,
+    /// `[motor_controller.armature_chopper]`, if given.
+    pub armature_chopper: Option<Chopper>,
+    /// `[motor_controller.field_chopper]`, if given.
+    pub field_chopper: Option<Chopper>,
 }
 
 /// The same error with `prefix` before its dotted key (sub-tables validated on their own).
@@ -137,6 +150,16 @@ impl MotorController {
                 .current_limit
                 .as_ref()
                 .map(|l| CurrentLimit::from_config(l).map_err(|e| prefixed("motor_controller.", e)))
+                .transpose()?,
+            armature_chopper: c
+                .armature_chopper
+                .as_ref()
+                .map(|ch| Chopper::from_config(ch, "motor_controller.armature_chopper"))
+                .transpose()?,
+            field_chopper: c
+                .field_chopper
+                .as_ref()
+                .map(|ch| Chopper::from_config(ch, "motor_controller.field_chopper"))
                 .transpose()?,
         })
     }

@@ -522,7 +522,13 @@ impl Plant {
         &self.start
     }
 
-    /// The commands held over the last step.
+    /// Drive `k`'s controller commands for the last step (a switched chopper's windings saw its
+    /// gate, [`Held::cmd`]).
+    pub fn command(&self, k: usize) -> &crate::drive::DriveCommand {
+        &self.parts.drives[k].cmd
+    }
+
+    /// The commands held over the last step, as the plant saw them.
     pub fn held(&self) -> &Held {
         &self.held
     }
@@ -624,7 +630,11 @@ impl Plant {
             d.control = cs;
             d.speed_loop = speed_loop;
             d.cmd = cmd;
-            self.held.cmd[k] = cmd;
+            self.held.cmd[k] = if d.drive.has_switched_chopper() {
+                d.drive.modulate(&cmd, self.time_s, self.time_s + h_s, &mut d.pwm_latch)
+            } else {
+                cmd
+            };
         }
         self.held.auxiliary_w = aux;
         for (k, n) in self.parts.nodes.iter().enumerate() {

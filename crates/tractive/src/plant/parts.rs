@@ -120,8 +120,11 @@ pub struct DrivePart {
     pub(crate) control: DriveControlState,
     /// The speed loop's integrator.
     pub(crate) speed_loop: PiState,
-    /// The commands held over the present step.
+    /// The controller's commands for the present step (a switched chopper's windings see its
+    /// gate, [`Drive::modulate`]).
     pub(crate) cmd: DriveCommand,
+    /// Switched choppers: the carrier period and the duty latched at its start, per winding.
+    pub(crate) pwm_latch: [(f64, f64); 2],
 }
 
 /// A vehicle on the road, as a mechanical node.
@@ -288,6 +291,7 @@ impl PlantBuilder {
             control: DriveControlState::default(),
             speed_loop: PiState::default(),
             cmd: DriveCommand::default(),
+            pwm_latch: [(f64::NAN, 0.0); 2],
         });
         Ok(())
     }

@@ -76,7 +76,7 @@ impl OutputSignal {
             DriveDcPower(k) => ev.drive[k].dc_power_w,
             DriveMotorLoss(k) => ev.drive[k].motor_loss_w,
             DriveConverterLoss(k) => ev.drive[k].converter_loss_w,
-            DriveDuty(k, j) => p.held.cmd[k].duty[j],
+            DriveDuty(k, j) => p.parts.drives[k].cmd.duty[j],
             DriveShaftPower(k) => ev.drive[k].shaft_torque_nm * ev.shaft_speed_radps[k],
             NodeSpeed(k) => ev.node_speed[k],
             NodeAcceleration(k) => ev.node_acceleration[k],

@@ -56,10 +56,26 @@ pub enum Topology {
     TwoQuadrant,
 }
 
-/// A chopper in the vehicle file (one per winding, e.g. `[converter.armature]`).
+/// How the dynamic mode runs a chopper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChopperModel {
+    /// The PWM-period average (`V = D·V_bus`): steps much longer than the carrier period.
+    #[default]
+    Averaged,
+    /// The devices switched by a trailing-edge carrier, the duty sampled once per period (regular
+    /// sampling): the winding current ripples; the dynamic step is cut to 1/200 of the period.
+    Switched,
+}
+
+/// A chopper in the vehicle file (one per winding: `[motor_controller.armature_chopper]`,
+/// `[motor_controller.field_chopper]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChopperConfig {
+    /// `"averaged"` (default) or `"switched"`.
+    #[serde(default)]
+    pub model: ChopperModel,
     /// `"one_quadrant"` or `"two_quadrant"`.
     pub topology: Topology,
     /// PWM carrier frequency f_sw, Hz, > 0.
@@ -77,6 +93,8 @@ pub struct ChopperConfig {
 /// A validated chopper. `Copy`; every method is allocation-free.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Chopper {
+    /// Averaged or switched.
+    pub model: ChopperModel,
     /// The topology.
     pub topology: Topology,
     /// f_sw, Hz.
@@ -271,6 +289,7 @@ impl Chopper {
     pub fn from_config(c: &ChopperConfig, field: &str) -> Result<Self, ParamError> {
         let k = |key: &str| format!("{field}.{key}");
         Ok(Self {
+            model: c.model,
             topology: c.topology,
             switching_frequency_hz: params::positive(&k("switching_frequency_hz"), c.switching_frequency_hz)?,
             switch_resistance_ohm: params::non_negative(
@@ -286,6 +305,7 @@ impl Chopper {
     /// A lossless chopper (001's ideal converter).
     pub fn ideal(topology: Topology, switching_frequency_hz: f64) -> Self {
         Self {
+            model: ChopperModel::Averaged,
             topology,
             switching_frequency_hz,
             switch_resistance_ohm: 0.0,
@@ -302,6 +322,34 @@ impl Chopper {
             && self.switch_threshold_v == 0.0
             && self.diode_resistance_ohm == 0.0
             && self.diode_forward_v == 0.0
+    }
+
+    /// The share of `[t0, t1]` a switched chopper's gate is on, for the duty latched at the
+    /// period's start: on for `t ∈ [kT, kT + D·T)`, off after (trailing-edge carrier). A step
+    /// inside an on or off interval gives 1 or 0; one that holds an edge gives the part before or
+    /// after it, so the winding sees the period's exact volt-seconds whatever the step.
+    #[inline]
+    pub fn gate_share(&self, latched_duty: f64, t0_s: f64, t1_s: f64) -> f64 {
+        let (f, d) = (self.switching_frequency_hz, clamp_duty(latched_duty));
+        let span = t1_s - t0_s;
+        if span <= 0.0 {
+            return if (t0_s * f).fract() < d { 1.0 } else { 0.0 };
+        }
+        let (k0, k1) = ((t0_s * f).floor(), (t1_s * f).floor());
+        let mut on = 0.0;
+        let mut k = k0;
+        while k <= k1 {
+            let (a, b) = (k / f, (k + d) / f);
+            on += (t1_s.min(b) - t0_s.max(a)).max(0.0);
+            k += 1.0;
+        }
+        (on / span).clamp(0.0, 1.0)
+    }
+
+    /// The carrier period `t_s` falls in, `⌊t·f_sw⌋`.
+    #[inline]
+    pub fn period_index(&self, t_s: f64) -> f64 {
+        (t_s * self.switching_frequency_hz).floor()
     }
 
     /// The PWM period T = 1/f_sw, s.
@@ -592,6 +640,7 @@ mod tests {
     #[test]
     fn config_keys_are_named_and_checked() {
         let mut c = ChopperConfig {
+            model: ChopperModel::Averaged,
             topology: Topology::TwoQuadrant,
             switching_frequency_hz: 18e3,
             switch_resistance_ohm: 0.005,

@@ -368,7 +368,7 @@ impl Dynamic {
         // The plant: the drive's controller, then one integration step.
         self.plant.step(dt_s)?;
         self.control_elapsed_s += dt_s;
-        let cmd = self.plant.held().cmd[0];
+        let cmd = *self.plant.command(0);
         // Statistics come from the step's first stage (with this step's commands); the end state
         // is evaluated only when recorded.
         let start = self.plant.step_start();
@@ -431,7 +431,7 @@ impl Dynamic {
         let mut end = self.scratch;
         self.plant.evaluate_into(&mut end);
         let veh = &self.vehicle;
-        let cmd = self.plant.held().cmd[0];
+        let cmd = *self.plant.command(0);
         let r = veh.body.wheel_radius_m;
         let st = &self.stats;
         let de = &end.drive[0];
