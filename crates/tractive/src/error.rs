@@ -135,6 +135,36 @@ pub fn find_key_line(text: &str, field: &str) -> Option<usize> {
     None
 }
 
+/// Parses TOML text into `T` (unknown keys, wrong types and syntax errors located by line and
+/// column), then validates it with `validate`, locating its error by the key's line. `source`
+/// names the text in errors (a path, or `preset NAME`).
+pub fn load_toml<T, V>(
+    text: &str,
+    source: &str,
+    validate: impl FnOnce(&T) -> Result<V, ParamError>,
+) -> Result<V, LoadError>
+where
+    T: serde::de::DeserializeOwned,
+{
+    let config: T = toml::from_str(text).map_err(|e| {
+        let (line, column) = match e.span() {
+            Some(s) => {
+                let (l, c) = line_column(text, s.start);
+                (Some(l), Some(c))
+            }
+            None => (None, None),
+        };
+        LoadError::Syntax {
+            at: Location { source: source.to_owned(), line, column },
+            message: e.message().trim().to_owned(),
+        }
+    })?;
+    validate(&config).map_err(|error| LoadError::Param {
+        at: Location { source: source.to_owned(), line: find_key_line(text, error.field()), column: None },
+        error,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

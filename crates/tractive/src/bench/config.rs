@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::drive::terminals::TerminalMachine;
 use crate::drive::{Drive, drive_for};
-use crate::error::{LoadError, Location, find_key_line, line_column};
+use crate::error::{LoadError, Location, load_toml};
 use crate::machines::dc::DcMachine;
 use crate::machines::pmsm::Pmsm;
 use crate::machines::{Machine, MotorConfig, MotorControllerConfig};
@@ -133,27 +133,7 @@ impl Bench {
                 message: "the file is empty; a bench file needs `name`, [motor] and [bench]".into(),
             });
         }
-        let config: BenchConfig = toml::from_str(text).map_err(|e| {
-            let (line, column) = match e.span() {
-                Some(s) => {
-                    let (l, c) = line_column(text, s.start);
-                    (Some(l), Some(c))
-                }
-                None => (None, None),
-            };
-            LoadError::Syntax {
-                at: Location { source: source.to_owned(), line, column },
-                message: e.message().trim().to_owned(),
-            }
-        })?;
-        Self::from_config(&config, base_dir).map_err(|error| LoadError::Param {
-            at: Location {
-                source: source.to_owned(),
-                line: find_key_line(text, error.field()),
-                column: None,
-            },
-            error,
-        })
+        load_toml(text, source, |c: &BenchConfig| Self::from_config(c, base_dir))
     }
 
     /// Reads a bench file.

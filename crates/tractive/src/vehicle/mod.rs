@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::battery::{BatteryConfig, Pack};
 use crate::control::{DriverConfig, RegenConfig, RegenPolicy, Vcu, VcuConfig};
-use crate::error::{LoadError, Location, find_key_line, line_column};
+use crate::error::{LoadError, load_toml};
 use crate::machines::{Machine, MotorConfig, MotorControllerConfig};
 use crate::params::ParamError;
 use crate::power::{Converter, ConverterConfig};
@@ -156,27 +156,7 @@ impl Vehicle {
         if text.trim().is_empty() {
             return Err(LoadError::Empty { file: source.to_owned() });
         }
-        let config: VehicleConfig = toml::from_str(text).map_err(|e| {
-            let (line, column) = match e.span() {
-                Some(s) => {
-                    let (l, c) = line_column(text, s.start);
-                    (Some(l), Some(c))
-                }
-                None => (None, None),
-            };
-            LoadError::Syntax {
-                at: Location { source: source.to_owned(), line, column },
-                message: e.message().trim().to_owned(),
-            }
-        })?;
-        Self::from_config(&config, base_dir).map_err(|error| LoadError::Param {
-            at: Location {
-                source: source.to_owned(),
-                line: find_key_line(text, error.field()),
-                column: None,
-            },
-            error,
-        })
+        load_toml(text, source, |c: &VehicleConfig| Self::from_config(c, base_dir))
     }
 
     /// Reads a vehicle file.
