@@ -27,6 +27,8 @@ use crate::control::pi::PiState;
 use crate::machines::dc::DcMachine;
 use crate::machines::pmsm::{CurrentController, CurrentControllerState};
 use crate::machines::{LossModel, Machine};
+use crate::numeric::bisect::{bisect, bisect_to_width};
+use crate::numeric::interp::lerp;
 use crate::power::current_limit::CurrentLimitState;
 use crate::power::{Chopper, Converter, Topology};
 use crate::sim::step::Limits;
@@ -195,12 +197,7 @@ pub(crate) fn largest_fraction(ok: impl Fn(f64) -> bool, steps: usize) -> f64 {
     if ok(1.0) {
         return 1.0;
     }
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..steps {
-        let mid = 0.5 * (lo + hi);
-        if ok(mid) { lo = mid } else { hi = mid }
-    }
-    lo
+    bisect(ok, 0.0, 1.0, steps).0
 }
 
 /// Whether a DC-side power is within the bus limits `(max discharge, max charge)`, W.
@@ -277,11 +274,7 @@ pub(crate) fn feasible_fraction(
             }
         }
     }
-    while hi - lo > resolution {
-        let mid = 0.5 * (lo + hi);
-        if ok(mid) { lo = mid } else { hi = mid }
-    }
-    Some(lo)
+    Some(bisect_to_width(ok, lo, hi, resolution).0)
 }
 
 /// Advances the bus-voltage filter of `s` by `dt` (first sample: the voltage itself); the gain is
@@ -311,8 +304,8 @@ pub(crate) fn reference_due(s: &DriveControlState, dt_s: f64) -> (bool, f64) {
 #[inline]
 pub(crate) fn ramped(s: &DriveControlState) -> ([f64; 2], [f64; 2]) {
     let f = (s.since_reference_s / REFERENCE_PERIOD_S).min(1.0);
-    let lerp = |a: [f64; 2], b: [f64; 2]| [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
-    (lerp(s.previous_ref_a, s.current_ref_a), lerp(s.previous_ff_v, s.voltage_ff_v))
+    let ramp = |a: [f64; 2], b: [f64; 2]| [lerp(a[0], b[0], f), lerp(a[1], b[1], f)];
+    (ramp(s.previous_ref_a, s.current_ref_a), ramp(s.previous_ff_v, s.voltage_ff_v))
 }
 
 /// Stores new reference targets (the old ones become the ramp's start).

@@ -14,6 +14,8 @@
 //! - [`drive`]: a machine with its converter and its own controller (DC choppers, FOC), or on
 //!   prescribed terminal voltages;
 //! - [`mechanics`]: shafts, load torques, compliant couplings;
+//! - `numeric` (crate-internal): the one root finder, bisection, golden section, linear
+//!   interpolation and RK4 kernel every model and solver calls;
 //! - [`plant`]: the open plant — parts joined by ports, named inputs and outputs, stepped from
 //!   outside (ADR 0006);
 //! - [`bench`]: a machine alone on a test bench, driven by an input profile;
@@ -42,6 +44,7 @@ pub mod drive;
 pub mod error;
 pub mod machines;
 pub mod mechanics;
+pub(crate) mod numeric;
 pub mod output;
 pub mod params;
 pub mod plant;

@@ -6,6 +6,7 @@
 //! `docs/adr/0002-interpolation.md`. Axes are validated strictly increasing on construction, so a
 //! lookup cannot fail.
 
+use crate::numeric::interp::{Segment, fraction, lerp, segment};
 use crate::params::ParamError;
 
 /// A strictly increasing axis with a bucket index for constant-time lookup: the range is cut
@@ -32,7 +33,12 @@ impl Axis {
         let bucket_segment = (0..buckets)
             .map(|b| {
                 let left = x0 + b as f64 * width;
-                (xs.partition_point(|&v| v <= left).clamp(1, n - 1) - 1) as u32
+                let i = match segment(&xs, left) {
+                    Segment::Below => 0,
+                    Segment::Inside(i) => i,
+                    Segment::Above => n - 2,
+                };
+                i as u32
             })
             .collect();
         Ok(Self { x0, inv_bucket_width: 1.0 / width, bucket_segment, xs })
@@ -51,7 +57,7 @@ impl Axis {
             return (n - 1, 0.0);
         }
         let i = self.segment(x);
-        (i, (x - xs[i]) / (xs[i + 1] - xs[i]))
+        (i, fraction(x, xs[i], xs[i + 1]))
     }
 
     /// The segment `i` with `xs[i] ≤ x < xs[i + 1]`, for `xs[0] < x < xs[n − 1]`.
@@ -67,7 +73,9 @@ impl Axis {
     }
 }
 
-/// A 1-D table `y(x)`, piecewise linear, clamped outside `[x_0, x_n]`.
+/// A 1-D table `y(x)`, piecewise linear, clamped outside `[x_0, x_n]`. Its lookup keeps a form of
+/// its own rather than `numeric::interp::lerp`: `y[i] + slope[i]·(x − x[i])` with the slope stored
+/// per segment, one multiply where the shared form divides (tables are read several times a step).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table1 {
     x: Axis,
@@ -214,9 +222,7 @@ impl Table2 {
         let z01 = self.z[i * n + j1];
         let z10 = self.z[i1 * n + j];
         let z11 = self.z[i1 * n + j1];
-        let a = z00 + fy * (z01 - z00);
-        let b = z10 + fy * (z11 - z10);
-        a + fx * (b - a)
+        lerp(lerp(z00, z01, fy), lerp(z10, z11, fy), fx)
     }
 }
 

@@ -57,6 +57,7 @@ mod solve;
 
 pub use config::{BatteryConfig, BatteryModel, CellConfig, OcvConfig};
 
+use crate::numeric::root::find_root_checked;
 use crate::params::ParamError;
 use crate::units::{C_PER_AH, J_PER_WH};
 use dynamic::{DynamicPack, Store};
@@ -64,7 +65,7 @@ use limits::PackLimits;
 use peukert::Peukert;
 use rint::RintCell;
 use shepherd::ShepherdCell;
-use solve::{Affine, find_root};
+use solve::Affine;
 
 /// One cell of either quasi-static model (the dynamic stores become Rint cells).
 #[derive(Debug, Clone, PartialEq)]
@@ -249,8 +250,8 @@ impl Pack {
         self.affine(s).solve(power_w)
     }
 
-    /// As [`Pack::solve_power`], but finds the current with a bracketed root finder (Brent) on
-    /// `I·V(I) = P` using the cell equations directly. For checking the closed form, and the
+    /// As [`Pack::solve_power`], but finds the current with a bracketed root finder (false
+    /// position, `numeric::root`) on `I·V(I) = P` using the cell equations directly. For checking the closed form, and the
     /// path for cell models that are not affine in current.
     pub fn solve_power_iterative(&self, s: &PackState, power_w: f64) -> PowerSolution {
         let af = self.affine(s);
@@ -269,8 +270,7 @@ impl Pack {
         } else {
             return af.solve(power_w); // zero or NaN
         };
-        let tol = 1e-15 * (hi - lo).max(1.0);
-        match find_root(|i| i * self.terminal_voltage_v(s, i) - power_w, lo, hi, tol) {
+        match find_root_checked(|i| i * self.terminal_voltage_v(s, i) - power_w, lo, hi) {
             Some(i) => self.solution_at(s, i, None),
             None => af.solve(power_w),
         }

@@ -14,12 +14,11 @@
 //! Charge (`P < 0`) is bounded by the charge current limit: `|P| = J·(a + b·J)` with `J = −I`,
 //! solved as `J = 2|P|/(a + √(a² + 4b|P|))` (or `(−a + √…)/(2b)` when `a < 0`).
 //!
-//! [`find_root`] is a bracketed root finder (Brent's method: inverse quadratic interpolation
-//! and secant steps, safeguarded by bisection) for models that are not affine in current.
-//! Neither model here needs it in the time loop (Peukert's law changes only the charge
-//! counted, `peukert.rs`), so the pack uses the closed form; `Pack::solve_power_iterative` runs
-//! the same limits through [`find_root`] on the cell equations themselves, and the tests check
-//! that the two agree.
+//! Models that are not affine in current would need a bracketed root finder
+//! (`numeric::root::find_root_checked`). Neither model here needs it in the time loop
+//! (Peukert's law changes only the charge counted, `peukert.rs`), so the pack uses the closed
+//! form; `Pack::solve_power_iterative` runs the same limits through that root finder on the cell
+//! equations themselves, and the tests check that the two agree.
 
 use super::{BatteryLimit, PowerSolution};
 
@@ -131,66 +130,6 @@ impl Affine {
     }
 }
 
-/// Finds `x` in `[lo, hi]` with `f(x) = 0` by Brent's method (as in Numerical Recipes' `zbrent`),
-/// to an absolute tolerance `x_tol` (plus a few ulps of `x`). `f(lo)` and `f(hi)` must not have
-/// the same sign; returns `None` if they do or if either is not finite. No allocation.
-pub(crate) fn find_root<F: Fn(f64) -> f64>(f: F, lo: f64, hi: f64, x_tol: f64) -> Option<f64> {
-    let (mut a, mut b) = (lo, hi);
-    let (mut fa, mut fb) = (f(a), f(b));
-    if !(fa.is_finite() && fb.is_finite()) || (fa > 0.0 && fb > 0.0) || (fa < 0.0 && fb < 0.0) {
-        return None;
-    }
-    let (mut c, mut fc) = (b, fb);
-    let (mut d, mut e) = (b - a, b - a);
-    for _ in 0..200 {
-        if (fb > 0.0 && fc > 0.0) || (fb < 0.0 && fc < 0.0) {
-            (c, fc) = (a, fa);
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            (a, b, c) = (b, c, b);
-            (fa, fb, fc) = (fb, fc, fb);
-        }
-        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * x_tol;
-        let xm = 0.5 * (c - b);
-        if xm.abs() <= tol || fb == 0.0 {
-            return Some(b);
-        }
-        if e.abs() >= tol && fa.abs() > fb.abs() {
-            // Inverse quadratic interpolation (secant when only two points are distinct).
-            let s = fb / fa;
-            let (mut p, mut q) = if a == c {
-                (2.0 * xm * s, 1.0 - s)
-            } else {
-                let (q0, r) = (fa / fc, fb / fc);
-                (s * (2.0 * xm * q0 * (q0 - r) - (b - a) * (r - 1.0)), (q0 - 1.0) * (r - 1.0) * (s - 1.0))
-            };
-            if p > 0.0 {
-                q = -q;
-            }
-            p = p.abs();
-            if 2.0 * p < (3.0 * xm * q - (tol * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
-            } else {
-                d = xm;
-                e = d;
-            }
-        } else {
-            d = xm;
-            e = d;
-        }
-        (a, fa) = (b, fb);
-        b += if d.abs() > tol { d } else { tol.copysign(xm) };
-        fb = f(b);
-        if !fb.is_finite() {
-            return None;
-        }
-    }
-    Some(b)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -204,21 +143,6 @@ mod tests {
             min_voltage_v: f64::NEG_INFINITY,
             can_discharge: true,
         }
-    }
-
-    #[test]
-    fn brent_finds_roots_of_awkward_functions() {
-        let r = find_root(|x| x * x - 2.0, 0.0, 2.0, 1e-15).unwrap();
-        assert!((r - 2f64.sqrt()).abs() < 1e-14);
-        let r = find_root(|x: f64| x.cos() - x, 0.0, 1.0, 1e-15).unwrap();
-        assert!((r.cos() - r).abs() < 1e-14);
-        let r = find_root(|x: f64| (x - 1.0).powi(3), -3.0, 4.0, 1e-12).unwrap();
-        assert!((r - 1.0).abs() < 1e-4);
-        let r = find_root(|x: f64| if x < 0.3 { -1.0 } else { 1.0 }, 0.0, 1.0, 1e-12).unwrap();
-        assert!((r - 0.3).abs() < 1e-11);
-        assert_eq!(find_root(|x| x, 0.0, 1.0, 1e-12), Some(0.0));
-        assert!(find_root(|x| x * x + 1.0, -1.0, 1.0, 1e-12).is_none());
-        assert!(find_root(|_| f64::NAN, -1.0, 1.0, 1e-12).is_none());
     }
 
     #[test]

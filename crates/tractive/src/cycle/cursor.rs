@@ -2,6 +2,8 @@
 //! query: the cursor remembers its segment and moves forward, where a table look-up would search
 //! again. Linear between samples, held beyond the ends, as [`crate::table::Table1`].
 
+use crate::numeric::interp::{fraction, lerp};
+
 /// A forward-moving reader of `y(t)` sampled at strictly increasing `t`.
 #[derive(Debug, Clone)]
 pub struct Cursor<'a> {
@@ -36,7 +38,7 @@ impl<'a> Cursor<'a> {
     #[inline(always)]
     fn interpolate(&self, i: usize, x: f64) -> f64 {
         let (t, y) = (self.t, self.y);
-        y[i] + (x - t[i]) / (t[i + 1] - t[i]) * (y[i + 1] - y[i])
+        lerp(y[i], y[i + 1], fraction(x, t[i], t[i + 1]))
     }
 
     fn seek(&mut self, x: f64) -> f64 {

@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 use super::dc::{DcLimits, DcMachine};
 use super::tabulated::TabulatedEnvelope;
 use crate::control::alltrax::{Alltrax, AlltraxConfig};
+use crate::numeric::bisect::bisect;
 use crate::params::{self, ParamError};
 use crate::power::current_limit::{CurrentLimit, CurrentLimitConfig};
 use crate::power::inverter::InverterConfig;
@@ -190,15 +191,10 @@ impl DcQuasiStatic {
                 hi *= 2.0;
                 n += 1;
             }
-            let mut lo = 0.0;
             if !feasible(sign * 1e-9, w) {
                 return 0.0;
             }
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if feasible(sign * mid, w) { lo = mid } else { hi = mid }
-            }
-            lo
+            bisect(|x| feasible(sign * x, w), 0.0, hi, 60).0
         };
         let envelope = TabulatedEnvelope::tabulate(
             controller.max_speed_radps,

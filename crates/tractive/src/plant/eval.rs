@@ -25,6 +25,7 @@ use super::{Parts, StoreSample};
 use crate::battery::dynamic::StoreState;
 use crate::battery::{BatteryLimit, PackState, PowerSolution};
 use crate::drive::{BusDemand, BusState, DriveCommand, DriveEval};
+use crate::numeric::rk4;
 use crate::vehicle::RoadForces;
 
 /// Inputs held constant over one integration step (zero-order hold of the controllers and of
@@ -524,7 +525,7 @@ fn axpy(y: &mut State, x: &State, c: f64, k: &State, blocks: usize) {
         let (xb, kb) = (block(x, b), block(k, b));
         let yb = &mut y[b * LANES..(b + 1) * LANES];
         for i in 0..LANES {
-            yb[i] = xb[i] + c * kb[i];
+            yb[i] = rk4::stage(xb[i], c, kb[i]);
         }
     }
 }
@@ -533,6 +534,12 @@ fn axpy(y: &mut State, x: &State, c: f64, k: &State, blocks: usize) {
 /// values at the start of the step (the first stage), for statistics, in `start`. The inner
 /// stages form only the physical slots (the integrated energies feed nothing back); the update
 /// covers every slot in use.
+///
+/// The formulas are the crate's one RK4 (`numeric::rk4::{stage, update}`, also behind
+/// [`crate::sim::integrate::Rk4`]); the loop stays here because it walks the fixed `[f64; 40]`
+/// in blocks of `LANES` slots and forms the inner stages over the physical slots only, which a
+/// slice-generic stepper cannot. The kernels inline away: under callgrind (`muev_dynamic 20 0`)
+/// this function costs 215,999,963 instructions with its own formulas and with the shared ones.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn rk4_step(
@@ -559,7 +566,7 @@ pub fn rk4_step(
         let (a, bb, cc, d) = (block(k1, b), block(k2, b), block(k3, b), block(k4, b));
         let xb = &mut x[b * LANES..(b + 1) * LANES];
         for i in 0..LANES {
-            xb[i] += c * (a[i] + 2.0 * (bb[i] + cc[i]) + d[i]);
+            xb[i] = rk4::update(xb[i], c, a[i], bb[i], cc[i], d[i]);
         }
     }
     p.clamp_states(x);

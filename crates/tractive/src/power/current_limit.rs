@@ -42,6 +42,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::numeric::golden::golden_min;
 use crate::params::{self, ParamError};
 
 /// `[current_limit]`: the controller's current rating.
@@ -363,26 +364,7 @@ fn minimise(f: impl Fn(f64) -> f64, lo: f64, hi: f64, log: bool) -> (f64, f64) {
     let at = |k: usize| a + (b - a) * k as f64 / GRID as f64;
     let g = |u: f64| f(unmap(u));
     let best = (0..=GRID).map(|k| (k, g(at(k)))).min_by(|p, q| p.1.total_cmp(&q.1)).map_or(0, |p| p.0);
-    let (mut l, mut r) = (at(best.saturating_sub(1)), at((best + 1).min(GRID)));
-    let phi = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut c, mut d) = (r - phi * (r - l), l + phi * (r - l));
-    let (mut fc, mut fd) = (g(c), g(d));
-    for _ in 0..100 {
-        if fc < fd {
-            r = d;
-            d = c;
-            fd = fc;
-            c = r - phi * (r - l);
-            fc = g(c);
-        } else {
-            l = c;
-            c = d;
-            fc = fd;
-            d = l + phi * (r - l);
-            fd = g(d);
-        }
-    }
-    let u = (l + r) / 2.0;
+    let u = golden_min(g, at(best.saturating_sub(1)), at((best + 1).min(GRID)), 100);
     (unmap(u), g(u))
 }
 

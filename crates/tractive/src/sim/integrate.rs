@@ -35,6 +35,8 @@ pub use rodas4::Rodas4;
 
 use thiserror::Error;
 
+use crate::numeric::rk4;
+
 /// Why an integration stopped before reaching its end time. `y` then holds the last accepted
 /// state (at the time named in the error, where there is one).
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -221,7 +223,9 @@ where
 }
 
 /// Classical fixed-step fourth-order Runge–Kutta. Scratch `k1…k4` and `tmp` are allocated once by
-/// state length; [`Rk4::step`] and [`Integrator::integrate`] allocate nothing.
+/// state length; [`Rk4::step`] and [`Integrator::integrate`] allocate nothing. The stage and update
+/// formulas are the crate's one RK4 (`numeric::rk4`), shared with the plant's own step
+/// (`plant::eval::rk4_step`), which keeps its loop for its fixed, blocked state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rk4 {
     k1: Vec<f64>,
@@ -270,20 +274,20 @@ impl Rk4 {
         let half = 0.5 * h;
         rhs(t, y, &mut self.k1);
         for ((s, &yi), &k) in self.tmp.iter_mut().zip(y.iter()).zip(&self.k1) {
-            *s = yi + half * k;
+            *s = rk4::stage(yi, half, k);
         }
         rhs(t + half, &self.tmp, &mut self.k2);
         for ((s, &yi), &k) in self.tmp.iter_mut().zip(y.iter()).zip(&self.k2) {
-            *s = yi + half * k;
+            *s = rk4::stage(yi, half, k);
         }
         rhs(t + half, &self.tmp, &mut self.k3);
         for ((s, &yi), &k) in self.tmp.iter_mut().zip(y.iter()).zip(&self.k3) {
-            *s = yi + h * k;
+            *s = rk4::stage(yi, h, k);
         }
         rhs(t + h, &self.tmp, &mut self.k4);
         let sixth = h / 6.0;
         for (i, yi) in y.iter_mut().enumerate() {
-            *yi += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+            *yi = rk4::update(*yi, sixth, self.k1[i], self.k2[i], self.k3[i], self.k4[i]);
         }
         self.stats.steps += 1;
         self.stats.rhs_evals += 4;

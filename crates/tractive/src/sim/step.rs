@@ -21,6 +21,7 @@
 //! to catch up on the following steps.
 
 use crate::battery::{PackState, PowerSolution};
+use crate::numeric::bisect::bisect;
 use crate::vehicle::{RoadForces, Vehicle};
 
 /// Limits active during a step, as bits.
@@ -223,15 +224,11 @@ pub(crate) fn evaluate(
                     |t: f64| veh.converter.dc_power_w(veh.machine.electrical_power_w(w_m, t)) + p_aux;
                 if p_batt(t_m) < p_min {
                     rec.limits |= Limits::BATTERY;
-                    let (mut lo, mut hi) = (t_m, 0.0);
-                    if p_batt(hi) < p_min {
+                    if p_batt(0.0) < p_min {
                         t_m = 0.0;
                     } else {
-                        for _ in 0..60 {
-                            let mid = 0.5 * (lo + hi);
-                            if p_batt(mid) < p_min { lo = mid } else { hi = mid }
-                        }
-                        t_m = hi;
+                        // The regen torque whose charge power the battery just accepts.
+                        t_m = bisect(|t| p_batt(t) < p_min, t_m, 0.0, 60).1;
                     }
                 }
             }
@@ -316,7 +313,7 @@ pub(crate) fn solve_step(
     // Traction-short: every lower speed needs less traction; braking-short: every higher speed
     // needs less braking. Each predicate is monotone in v1.
     let feasible = |t: &Trial| if want_high { !t.short_traction } else { !t.short_braking };
-    let (mut lo, mut hi) = if want_high {
+    let (lo, hi) = if want_high {
         // Reachable speeds lie below the target: bisect on [0, v_target] for the highest.
         (0.0, v_target)
     } else {
@@ -331,14 +328,17 @@ pub(crate) fn solve_step(
         }
         (v_target, hi)
     };
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        evaluate(veh, battery, v0, mid, grade_rad, dt, p_aux, probe);
-        match (want_high, feasible(probe)) {
-            (true, true) | (false, false) => lo = mid,
-            (true, false) | (false, true) => hi = mid,
-        }
-    }
+    // `lo` moves up on a reachable speed when bisecting for the highest, on an unreachable one
+    // when bisecting for the lowest.
+    let (lo, hi) = bisect(
+        |mid| {
+            evaluate(veh, battery, v0, mid, grade_rad, dt, p_aux, probe);
+            feasible(probe) == want_high
+        },
+        lo,
+        hi,
+        60,
+    );
     let (v1, v_beyond) = if want_high { (lo, hi) } else { (hi, lo) };
     // The limits that bind are those just beyond the reachable speed.
     evaluate(veh, battery, v0, v_beyond, grade_rad, dt, p_aux, probe);

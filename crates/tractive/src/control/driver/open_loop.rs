@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::DriverOutput;
+use crate::numeric::interp::{Segment, fraction, lerp, segment};
 
 /// `[driver]` with `model = "open_loop"`.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -229,16 +230,17 @@ impl OpenLoop {
     #[inline]
     pub fn at(&self, t_s: f64) -> DriverOutput {
         let t = &self.time_s;
-        let k = t.partition_point(|&x| x <= t_s);
-        if k == 0 {
-            return DriverOutput { throttle: self.throttle[0], brake: self.brake[0] };
-        }
-        if k == t.len() {
-            return DriverOutput { throttle: self.throttle[k - 1], brake: self.brake[k - 1] };
-        }
-        let w = (t_s - t[k - 1]) / (t[k] - t[k - 1]);
-        let lerp = |v: &[f64]| v[k - 1] + w * (v[k] - v[k - 1]);
-        DriverOutput { throttle: lerp(&self.throttle), brake: lerp(&self.brake) }
+        let i = match segment(t, t_s) {
+            Segment::Below => return DriverOutput { throttle: self.throttle[0], brake: self.brake[0] },
+            Segment::Above => {
+                let n = t.len() - 1;
+                return DriverOutput { throttle: self.throttle[n], brake: self.brake[n] };
+            }
+            Segment::Inside(i) => i,
+        };
+        let w = fraction(t_s, t[i], t[i + 1]);
+        let at = |v: &[f64]| lerp(v[i], v[i + 1], w);
+        DriverOutput { throttle: at(&self.throttle), brake: at(&self.brake) }
     }
 }
 

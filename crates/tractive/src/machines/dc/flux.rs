@@ -14,6 +14,7 @@
 //! fitted range is an assumption (full saturation), not data.
 
 use super::config::FluxConfig;
+use crate::numeric::root::find_root;
 use crate::params::{self, ParamError};
 use crate::table::Table1;
 
@@ -128,11 +129,14 @@ impl FluxConstant {
         if j == 0 || j == self.running_max.len() || (j - 1) as f64 * self.sample_step_a >= max_field_current_a
         {
             // Beyond the samples, or a crossing between two of them: search the whole range.
-            return Some(super::find_root(f, 0.0, max_field_current_a));
+            return Some(find_root(f, 0.0, max_field_current_a));
         }
         // K(lo) < k ≤ K(hi): interpolate between the samples, then refine by false position in
         // the bracket (one or two steps from a 1/1024 interpolation reach 10⁻¹³; a table's
-        // breakpoint inside the interval costs one more).
+        // breakpoint inside the interval costs one more). Not `numeric::root::find_root`: this is
+        // a warm start that stops at a relative residual and gives up after six steps (then that
+        // routine takes the bracket), where `find_root` always runs to adjacent doubles; this is in the
+        // hot loop of every wound-field drive.
         let h = self.sample_step_a;
         let (mut lo, mut hi) = ((j - 1) as f64 * h, (j as f64 * h).min(max_field_current_a));
         let (mut f_lo, mut f_hi) = (self.samples[j - 1] - k, f(hi));
@@ -159,7 +163,7 @@ impl FluxConstant {
                 return Some(i);
             }
         }
-        Some(super::find_root(f, lo, hi))
+        Some(find_root(f, lo, hi))
     }
 }
 

@@ -29,9 +29,10 @@
 
 use super::config::WoundFieldConfig;
 use super::{
-    DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, SteadyWindings, find_root, first_sign_change,
-    flux::FluxConstant, friction::Friction, resistance::ArmatureCircuit,
+    DcLimits, DcOperatingPoint, DcOutputs, DcPowerBalance, SteadyWindings, flux::FluxConstant,
+    friction::Friction, resistance::ArmatureCircuit,
 };
+use crate::numeric::root::{find_root, first_sign_change};
 use crate::params::{self, ParamError};
 
 /// Validated parameters of a separately excited DC machine.
@@ -290,6 +291,7 @@ impl SeparatelyExcited {
 mod tests {
     use super::super::DcMachineConfig;
     use super::*;
+    use crate::numeric::bisect::bisect;
 
     const PARCAR_LIKE: &str = r#"
 model = "separately_excited_dc"
@@ -400,14 +402,8 @@ viscous_nm_s_per_rad = 0.002
                 let oracle = if excess(k_full) <= 0.0 {
                     Some(k_full)
                 } else {
-                    first_sign_change(&excess, k_full, k_full * 1e-4, 20_000).map(|(a, b)| {
-                        let (mut a, mut b) = (a, b);
-                        for _ in 0..200 {
-                            let mid = 0.5 * (a + b);
-                            if excess(mid) > 0.0 { a = mid } else { b = mid }
-                        }
-                        b
-                    })
+                    first_sign_change(&excess, k_full, k_full * 1e-4, 20_000)
+                        .map(|(a, b)| bisect(|k| excess(k) > 0.0, a, b, 200).1)
                 };
                 let got = m.operating_point_for_torque(t, w, &lim);
                 let within_current = |k: f64| (te / k).abs() <= lim.max_armature_current_a;

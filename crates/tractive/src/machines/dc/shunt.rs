@@ -14,7 +14,8 @@
 
 use super::config::WoundFieldConfig;
 use super::separately_excited::{SeparatelyExcited, SeparatelyExcitedInputs, SeparatelyExcitedState};
-use super::{DcInputs, DcLimits, DcOperatingPoint, DcOutputs, SteadyWindings, find_root, first_sign_change};
+use super::{DcInputs, DcLimits, DcOperatingPoint, DcOutputs, SteadyWindings};
+use crate::numeric::root::{find_root, first_sign_change};
 use crate::params::ParamError;
 
 /// Validated parameters of a shunt-wound DC machine.

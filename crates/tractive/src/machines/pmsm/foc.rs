@@ -29,11 +29,12 @@
 //! margin a real drive keeps for its current loops.
 
 use super::dq::Pmsm;
+use crate::numeric::bisect::bisect;
+use crate::numeric::golden::golden_max;
 use crate::power::inverter::linear_modulation_limit_v;
 
 const GOLDEN_STEPS: usize = 90;
 const BISECTION_STEPS: usize = 64;
-const INV_PHI: f64 = 0.618_033_988_749_894_9;
 
 /// Which limit shaped a current reference.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -139,12 +140,11 @@ impl Pmsm {
             (0.0, t / kt)
         } else {
             // T_MTPA(I) is increasing and ≥ k_t·I, so I lies in [0, t/k_t].
-            let (mut lo, mut hi) = (0.0, t / kt);
-            for _ in 0..BISECTION_STEPS {
-                let mid = 0.5 * (lo + hi);
-                let (d, q) = self.mtpa_at_current(mid);
-                if self.torque_per_q_amp(d) * q < t { lo = mid } else { hi = mid }
-            }
+            let below = |i: f64| {
+                let (d, q) = self.mtpa_at_current(i);
+                self.torque_per_q_amp(d) * q < t
+            };
+            let (_, hi) = bisect(below, 0.0, t / kt, BISECTION_STEPS);
             let (d, _) = self.mtpa_at_current(hi);
             (d, t / self.torque_per_q_amp(d))
         };
@@ -166,15 +166,15 @@ impl Pmsm {
             let (a, b) = self.q_window(f, x);
             b - a
         };
-        let widest = golden_max(gap, lo, hi);
+        let widest = golden_max(gap, lo, hi, GOLDEN_STEPS);
         if gap(widest) < 0.0 {
             return None;
         }
         let feasible = |x: f64| gap(x) >= 0.0;
-        let left = if feasible(lo) { lo } else { bisect(feasible, widest, lo) };
-        let right = if feasible(hi) { hi } else { bisect(feasible, widest, hi) };
+        let left = if feasible(lo) { lo } else { bisect(feasible, widest, lo, BISECTION_STEPS).0 };
+        let right = if feasible(hi) { hi } else { bisect(feasible, widest, hi, BISECTION_STEPS).0 };
         let torque = |x: f64| self.torque_per_q_amp(x) * self.q_window(f, x).1;
-        let best = [golden_max(torque, left, right), left, right]
+        let best = [golden_max(torque, left, right, GOLDEN_STEPS), left, right]
             .into_iter()
             .fold(widest, |b, x| if torque(x) > torque(b) { x } else { b });
         let j = self.q_window(f, best).1;
@@ -229,11 +229,11 @@ impl Pmsm {
         let excess = |x: f64| self.voltage_sq(&f, x, iq_of(x)) - v2;
         let (lo, _) = self.d_range(&f);
         let lo = lo.min(id_m);
-        let deepest = golden_max(|x| -excess(x), lo, id_m);
+        let deepest = golden_max(|x| -excess(x), lo, id_m, GOLDEN_STEPS);
         if excess(deepest) > 0.0 {
             return limited;
         }
-        let id = bisect(|x| excess(x) <= 0.0, deepest, id_m);
+        let id = bisect(|x| excess(x) <= 0.0, deepest, id_m, BISECTION_STEPS).0;
         let iq = iq_of(id);
         if id * id + iq * iq > f.i_max * f.i_max * (1.0 + 1e-12) {
             return limited;
@@ -245,35 +245,4 @@ impl Pmsm {
             region: FocRegion::FieldWeakening,
         }
     }
-}
-
-/// Golden-section search for the maximum of a unimodal `f` on `[a, b]`.
-fn golden_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    let mut x1 = b - INV_PHI * (b - a);
-    let mut x2 = a + INV_PHI * (b - a);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..GOLDEN_STEPS {
-        if f1 < f2 {
-            a = x1;
-            (x1, f1) = (x2, f2);
-            x2 = a + INV_PHI * (b - a);
-            f2 = f(x2);
-        } else {
-            b = x2;
-            (x2, f2) = (x1, f1);
-            x1 = b - INV_PHI * (b - a);
-            f1 = f(x1);
-        }
-    }
-    if f1 >= f2 { x1 } else { x2 }
-}
-
-/// Bisection between a point where `ok` holds and one where it does not; returns the last point
-/// where it held.
-fn bisect(ok: impl Fn(f64) -> bool, mut good: f64, mut bad: f64) -> f64 {
-    for _ in 0..BISECTION_STEPS {
-        let mid = 0.5 * (good + bad);
-        if ok(mid) { good = mid } else { bad = mid }
-    }
-    good
 }
