@@ -18,7 +18,7 @@
 //!   interpolation and RK4 kernel every model and solver calls;
 //! - [`plant`]: the open plant — parts joined by ports, named inputs and outputs, stepped from
 //!   outside (ADR 0006);
-//! - [`bench`]: a machine alone on a test bench, driven by an input profile;
+//! - [`bench`](mod@bench): a machine alone on a test bench, driven by an input profile;
 //! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
 //!   with driver and VCU), recorder, ledger, summary, range;
 //! - [`presets`]: the documents' vehicles, embedded.
