@@ -1,4 +1,4 @@
-//! The dynamic mode's physical drives (`sim/dynamic/drive/`): the PMSM under field-oriented
+//! The dynamic mode's physical drives (`drive/`): the PMSM under field-oriented
 //! control in both modes, 000's Alltrax duty law, the time-rated current limit of a DC drive, and
 //! the MUEV's full-throttle chatter on NEDC (regression). Example vehicles: `examples/vehicles/`.
 
