@@ -181,7 +181,6 @@ enum Adaptive {
 pub struct Plant {
     parts: Parts,
     x: State,
-    x0: State,
     /// Slots in use.
     n: usize,
     n_physical: usize,
@@ -311,7 +310,6 @@ impl PlantBuilder {
         }
         let inputs = signals.defaults();
         let mut plant = Plant {
-            x0: x,
             x,
             n: n_total,
             n_physical,
@@ -361,7 +359,6 @@ impl Plant {
             && !matches!(n.kind, NodeKind::SpeedSource)
         {
             self.x[n.offset] = speed;
-            self.x0[n.offset] = speed;
         }
         self.initial_stored_j = self.stored_energy_j();
     }
@@ -414,7 +411,7 @@ impl Plant {
         self.parts.drives[k].drive.torque_limits_nm(self.drive_speed_radps(k), self.bus_voltage_v)
     }
 
-    /// The largest drive (DC: armature) current state, A, of drive `k`.
+    /// Drive `k`'s two winding-current states, A (DC: armature or series, field; PMSM: d, q).
     pub fn drive_currents_a(&self, k: usize) -> [f64; 2] {
         let o = self.parts.drives[k].offset;
         [self.x[o], self.x[o + 1]]

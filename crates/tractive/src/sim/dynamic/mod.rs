@@ -281,18 +281,13 @@ impl Dynamic {
     /// The driver, the VCU and the limits they see, when due (every [`VEHICLE_CONTROL_PERIOD_S`],
     /// or every step when the step is longer): updates the plant's held pedals, torque request,
     /// friction-brake torque and the drive's limits.
-    fn vehicle_control(
-        &mut self,
-        v_ref: f64,
-        v_preview: impl FnOnce() -> f64,
-        grade_rad: f64,
-        aux_w: f64,
-        dt_s: f64,
-    ) {
+    fn vehicle_control(&mut self, v_ref: f64, v_preview: impl FnOnce() -> f64, grade_rad: f64, dt_s: f64) {
         let first = self.control_elapsed_s.is_infinite();
         if !first && self.control_elapsed_s + 1e-12 < VEHICLE_CONTROL_PERIOD_S {
             return;
         }
+        // The auxiliaries over the coming step, as the plant will take them.
+        let aux_w = self.plant.auxiliary_power_w(self.plant.time_s() + 0.5 * dt_s);
         // The driver integrates over the time its last output was held.
         let hold_s = if first { dt_s } else { self.control_elapsed_s };
         self.control_elapsed_s = 0.0;
@@ -354,8 +349,7 @@ impl Dynamic {
         grade_rad: f64,
         dt_s: f64,
     ) -> Result<(), PlantError> {
-        let aux = self.plant.auxiliary_power_w(self.plant.time_s() + 0.5 * dt_s);
-        self.vehicle_control(v_ref, v_preview, grade_rad, aux, dt_s);
+        self.vehicle_control(v_ref, v_preview, grade_rad, dt_s);
         if grade_rad != self.last.grade_rad {
             self.set(self.wiring.grade, grade_rad);
         }
