@@ -18,8 +18,7 @@
 //! `V = ((a − b·I_dc) + √((a − b·I_dc)² − 4b·P))/2`.
 
 use super::parts::{
-    BusPart, DrivePart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, NodePart, STATE_CAPACITY, Store,
-    VehicleBody,
+    BusPart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, NodePart, STATE_CAPACITY, Store, VehicleBody,
 };
 use super::{Parts, StoreSample};
 use crate::battery::dynamic::StoreState;
@@ -185,19 +184,18 @@ fn current_demand(a: f64, b: f64, i_dc: f64, p_w: f64) -> BusState {
     }
 }
 
-/// The store's state (an ideal source has none).
+/// The store's state. An ideal source has none: what it reads there (the slots after its
+/// offset, always within the vector, as its seven energy channels follow) is never used.
 #[inline(always)]
-fn store_state(bus: &BusPart, x: &State) -> StoreState {
-    match bus.store {
-        Store::Ideal { .. } => StoreState::default(),
-        _ => StoreState::read(&x[bus.offset..bus.offset + 3]),
-    }
+fn store_state(at: At, x: &State) -> StoreState {
+    StoreState::read(&x[at.state..at.state + 3])
 }
 
 /// The store's derivatives and energy channels for the bus as settled.
 #[inline(always)]
 fn store_terms<const KEEP: bool>(
     bus: &BusPart,
+    at: At,
     ss: &StoreState,
     ab: (f64, f64),
     state: &BusState,
@@ -218,7 +216,7 @@ fn store_terms<const KEEP: bool>(
     let p_term = voltage * current;
     let (p_int, p_loss, p_stored) = match &bus.store {
         Store::Dynamic(st) => {
-            st.derivatives(ss, current).write(&mut dx[bus.offset..bus.offset + 3]);
+            st.derivatives(ss, current).write(&mut dx[at.state..at.state + 3]);
             let pb = st.outputs(ss, current).power_balance;
             (
                 pb.chemical_input_w,
@@ -227,14 +225,14 @@ fn store_terms<const KEEP: bool>(
             )
         }
         Store::Pack(pack) => {
-            dx[bus.offset] = pack.soc_rate_per_s(current);
-            dx[bus.offset + 1] = 0.0;
-            dx[bus.offset + 2] = 0.0;
+            dx[at.state] = pack.soc_rate_per_s(current);
+            dx[at.state + 1] = 0.0;
+            dx[at.state + 2] = 0.0;
             (ab.0 * current, ab.0 * current - p_term, 0.0)
         }
         Store::Ideal { .. } => (ab.0 * current, ab.0 * current - p_term, 0.0),
     };
-    let e = &mut dx[bus.energy..bus.energy + 7];
+    let e = &mut dx[at.energy..at.energy + 7];
     e[0] = p_int;
     e[1] = p_int.max(0.0);
     e[2] = p_loss;
@@ -246,11 +244,11 @@ fn store_terms<const KEEP: bool>(
 
 /// A drive's derivatives and energy channels.
 #[inline(always)]
-fn drive_terms(d: &DrivePart, de: &DriveEval, w: f64, dx: &mut State) {
-    dx[d.offset] = de.dx[0];
-    dx[d.offset + 1] = de.dx[1];
-    let e = &mut dx[d.energy..d.energy + 3];
-    e[0] = if d.on_bus { de.converter_loss_w } else { de.electrical_power_w };
+fn drive_terms(on_bus: bool, at: At, de: &DriveEval, w: f64, dx: &mut State) {
+    dx[at.state] = de.dx[0];
+    dx[at.state + 1] = de.dx[1];
+    let e = &mut dx[at.energy..at.energy + 3];
+    e[0] = if on_bus { de.converter_loss_w } else { de.electrical_power_w };
     e[1] = de.motor_loss_w;
     e[2] = (-de.shaft_torque_nm * w).max(0.0);
 }
@@ -272,7 +270,7 @@ fn driveline(veh: &VehicleBody, t: f64, w: f64, v: f64) -> (f64, f64) {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn vehicle_balance<const KEEP: bool>(
-    n: &NodePart,
+    at: At,
     veh: &VehicleBody,
     k: usize,
     v: f64,
@@ -296,13 +294,13 @@ fn vehicle_balance<const KEEP: bool>(
     } else {
         ((f_pt - f_b_cap - forces.total_n()) / m_e, -f_b_cap, false)
     };
-    dx[n.offset] = acc;
+    dx[at.state] = acc;
     if KEEP {
         ev.node_acceleration[k] = acc;
         ev.vehicle = VehicleEval { forces, powertrain_force_n: f_pt, brake_force_n: f_b, held };
     }
     let p_wheel = (f_pt + f_b) * v;
-    let e = &mut dx[n.energy..n.energy + 7];
+    let e = &mut dx[at.energy..at.energy + 7];
     e[0] = p_driveline;
     e[1] = -f_b * v;
     e[2] = forces.rolling_n * v;
@@ -316,6 +314,7 @@ fn vehicle_balance<const KEEP: bool>(
 #[inline(always)]
 fn shaft_balance<const KEEP: bool>(
     n: &NodePart,
+    at: At,
     k: usize,
     w: f64,
     torque: f64,
@@ -328,21 +327,21 @@ fn shaft_balance<const KEEP: bool>(
             let t_f = shaft.friction_torque_nm(w);
             let t_l = h.node_input[k] + load.map_or(0.0, |l| l.torque_nm(w));
             let acc = (torque - t_f - t_l) / shaft.inertia_kgm2;
-            dx[n.offset] = acc;
+            dx[at.state] = acc;
             if KEEP {
                 ev.node_acceleration[k] = acc;
                 ev.shaft[k] =
                     ShaftEval { friction_torque_nm: t_f, load_torque_nm: t_l, source_torque_nm: 0.0 };
             }
-            dx[n.energy] = t_f * w;
-            dx[n.energy + 1] = t_l * w;
+            dx[at.energy] = t_f * w;
+            dx[at.energy + 1] = t_l * w;
         }
         NodeKind::SpeedSource => {
             if KEEP {
                 ev.node_acceleration[k] = 0.0;
                 ev.shaft[k] = ShaftEval { source_torque_nm: -torque, ..ShaftEval::default() };
             }
-            dx[n.energy] = -torque * w;
+            dx[at.energy] = -torque * w;
         }
         NodeKind::Vehicle(_) => {}
     }
@@ -350,12 +349,64 @@ fn shaft_balance<const KEEP: bool>(
 
 /// A node's speed: a vehicle never rolls backwards; a speed source's is its input.
 #[inline(always)]
-fn node_speed(n: &NodePart, k: usize, x: &State, h: &Held) -> f64 {
+fn node_speed(n: &NodePart, at: At, k: usize, x: &State, h: &Held) -> f64 {
     match &n.kind {
-        NodeKind::Vehicle(_) => x[n.offset].max(0.0),
-        NodeKind::Shaft { .. } => x[n.offset],
+        NodeKind::Vehicle(_) => x[at.state].max(0.0),
+        NodeKind::Shaft { .. } => x[at.state],
         NodeKind::SpeedSource => h.node_input[k],
     }
+}
+
+/// Where a part's states and energy channels sit in the state vector.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct At {
+    /// Offset of its first state.
+    pub state: usize,
+    /// Offset of its first energy channel.
+    pub energy: usize,
+}
+
+/// The offsets of a plant of one node with at most one drive and no coupling (the straight-line
+/// schedule), and the slots it uses.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SingleLayout {
+    /// The node.
+    pub node: At,
+    /// The drive (if any).
+    pub drive: At,
+    /// The bus (if any).
+    pub bus: At,
+    /// The drive is on the bus (else fed at its terminals).
+    pub on_bus: bool,
+    /// Physical states (the integrator's inner stages).
+    pub physical: usize,
+    /// Physical states and energy channels.
+    pub total: usize,
+}
+
+/// The vehicle-on-road layout as [`super::PlantBuilder::build`] assigns it — speed, the drive's
+/// two currents, the store's three states; then the bus's seven channels, the drive's three and
+/// the vehicle's seven — as constants, so the compiler folds every offset and bound check of the
+/// hot loop away (the fixed-slot core's speed with the parts' layout; ADR 0006). The builder
+/// picks it only when the assigned offsets equal these (a test checks they do for every preset).
+pub const VEHICLE_LAYOUT: SingleLayout = SingleLayout {
+    node: At { state: 0, energy: 16 },
+    drive: At { state: 1, energy: 13 },
+    bus: At { state: 3, energy: 6 },
+    on_bus: true,
+    physical: 6,
+    total: 23,
+};
+
+/// How the right-hand side walks the parts, chosen once at assembly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Schedule {
+    /// One node, at most one drive, no coupling, laid out as [`VEHICLE_LAYOUT`].
+    Vehicle,
+    /// One node, at most one drive, no coupling, any layout.
+    Single(SingleLayout),
+    /// Anything else within the plant's capacity.
+    General,
 }
 
 /// Evaluates `dx = f(x)` into `dx` and, with `KEEP`, the instant's values into `ev` (the inner
@@ -364,34 +415,45 @@ fn node_speed(n: &NodePart, k: usize, x: &State, h: &Held) -> f64 {
 /// general one. Both call the same part functions.
 #[inline(always)]
 pub fn rhs<const KEEP: bool>(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
-    if p.single_node { rhs_single::<KEEP>(p, h, x, dx, ev) } else { rhs_general(p, h, x, dx, ev) }
+    match p.schedule {
+        Schedule::Vehicle => rhs_single::<KEEP>(p, &VEHICLE_LAYOUT, h, x, dx, ev),
+        Schedule::Single(l) => rhs_single::<KEEP>(p, &l, h, x, dx, ev),
+        Schedule::General => rhs_general(p, h, x, dx, ev),
+    }
 }
 
-/// One node, at most one drive, no coupling.
+/// One node, at most one drive, no coupling, at the offsets of `l`.
 #[inline(always)]
-fn rhs_single<const KEEP: bool>(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
+fn rhs_single<const KEEP: bool>(
+    p: &Parts,
+    l: &SingleLayout,
+    h: &Held,
+    x: &State,
+    dx: &mut State,
+    ev: &mut Eval,
+) {
     let n = &p.nodes[0];
-    let v = node_speed(n, 0, x, h);
+    let v = node_speed(n, l.node, 0, x, h);
     if KEEP {
         ev.node_speed[0] = v;
     }
     let Some(d) = p.drives.first() else {
         if !matches!(n.kind, NodeKind::Vehicle(_)) {
-            shaft_balance::<KEEP>(n, 0, v, 0.0, h, dx, ev);
+            shaft_balance::<KEEP>(n, l.node, 0, v, 0.0, h, dx, ev);
         }
         return;
     };
     let w = v * d.gear / d.radius;
-    let xd = [x[d.offset], x[d.offset + 1]];
+    let xd = [x[l.drive.state], x[l.drive.state + 1]];
     let de = match &p.bus {
-        Some(bus) if d.on_bus => {
-            let ss = store_state(bus, x);
+        Some(bus) if l.on_bus => {
+            let ss = store_state(l.bus, x);
             let ab = thevenin(bus, h, &ss);
             // The drive and the bus are solved together (a chopper's bus current does not depend
             // on the bus voltage).
             let (de, state) =
                 d.drive.evaluate_on_bus(&xd, &h.cmd[0], w, |demand| settle(bus, h, &ss, ab, demand));
-            store_terms::<KEEP>(bus, &ss, ab, &state, dx, ev);
+            store_terms::<KEEP>(bus, l.bus, &ss, ab, &state, dx, ev);
             de
         }
         _ => d.drive.evaluate(&xd, &h.cmd[0], w, 0.0),
@@ -400,20 +462,20 @@ fn rhs_single<const KEEP: bool>(p: &Parts, h: &Held, x: &State, dx: &mut State, 
         ev.shaft_speed_radps[0] = w;
         ev.drive[0] = de;
     }
-    drive_terms(d, &de, w, dx);
+    drive_terms(l.on_bus, l.drive, &de, w, dx);
     match &n.kind {
         NodeKind::Vehicle(veh) => {
             let (f_pt, p_driveline) = driveline(veh, de.shaft_torque_nm, w, v);
-            vehicle_balance::<KEEP>(n, veh, 0, v, f_pt, p_driveline, h, dx, ev);
+            vehicle_balance::<KEEP>(l.node, veh, 0, v, f_pt, p_driveline, h, dx, ev);
         }
-        _ => shaft_balance::<KEEP>(n, 0, v, de.shaft_torque_nm * d.gear, h, dx, ev),
+        _ => shaft_balance::<KEEP>(n, l.node, 0, v, de.shaft_torque_nm * d.gear, h, dx, ev),
     }
 }
 
 /// Any number of nodes, drives and couplings (within the plant's capacity).
 fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
     for (k, n) in p.nodes.iter().enumerate() {
-        ev.node_speed[k] = node_speed(n, k, x, h);
+        ev.node_speed[k] = node_speed(n, n.at(), k, x, h);
     }
     for (k, d) in p.drives.iter().enumerate() {
         ev.shaft_speed_radps[k] = ev.node_speed[d.node] * d.gear / d.radius;
@@ -421,7 +483,7 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
 
     // The drives on the bus: their demands summed, the bus settled, each evaluated at its voltage.
     if let Some(bus) = &p.bus {
-        let ss = store_state(bus, x);
+        let ss = store_state(bus.at(), x);
         let ab = thevenin(bus, h, &ss);
         let (mut i_dc, mut p_dc, mut any_current) = (0.0, 0.0, false);
         for (k, d) in p.drives.iter().enumerate().filter(|(_, d)| d.on_bus) {
@@ -445,7 +507,7 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
             let xd = [x[d.offset], x[d.offset + 1]];
             ev.drive[k] = d.drive.evaluate(&xd, &h.cmd[k], ev.shaft_speed_radps[k], state.voltage_v);
         }
-        store_terms::<true>(bus, &ss, ab, &state, dx, ev);
+        store_terms::<true>(bus, bus.at(), &ss, ab, &state, dx, ev);
     }
     for (k, d) in p.drives.iter().enumerate() {
         if !d.on_bus {
@@ -453,7 +515,7 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
             ev.drive[k] = d.drive.evaluate(&xd, &h.cmd[k], ev.shaft_speed_radps[k], 0.0);
         }
         let de = ev.drive[k];
-        drive_terms(d, &de, ev.shaft_speed_radps[k], dx);
+        drive_terms(d.on_bus, d.at(), &de, ev.shaft_speed_radps[k], dx);
     }
 
     // Couplings.
@@ -484,13 +546,13 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
                     f_pt += f;
                     p_driveline += loss;
                 }
-                vehicle_balance::<true>(n, veh, k, v, f_pt, p_driveline, h, dx, ev);
+                vehicle_balance::<true>(n.at(), veh, k, v, f_pt, p_driveline, h, dx, ev);
             }
             _ => {
                 for (j, d) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
                     torque += ev.drive[j].shaft_torque_nm * d.gear;
                 }
-                shaft_balance::<true>(n, k, v, torque, h, dx, ev);
+                shaft_balance::<true>(n, n.at(), k, v, torque, h, dx, ev);
             }
         }
     }
@@ -538,38 +600,84 @@ fn axpy(y: &mut State, x: &State, c: f64, k: &State, blocks: usize) {
 /// The formulas are the crate's one RK4 (`numeric::rk4::{stage, update}`, also behind
 /// [`crate::sim::integrate::Rk4`]); the loop stays here because it walks the fixed `[f64; 40]`
 /// in blocks of `LANES` slots and forms the inner stages over the physical slots only, which a
-/// slice-generic stepper cannot. The kernels inline away: under callgrind (`muev_dynamic 20 0`)
-/// this function costs 215,999,963 instructions with its own formulas and with the shared ones.
+/// slice-generic stepper cannot. The vehicle-on-road schedule is one instance with its layout
+/// constant ([`VEHICLE_LAYOUT`]): the loops' trip counts and every offset fold away.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 pub fn rk4_step(
     p: &Parts,
     h: &Held,
     x: &mut State,
     k: &mut [State; 5],
-    (n_physical, n): (usize, usize),
+    dt: f64,
+    start: &mut Eval,
+    scratch: &mut Eval,
+) {
+    match p.schedule {
+        Schedule::Vehicle => rk4_single(p, &VEHICLE_LAYOUT, h, x, k, dt, start, scratch),
+        Schedule::Single(l) => rk4_single(p, &l, h, x, k, dt, start, scratch),
+        Schedule::General => {
+            let [k1, k2, k3, k4, y] = k;
+            let m = blocks(p.n_physical);
+            rhs_general(p, h, x, k1, start);
+            axpy(y, x, 0.5 * dt, k1, m);
+            rhs_general(p, h, y, k2, scratch);
+            axpy(y, x, 0.5 * dt, k2, m);
+            rhs_general(p, h, y, k3, scratch);
+            axpy(y, x, dt, k3, m);
+            rhs_general(p, h, y, k4, scratch);
+            update(x, [k1, k2, k3, k4], dt, blocks(p.n));
+        }
+    }
+    p.clamp_states(x);
+}
+
+/// [`rk4_step`] on the straight-line schedule at the offsets of `l`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rk4_single(
+    p: &Parts,
+    l: &SingleLayout,
+    h: &Held,
+    x: &mut State,
+    k: &mut [State; 5],
     dt: f64,
     start: &mut Eval,
     scratch: &mut Eval,
 ) {
     let [k1, k2, k3, k4, y] = k;
-    let (m, n) = (blocks(n_physical), blocks(n));
-    rhs::<true>(p, h, x, k1, start);
-    axpy(y, x, 0.5 * dt, k1, m);
-    rhs::<false>(p, h, y, k2, scratch);
-    axpy(y, x, 0.5 * dt, k2, m);
-    rhs::<false>(p, h, y, k3, scratch);
-    axpy(y, x, dt, k3, m);
-    rhs::<false>(p, h, y, k4, scratch);
+    // Plain loops over the slots in use: with the vehicle's constant layout their trip counts
+    // are constants and they unroll (blocks of LANES would form slots nobody reads).
+    let (m, n) = (l.physical.min(STATE_CAPACITY), l.total.min(STATE_CAPACITY));
+    rhs_single::<true>(p, l, h, x, k1, start);
+    for i in 0..m {
+        y[i] = rk4::stage(x[i], 0.5 * dt, k1[i]);
+    }
+    rhs_single::<false>(p, l, h, y, k2, scratch);
+    for i in 0..m {
+        y[i] = rk4::stage(x[i], 0.5 * dt, k2[i]);
+    }
+    rhs_single::<false>(p, l, h, y, k3, scratch);
+    for i in 0..m {
+        y[i] = rk4::stage(x[i], dt, k3[i]);
+    }
+    rhs_single::<false>(p, l, h, y, k4, scratch);
     let c = dt / 6.0;
-    for b in 0..n {
+    for i in 0..n {
+        x[i] = rk4::update(x[i], c, k1[i], k2[i], k3[i], k4[i]);
+    }
+}
+
+/// The RK4 update `x += dt/6·(k1 + 2k2 + 2k3 + k4)` over the first `blocks` blocks.
+#[inline(always)]
+fn update(x: &mut State, [k1, k2, k3, k4]: [&State; 4], dt: f64, blocks: usize) {
+    let c = dt / 6.0;
+    for b in 0..blocks {
         let (a, bb, cc, d) = (block(k1, b), block(k2, b), block(k3, b), block(k4, b));
         let xb = &mut x[b * LANES..(b + 1) * LANES];
         for i in 0..LANES {
             xb[i] = rk4::update(xb[i], c, a[i], bb[i], cc[i], d[i]);
         }
     }
-    p.clamp_states(x);
 }
 
 /// A pack's sample, held over a step.

@@ -42,7 +42,7 @@ mod signals;
 use thiserror::Error;
 
 pub use energy::{Channel, LedgerEntry, PlantAudit, Role};
-pub use eval::{BusEval, Eval, Held, ShaftEval, State, VehicleEval};
+pub use eval::{BusEval, Eval, Held, Schedule, ShaftEval, State, VehicleEval};
 pub use parts::{
     BusPart, CouplingPart, DriveMode, DrivePart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeId, NodeKind,
     NodePart, PlantBuilder, STATE_CAPACITY, Store, VehicleBody,
@@ -151,10 +151,38 @@ pub struct Parts {
     pub nodes: Vec<NodePart>,
     /// The compliant couplings.
     pub couplings: Vec<CouplingPart>,
-    /// One node, at most one drive, no coupling: the straight-line schedule.
-    pub(crate) single_node: bool,
+    /// How the right-hand side walks the parts.
+    pub(crate) schedule: eval::Schedule,
+    /// Physical states (the integrator's inner stages form only these).
+    pub(crate) n_physical: usize,
+    /// Slots in use: physical states and energy channels.
+    pub(crate) n: usize,
     /// Where the vehicle's speed lives (it never goes negative).
     pub(crate) no_reverse: Option<usize>,
+}
+
+/// The schedule for an assembled plant: the straight line for one node with at most one drive and
+/// no coupling — with constant offsets when they are the vehicle-on-road layout — else the
+/// general walk.
+fn schedule(b: &PlantBuilder, n_physical: usize, n_total: usize) -> eval::Schedule {
+    use eval::{At, Schedule, SingleLayout};
+    if !(b.nodes.len() == 1 && b.drives.len() <= 1 && b.couplings.is_empty()) {
+        return Schedule::General;
+    }
+    let at = |state, energy| At { state, energy };
+    let l = SingleLayout {
+        node: at(b.nodes[0].offset, b.nodes[0].energy),
+        drive: b.drives.first().map_or(At::default(), |d| at(d.offset, d.energy)),
+        bus: b.bus.as_ref().map_or(At::default(), |s| at(s.offset, s.energy)),
+        on_bus: b.drives.first().is_some_and(|d| d.on_bus),
+        physical: n_physical,
+        total: n_total,
+    };
+    let vehicle_on_bus = matches!(b.nodes[0].kind, NodeKind::Vehicle(_))
+        && b.drives.len() == 1
+        && b.drives[0].on_bus
+        && b.bus.as_ref().is_some_and(|s| !matches!(s.store, Store::Ideal { .. }));
+    if vehicle_on_bus && l == eval::VEHICLE_LAYOUT { Schedule::Vehicle } else { Schedule::Single(l) }
 }
 
 impl Parts {
@@ -181,9 +209,6 @@ enum Adaptive {
 pub struct Plant {
     parts: Parts,
     x: State,
-    /// Slots in use.
-    n: usize,
-    n_physical: usize,
     inputs: Vec<f64>,
     signals: signals::Signals,
     held: Held,
@@ -278,7 +303,9 @@ impl PlantBuilder {
 
         let signals = signals::Signals::assign(&mut self, ledger)?;
         let parts = Parts {
-            single_node: self.nodes.len() == 1 && self.drives.len() <= 1 && self.couplings.is_empty(),
+            schedule: schedule(&self, n_physical, n_total),
+            n_physical,
+            n: n_total,
             no_reverse: self.nodes.iter().find(|n| matches!(n.kind, NodeKind::Vehicle(_))).map(|n| n.offset),
             bus: self.bus,
             drives: self.drives,
@@ -311,8 +338,6 @@ impl PlantBuilder {
         let inputs = signals.defaults();
         let mut plant = Plant {
             x,
-            n: n_total,
-            n_physical,
             inputs,
             signals,
             held: Held { grade_sin_cos: (0.0, 1.0), ..Held::default() },
@@ -343,7 +368,7 @@ impl Plant {
 
     /// The state vector (offsets as assigned at assembly; [`Self::state_names`]).
     pub fn state(&self) -> &[f64] {
-        &self.x[..self.n]
+        &self.x[..self.parts.n]
     }
 
     /// The names of the states, `<part>.<state>`, in state-vector order.
@@ -546,7 +571,7 @@ impl Plant {
                 .and_then(|o| o.with_max_step(max_step_s))
                 .and_then(|o| o.with_initial_step(max_step_s))
         };
-        let n = self.n;
+        let n = self.parts.n;
         self.adaptive = match solver {
             Solver::Rk4 => None,
             Solver::Dopri5 { rtol } => Some(Adaptive::Dopri5(Dopri5::new(n, opts(rtol).map_err(err)?))),
@@ -663,7 +688,6 @@ impl Plant {
                 &self.held,
                 &mut self.x,
                 &mut self.stages,
-                (self.n_physical, self.n),
                 h_s,
                 &mut self.start,
                 &mut self.scratch,
@@ -671,7 +695,7 @@ impl Plant {
             Some(solver) => {
                 let [k1, y, dy, ..] = &mut self.stages;
                 eval::rhs::<true>(&self.parts, &self.held, &self.x, k1, &mut self.start);
-                let (parts, held, n) = (&self.parts, &self.held, self.n);
+                let (parts, held, n) = (&self.parts, &self.held, self.parts.n);
                 let scratch = &mut self.scratch;
                 // The solver sees the slots in use; the right-hand side works on the full array.
                 let mut f = |_t: f64, ys: &[f64], dys: &mut [f64]| {
@@ -691,7 +715,7 @@ impl Plant {
         if self.parts.bus.is_some() {
             self.bus_voltage_v = self.start.bus.voltage_v;
         }
-        if let Some(i) = self.x[..self.n_physical].iter().position(|v| !v.is_finite()) {
+        if let Some(i) = self.x[..self.parts.n_physical].iter().position(|v| !v.is_finite()) {
             return Err(PlantError::NonFiniteState {
                 time_s: self.time_s,
                 part: self.signals.state_names[i].clone(),
@@ -753,5 +777,52 @@ impl Plant {
     /// The drive `k` of the plant.
     pub fn drive(&self, k: usize) -> &Drive {
         &self.parts.drives[k].drive
+    }
+
+    /// How the right-hand side walks the parts (chosen at assembly).
+    pub fn schedule(&self) -> Schedule {
+        self.parts.schedule
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets::VEHICLES;
+    use crate::sim::vehicle_plant;
+    use crate::vehicle::Vehicle;
+
+    /// Every preset's vehicle-on-road plant takes the constant-offset schedule: the builder's
+    /// layout is the one `VEHICLE_LAYOUT` spells out.
+    #[test]
+    fn every_preset_takes_the_vehicle_schedule() {
+        for preset in VEHICLES {
+            let v = Vehicle::load(preset.name).unwrap();
+            let p = vehicle_plant(&v, None).unwrap();
+            assert_eq!(p.schedule(), Schedule::Vehicle, "{}", preset.name);
+        }
+    }
+
+    /// The constant-offset schedule and the runtime-offset one are the same computation: stepped
+    /// side by side with the same inputs, the two plants stay bit for bit identical.
+    #[test]
+    fn vehicle_schedule_equals_the_runtime_layout() {
+        for name in ["muev", "bmw-i3"] {
+            let v = Vehicle::load(name).unwrap();
+            let mut a = vehicle_plant(&v, None).unwrap();
+            let mut b = a.clone();
+            b.parts.schedule = Schedule::Single(eval::VEHICLE_LAYOUT);
+            for p in [&mut a, &mut b] {
+                p.set_input("motor.throttle", 0.6).unwrap();
+                p.set_input("motor.torque_ref_nm", 40.0).unwrap();
+                p.set_input("vehicle.grade_rad", 0.02).unwrap();
+            }
+            for _ in 0..20_000 {
+                a.step(1e-4).unwrap();
+                b.step(1e-4).unwrap();
+            }
+            assert!(a.node_speed(0) > 0.5, "{name}: it moved ({} m/s)", a.node_speed(0));
+            assert_eq!(a.x, b.x, "{name}");
+        }
     }
 }

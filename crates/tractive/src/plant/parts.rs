@@ -18,6 +18,7 @@
 //! [`crate::vehicle::Body`]); a compliant coupling keeps two nodes apart and adds a twist state.
 
 use super::PlantError;
+use super::eval::At;
 use crate::battery::Pack;
 use crate::battery::dynamic::DynamicPack;
 use crate::control::{Pi, PiState};
@@ -125,6 +126,27 @@ pub struct DrivePart {
     pub(crate) cmd: DriveCommand,
     /// Switched choppers: the carrier period and the duty latched at its start, per winding.
     pub(crate) pwm_latch: [(f64, f64); 2],
+}
+
+impl BusPart {
+    /// Where its states and channels sit.
+    pub(crate) fn at(&self) -> At {
+        At { state: self.offset, energy: self.energy }
+    }
+}
+
+impl DrivePart {
+    /// Where its states and channels sit.
+    pub(crate) fn at(&self) -> At {
+        At { state: self.offset, energy: self.energy }
+    }
+}
+
+impl NodePart {
+    /// Where its state and channels sit.
+    pub(crate) fn at(&self) -> At {
+        At { state: self.offset, energy: self.energy }
+    }
 }
 
 /// A vehicle on the road, as a mechanical node.
