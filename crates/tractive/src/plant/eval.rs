@@ -312,6 +312,7 @@ fn vehicle_balance<const KEEP: bool>(
 
 /// A shaft or speed source's balance for the net drive and coupling torque on it (N·m).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn shaft_balance<const KEEP: bool>(
     n: &NodePart,
     at: At,
