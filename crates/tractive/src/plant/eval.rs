@@ -18,7 +18,8 @@
 //! `V = ((a − b·I_dc) + √((a − b·I_dc)² − 4b·P))/2`.
 
 use super::parts::{
-    BusPart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, NodePart, STATE_CAPACITY, Store, VehicleBody,
+    BusPart, DrivePart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, NodePart, STATE_CAPACITY, Store,
+    VehicleBody,
 };
 use super::{Parts, StoreSample};
 use crate::battery::dynamic::StoreState;
@@ -473,6 +474,37 @@ fn rhs_single<const KEEP: bool>(
     }
 }
 
+/// The vehicle on the road: the schedule of [`rhs_single`] with its parts resolved once per
+/// step (no kind matches in the stages) and the offsets of [`VEHICLE_LAYOUT`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rhs_vehicle<const KEEP: bool>(
+    veh: &VehicleBody,
+    bus: &BusPart,
+    d: &DrivePart,
+    h: &Held,
+    x: &State,
+    dx: &mut State,
+    ev: &mut Eval,
+) {
+    let l = &VEHICLE_LAYOUT;
+    let v = x[l.node.state].max(0.0);
+    let w = v * d.gear / d.radius;
+    let xd = [x[l.drive.state], x[l.drive.state + 1]];
+    let ss = store_state(l.bus, x);
+    let ab = thevenin(bus, h, &ss);
+    let (de, state) = d.drive.evaluate_on_bus(&xd, &h.cmd[0], w, |demand| settle(bus, h, &ss, ab, demand));
+    store_terms::<KEEP>(bus, l.bus, &ss, ab, &state, dx, ev);
+    if KEEP {
+        ev.node_speed[0] = v;
+        ev.shaft_speed_radps[0] = w;
+        ev.drive[0] = de;
+    }
+    drive_terms(true, l.drive, &de, w, dx);
+    let (f_pt, p_driveline) = driveline(veh, de.shaft_torque_nm, w, v);
+    vehicle_balance::<KEEP>(l.node, veh, 0, v, f_pt, p_driveline, h, dx, ev);
+}
+
 /// Any number of nodes, drives and couplings (within the plant's capacity).
 fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
     for (k, n) in p.nodes.iter().enumerate() {
@@ -563,36 +595,6 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
 /// [`super::Plant::state`]`.len()` slots; the rest stay 0.
 pub type State = [f64; STATE_CAPACITY];
 
-/// Lanes the integrator's loops work in: the slots in use are rounded up to a multiple of it
-/// (the slots beyond hold zeros), so each loop is whole blocks the compiler vectorises.
-const LANES: usize = 8;
-
-/// The slots in use rounded up to whole [`LANES`].
-#[inline(always)]
-fn blocks(len: usize) -> usize {
-    len.div_ceil(LANES).min(STATE_CAPACITY / LANES)
-}
-
-/// Block `b` of [`LANES`] slots.
-#[inline(always)]
-fn block(v: &State, b: usize) -> &[f64; LANES] {
-    let s = &v[b * LANES..(b + 1) * LANES];
-    // A slice of exactly LANES elements: the conversion cannot fail.
-    s.try_into().unwrap_or(&[0.0; LANES])
-}
-
-/// `y = x + c·k` over the first `blocks` blocks of [`LANES`] slots.
-#[inline(always)]
-fn axpy(y: &mut State, x: &State, c: f64, k: &State, blocks: usize) {
-    for b in 0..blocks {
-        let (xb, kb) = (block(x, b), block(k, b));
-        let yb = &mut y[b * LANES..(b + 1) * LANES];
-        for i in 0..LANES {
-            yb[i] = rk4::stage(xb[i], c, kb[i]);
-        }
-    }
-}
-
 /// One classical RK4 step of `dt` with the inputs held; allocation-free (ADR 0006). Returns the
 /// values at the start of the step (the first stage), for statistics, in `start`. The inner
 /// stages form only the physical slots (the integrated energies feed nothing back); the update
@@ -613,32 +615,80 @@ pub fn rk4_step(
     start: &mut Eval,
     scratch: &mut Eval,
 ) {
-    match p.schedule {
-        Schedule::Vehicle => rk4_single(p, &VEHICLE_LAYOUT, h, x, k, dt, start, scratch),
-        Schedule::Single(l) => rk4_single(p, &l, h, x, k, dt, start, scratch),
-        Schedule::General => {
-            let [k1, k2, k3, k4, y] = k;
-            let m = blocks(p.n_physical);
-            rhs_general(p, h, x, k1, start);
-            axpy(y, x, 0.5 * dt, k1, m);
-            rhs_general(p, h, y, k2, scratch);
-            axpy(y, x, 0.5 * dt, k2, m);
-            rhs_general(p, h, y, k3, scratch);
-            axpy(y, x, dt, k3, m);
-            rhs_general(p, h, y, k4, scratch);
-            update(x, [k1, k2, k3, k4], dt, blocks(p.n));
+    match (p.schedule, &p.bus, p.drives.first(), &p.nodes[0].kind) {
+        (Schedule::Vehicle, Some(bus), Some(d), NodeKind::Vehicle(veh)) => {
+            let l = &VEHICLE_LAYOUT;
+            rk4_with(&VehicleRhs { veh, bus, d, h }, (l.physical, l.total), x, k, dt, start, scratch)
+        }
+        (Schedule::Vehicle, ..) => {
+            let l = &VEHICLE_LAYOUT;
+            rk4_with(&SingleRhs { p, l, h }, (l.physical, l.total), x, k, dt, start, scratch)
+        }
+        (Schedule::Single(l), ..) => {
+            rk4_with(&SingleRhs { p, l: &l, h }, (l.physical, l.total), x, k, dt, start, scratch)
+        }
+        (Schedule::General, ..) => {
+            rk4_with(&GeneralRhs { p, h }, (p.n_physical, p.n), x, k, dt, start, scratch)
         }
     }
     p.clamp_states(x);
 }
 
-/// [`rk4_step`] on the straight-line schedule at the offsets of `l`.
+/// A right-hand side the RK4 stages call: `KEEP` for the first stage, whose values are kept.
+trait Rhs {
+    fn eval<const KEEP: bool>(&self, x: &State, dx: &mut State, ev: &mut Eval);
+}
+
+/// [`rhs_single`] at a layout.
+struct SingleRhs<'a> {
+    p: &'a Parts,
+    l: &'a SingleLayout,
+    h: &'a Held,
+}
+
+impl Rhs for SingleRhs<'_> {
+    #[inline(always)]
+    fn eval<const KEEP: bool>(&self, x: &State, dx: &mut State, ev: &mut Eval) {
+        rhs_single::<KEEP>(self.p, self.l, self.h, x, dx, ev)
+    }
+}
+
+/// [`rhs_vehicle`] with its parts resolved.
+struct VehicleRhs<'a> {
+    veh: &'a VehicleBody,
+    bus: &'a BusPart,
+    d: &'a DrivePart,
+    h: &'a Held,
+}
+
+impl Rhs for VehicleRhs<'_> {
+    #[inline(always)]
+    fn eval<const KEEP: bool>(&self, x: &State, dx: &mut State, ev: &mut Eval) {
+        rhs_vehicle::<KEEP>(self.veh, self.bus, self.d, self.h, x, dx, ev)
+    }
+}
+
+/// [`rhs_general`].
+struct GeneralRhs<'a> {
+    p: &'a Parts,
+    h: &'a Held,
+}
+
+impl Rhs for GeneralRhs<'_> {
+    #[inline(always)]
+    fn eval<const KEEP: bool>(&self, x: &State, dx: &mut State, ev: &mut Eval) {
+        rhs_general(self.p, self.h, x, dx, ev)
+    }
+}
+
+/// The RK4 stages of `f` over `n_physical` inner slots and `n` updated slots. Plain loops over
+/// the slots in use: with the vehicle's constant layout their trip counts are constants and they
+/// unroll.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn rk4_single(
-    p: &Parts,
-    l: &SingleLayout,
-    h: &Held,
+fn rk4_with<R: Rhs>(
+    f: &R,
+    (n_physical, n): (usize, usize),
     x: &mut State,
     k: &mut [State; 5],
     dt: f64,
@@ -646,38 +696,23 @@ fn rk4_single(
     scratch: &mut Eval,
 ) {
     let [k1, k2, k3, k4, y] = k;
-    // Plain loops over the slots in use: with the vehicle's constant layout their trip counts
-    // are constants and they unroll (blocks of LANES would form slots nobody reads).
-    let (m, n) = (l.physical.min(STATE_CAPACITY), l.total.min(STATE_CAPACITY));
-    rhs_single::<true>(p, l, h, x, k1, start);
+    let (m, n) = (n_physical.min(STATE_CAPACITY), n.min(STATE_CAPACITY));
+    f.eval::<true>(x, k1, start);
     for i in 0..m {
         y[i] = rk4::stage(x[i], 0.5 * dt, k1[i]);
     }
-    rhs_single::<false>(p, l, h, y, k2, scratch);
+    f.eval::<false>(y, k2, scratch);
     for i in 0..m {
         y[i] = rk4::stage(x[i], 0.5 * dt, k2[i]);
     }
-    rhs_single::<false>(p, l, h, y, k3, scratch);
+    f.eval::<false>(y, k3, scratch);
     for i in 0..m {
         y[i] = rk4::stage(x[i], dt, k3[i]);
     }
-    rhs_single::<false>(p, l, h, y, k4, scratch);
+    f.eval::<false>(y, k4, scratch);
     let c = dt / 6.0;
     for i in 0..n {
         x[i] = rk4::update(x[i], c, k1[i], k2[i], k3[i], k4[i]);
-    }
-}
-
-/// The RK4 update `x += dt/6·(k1 + 2k2 + 2k3 + k4)` over the first `blocks` blocks.
-#[inline(always)]
-fn update(x: &mut State, [k1, k2, k3, k4]: [&State; 4], dt: f64, blocks: usize) {
-    let c = dt / 6.0;
-    for b in 0..blocks {
-        let (a, bb, cc, d) = (block(k1, b), block(k2, b), block(k3, b), block(k4, b));
-        let xb = &mut x[b * LANES..(b + 1) * LANES];
-        for i in 0..LANES {
-            xb[i] = rk4::update(xb[i], c, a[i], bb[i], cc[i], d[i]);
-        }
     }
 }
 

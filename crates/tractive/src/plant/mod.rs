@@ -715,7 +715,12 @@ impl Plant {
         if self.parts.bus.is_some() {
             self.bus_voltage_v = self.start.bus.voltage_v;
         }
-        if let Some(i) = self.x[..self.parts.n_physical].iter().position(|v| !v.is_finite()) {
+        // A NaN or an infinity in any state makes the sum non-finite (one add per state each
+        // step); only then is the state found by name.
+        let states = &self.x[..self.parts.n_physical];
+        if !states.iter().sum::<f64>().is_finite()
+            && let Some(i) = states.iter().position(|v| !v.is_finite())
+        {
             return Err(PlantError::NonFiniteState {
                 time_s: self.time_s,
                 part: self.signals.state_names[i].clone(),
