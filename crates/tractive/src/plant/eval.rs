@@ -614,8 +614,8 @@ pub fn rk4_step(
     dt: f64,
     start: &mut Eval,
     scratch: &mut Eval,
-) {
-    match (p.schedule, &p.bus, p.drives.first(), &p.nodes[0].kind) {
+) -> bool {
+    let finite = match (p.schedule, &p.bus, p.drives.first(), &p.nodes[0].kind) {
         (Schedule::Vehicle, Some(bus), Some(d), NodeKind::Vehicle(veh)) => {
             let l = &VEHICLE_LAYOUT;
             rk4_with(&VehicleRhs { veh, bus, d, h }, (l.physical, l.total), x, k, dt, start, scratch)
@@ -630,8 +630,9 @@ pub fn rk4_step(
         (Schedule::General, ..) => {
             rk4_with(&GeneralRhs { p, h }, (p.n_physical, p.n), x, k, dt, start, scratch)
         }
-    }
+    };
     p.clamp_states(x);
+    finite
 }
 
 /// A right-hand side the RK4 stages call: `KEEP` for the first stage, whose values are kept.
@@ -681,9 +682,10 @@ impl Rhs for GeneralRhs<'_> {
     }
 }
 
-/// The RK4 stages of `f` over `n_physical` inner slots and `n` updated slots. Plain loops over
-/// the slots in use: with the vehicle's constant layout their trip counts are constants and they
-/// unroll.
+/// The RK4 stages of `f` over `n_physical` inner slots and `n` updated slots; returns whether
+/// every physical state stayed finite (checked in the update, where the values pass anyway).
+/// Plain loops over the slots in use: with the vehicle's constant layout their trip counts are
+/// constants and they unroll.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn rk4_with<R: Rhs>(
@@ -694,7 +696,7 @@ fn rk4_with<R: Rhs>(
     dt: f64,
     start: &mut Eval,
     scratch: &mut Eval,
-) {
+) -> bool {
     let [k1, k2, k3, k4, y] = k;
     let (m, n) = (n_physical.min(STATE_CAPACITY), n.min(STATE_CAPACITY));
     f.eval::<true>(x, k1, start);
@@ -711,9 +713,15 @@ fn rk4_with<R: Rhs>(
     }
     f.eval::<false>(y, k4, scratch);
     let c = dt / 6.0;
-    for i in 0..n {
+    let mut finite = true;
+    for i in 0..m {
+        x[i] = rk4::update(x[i], c, k1[i], k2[i], k3[i], k4[i]);
+        finite &= x[i].is_finite();
+    }
+    for i in m..n {
         x[i] = rk4::update(x[i], c, k1[i], k2[i], k3[i], k4[i]);
     }
+    finite
 }
 
 /// A pack's sample, held over a step.

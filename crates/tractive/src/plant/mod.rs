@@ -682,7 +682,7 @@ impl Plant {
             self.held.pack = eval::sample(p, self.x[b.offset]);
         }
         let t0 = self.time_s;
-        match &mut self.adaptive {
+        let finite = match &mut self.adaptive {
             None => eval::rk4_step(
                 &self.parts,
                 &self.held,
@@ -709,21 +709,19 @@ impl Plant {
                 };
                 parts.clamp_states(&mut self.x);
                 r.map_err(|error| PlantError::Solver { time_s: t0, error })?;
+                self.x[..self.parts.n_physical].iter().all(|v| v.is_finite())
             }
-        }
+        };
         self.time_s += h_s;
         if self.parts.bus.is_some() {
             self.bus_voltage_v = self.start.bus.voltage_v;
         }
-        // A NaN or an infinity in any state makes the sum non-finite (one add per state each
-        // step); only then is the state found by name.
-        let states = &self.x[..self.parts.n_physical];
-        if !states.iter().sum::<f64>().is_finite()
-            && let Some(i) = states.iter().position(|v| !v.is_finite())
-        {
+        // A state that left the numbers (the integrator checks as it updates); found by name.
+        if !finite {
+            let i = self.x[..self.parts.n_physical].iter().position(|v| !v.is_finite()).unwrap_or(0);
             return Err(PlantError::NonFiniteState {
                 time_s: self.time_s,
-                part: self.signals.state_names[i].clone(),
+                part: self.signals.state_names.get(i).cloned().unwrap_or_default(),
             });
         }
         Ok(())
@@ -828,6 +826,27 @@ mod tests {
             }
             assert!(a.node_speed(0) > 0.5, "{name}: it moved ({} m/s)", a.node_speed(0));
             assert_eq!(a.x, b.x, "{name}");
+        }
+    }
+
+    /// A step far beyond what the windings allow makes RK4 diverge: the plant stops with the
+    /// state that left the numbers, by name, on both schedules (never a NaN result).
+    #[test]
+    fn a_diverging_step_is_an_error_naming_the_state() {
+        let v = Vehicle::load("muev").unwrap();
+        let a = vehicle_plant(&v, None).unwrap();
+        let mut b = a.clone();
+        b.parts.schedule = Schedule::General;
+        for mut p in [a, b] {
+            p.set_input("motor.throttle", 1.0).unwrap();
+            p.set_input("motor.torque_ref_nm", 100.0).unwrap();
+            let err = (0..10_000).find_map(|_| p.step(0.05).err());
+            match err {
+                Some(PlantError::NonFiniteState { part, .. }) => {
+                    assert!(p.state_names().contains(&part), "{part}")
+                }
+                other => panic!("expected a non-finite state, got {other:?}"),
+            }
         }
     }
 }
