@@ -19,9 +19,11 @@
 //! - [`plant`]: the open plant — parts joined by ports, named inputs and outputs, stepped from
 //!   outside (ADR 0006);
 //! - [`bench`](mod@bench): a machine alone on a test bench, driven by an input profile;
+//! - [`rig`]: a vehicle on a roller test rig (002): rig file, road-load emulation controller,
+//!   speed sensor, offline plan and driver sizing;
 //! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
 //!   with driver and VCU), recorder, ledger, summary, range;
-//! - [`presets`]: the documents' vehicles, embedded.
+//! - [`presets`]: the documents' vehicles and rigs, embedded.
 //!
 //! ```
 //! use tractive::{cycle::DriveCycle, vehicle::Vehicle, sim::{RunOptions, run_quasi_static}};
@@ -50,6 +52,7 @@ pub mod params;
 pub mod plant;
 pub mod power;
 pub mod presets;
+pub mod rig;
 pub mod sim;
 pub mod table;
 pub mod units;

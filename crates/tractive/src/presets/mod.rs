@@ -45,3 +45,26 @@ pub const VEHICLES: &[VehiclePreset] = &[
 pub fn vehicle_toml(name: &str) -> Option<&'static str> {
     VEHICLES.iter().find(|p| p.name == name).map(|p| p.toml)
 }
+
+/// An embedded rig file (`docs/rig-file.md`).
+#[derive(Debug, Clone, Copy)]
+pub struct RigPreset {
+    /// Name used on the command line.
+    pub name: &'static str,
+    /// One line on what it is.
+    pub description: &'static str,
+    /// The TOML text.
+    pub toml: &'static str,
+}
+
+/// All rig presets.
+pub const RIGS: &[RigPreset] = &[RigPreset {
+    name: "elba-rig",
+    description: "KTH two-roller rig for ELBA: PM DC load motor, ESCON ±15 A driver (document 002)",
+    toml: include_str!("elba_rig.toml"),
+}];
+
+/// The TOML text of a rig preset, if `name` is one.
+pub fn rig_toml(name: &str) -> Option<&'static str> {
+    RIGS.iter().find(|p| p.name == name).map(|p| p.toml)
+}
