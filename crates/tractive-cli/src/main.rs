@@ -30,6 +30,10 @@ enum Command {
     Vehicles(commands::vehicles::VehiclesArgs),
     /// List the built-in drive cycles with their statistics, or describe a cycle file.
     Cycles(commands::cycles::CyclesArgs),
+    /// Plan a vehicle's drive cycle on a roller test rig (document 002).
+    Rig(commands::rig::RigArgs),
+    /// List the built-in roller-rig presets, or print one as an editable rig file.
+    Rigs(commands::rigs::RigsArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -49,6 +53,8 @@ fn main() -> ExitCode {
         Command::Bench(a) => commands::bench::run(a),
         Command::Vehicles(a) => commands::vehicles::run(a),
         Command::Cycles(a) => commands::cycles::run(a),
+        Command::Rig(a) => commands::rig::run(a),
+        Command::Rigs(a) => commands::rigs::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,5 +3,7 @@ pub mod bench;
 pub mod compare;
 pub mod cycles;
 pub mod report_args;
+pub mod rig;
+pub mod rigs;
 pub mod run;
 pub mod vehicles;

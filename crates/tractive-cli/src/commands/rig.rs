@@ -1,0 +1,262 @@
+//! `tractive rig plan`: a vehicle's drive cycle on a roller rig, planned offline (issue 9, 002).
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Subcommand};
+use tractive::cycle::DriveCycle;
+use tractive::output;
+use tractive::rig::{Plan, PlanOptions, Rig, plan};
+use tractive::vehicle::Vehicle;
+
+use super::run::input;
+use crate::CliError;
+use crate::table::render;
+
+/// Arguments of `tractive rig`.
+#[derive(Args)]
+pub struct RigArgs {
+    #[command(subcommand)]
+    action: RigAction,
+}
+
+#[derive(Subcommand)]
+enum RigAction {
+    /// From the cycle alone: the force, torque and current the rig motor needs, by cause; time and
+    /// energy beyond the driver limit, the motor's rating and its overload; driver ratings.
+    Plan(PlanArgs),
+}
+
+/// Arguments of `tractive rig plan`.
+#[derive(Args)]
+pub struct PlanArgs {
+    /// Vehicle preset name (see `tractive vehicles`) or vehicle TOML file.
+    #[arg(long)]
+    vehicle: String,
+    /// Rig preset name (see `tractive rigs`) or rig TOML file (docs/rig-file.md).
+    #[arg(long)]
+    rig: String,
+    /// Built-in cycle name (see `tractive cycles`) or cycle CSV file.
+    #[arg(long)]
+    cycle: String,
+    /// Multiply the cycle's speeds by this factor, > 0 (002 §5.2: 1/3).
+    #[arg(long, allow_negative_numbers = true)]
+    speed_scale: Option<f64>,
+    /// Equivalent mass to emulate, kg (default: the vehicle's m_e; 002 §5.2: 100 kg).
+    #[arg(long, allow_negative_numbers = true)]
+    mass: Option<f64>,
+    /// Headroom on the recommended driver ratings, 0–10 (0.2 = 20 %).
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
+    margin: f64,
+    /// Print summary.json to stdout instead of the tables.
+    #[arg(long)]
+    json: bool,
+    /// Folder for timeseries.csv and summary.json (created if missing).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Runs the command.
+pub fn run(a: RigArgs) -> Result<(), CliError> {
+    match a.action {
+        RigAction::Plan(p) => run_plan(p),
+    }
+}
+
+fn flag(name: &'static str) -> impl Fn(tractive::params::ParamError) -> CliError {
+    move |e| CliError::Input(format!("--{name}: {e}"))
+}
+
+fn run_plan(a: PlanArgs) -> Result<(), CliError> {
+    // Everything is read and checked, and the plan made, before anything is written.
+    let vehicle = Vehicle::load(&a.vehicle).map_err(input)?;
+    let rig = Rig::load(&a.rig).map_err(input)?;
+    let mut cycle = DriveCycle::load(&a.cycle).map_err(input)?;
+    if let Some(k) = a.speed_scale {
+        cycle = cycle.scaled(k).map_err(|e| CliError::Input(format!("--speed-scale: {e}")))?;
+    }
+    if let Some(m) = a.mass {
+        tractive::params::within("mass", m, 1e-3, 1e5).map_err(flag("mass"))?;
+    }
+    tractive::params::within("margin", a.margin, 0.0, 10.0).map_err(flag("margin"))?;
+    if let Some(out) = &a.out
+        && out.exists()
+        && !out.is_dir()
+    {
+        return Err(CliError::Input(format!("--out {}: exists and is not a folder", out.display())));
+    }
+    let opts = PlanOptions { emulated_mass_kg: a.mass, margin: a.margin, ..PlanOptions::default() };
+    let p = plan(&vehicle, &rig, &cycle, &opts).map_err(input)?;
+    let json = serde_json::to_string_pretty(&p.summary).map_err(|e| CliError::Other(e.to_string()))?;
+    if let Some(dir) = &a.out {
+        write(dir, &p, &json)?;
+    }
+    if a.json {
+        println!("{json}");
+    } else {
+        print_tables(&p, &rig);
+        if let Some(dir) = &a.out {
+            println!("\nwrote {}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+fn print_tables(p: &Plan, rig: &Rig) {
+    let s = &p.summary;
+    let f = |x: f64, d: usize| format!("{x:.d$}");
+    let pct = |x: f64| format!("{:.1}", 100.0 * x);
+    println!("{} on {}, {} ({:.0} s)", s.vehicle, s.rig, s.cycle, s.duration_s);
+    println!(
+        "emulated equivalent mass {:.1} kg (the rig's own rotating mass {:.2} kg is subtracted); r_eq = r_roller/n_m2r = {:.5} m; {:.3} N per A",
+        s.emulated_mass_kg, s.rig_equivalent_mass_kg, s.equivalent_radius_m, s.force_per_current_n_per_a
+    );
+    let (pk, e) = (&s.peak_force_by_cause_n, &s.energy_by_cause_wh);
+    let rows = vec![
+        vec![
+            format!(
+                "rolling ({} of {} wheels)",
+                rig.vehicle_wheels - rig.wheels_on_rollers,
+                rig.vehicle_wheels
+            ),
+            f(pk.rolling, 2),
+            f(e.rolling, 3),
+        ],
+        vec!["aerodynamic drag".into(), f(pk.aero, 2), f(e.aero, 3)],
+        vec!["grade".into(), f(pk.grade, 2), f(e.grade, 3)],
+        vec!["vehicle inertia m_e·a".into(), f(pk.inertia, 2), f(e.inertia, 3)],
+        vec!["rig inertia −m_rig·a".into(), f(pk.rig_inertia, 2), f(e.rig_inertia, 3)],
+        vec!["rig friction".into(), f(pk.rig_friction, 2), f(e.rig_friction, 3)],
+        vec!["motor (sum)".into(), f(s.peak_force_n, 2), "".into()],
+    ];
+    println!();
+    print!("{}", render(&["force at the roller by cause", "peak |F| N", "energy Wh"], &rows));
+    let rows: Vec<Vec<String>> = s
+        .levels
+        .iter()
+        .map(|l| {
+            vec![
+                match l.level.as_str() {
+                    "driver_limit" => "driver limit".to_owned(),
+                    "motor_rated" => "motor rated current".to_owned(),
+                    _ => format!("{}× overload", rig.overload_factor),
+                },
+                f(l.current_a, 2),
+                f(l.force_n, 2),
+                f(l.force_002_n, 2),
+                pct(l.time_fraction),
+                pct(l.energy_fraction),
+                pct(l.unmet_energy_fraction),
+            ]
+        })
+        .collect();
+    println!();
+    print!(
+        "{}",
+        render(
+            &[
+                "capability level",
+                "±A",
+                "force N (rig file)",
+                "force N (002)",
+                "time beyond %",
+                "energy beyond %",
+                "unmet energy %"
+            ],
+            &rows
+        )
+    );
+    println!();
+    let mut rows = vec![
+        vec!["peak current".into(), f(s.peak_current_a, 2), "A".into()],
+        vec!["RMS current (cycle)".into(), f(s.rms_current_a, 2), "A".into()],
+        vec!["peak motor torque".into(), f(s.peak_torque_nm, 3), "N·m".into()],
+    ];
+    for w in &s.windows {
+        rows.push(vec![
+            format!("worst RMS over {:.0} s (ends {:.0} s)", w.window_s, w.at_s),
+            f(w.peak_rms_a, 2),
+            "A".into(),
+        ]);
+    }
+    rows.push(vec!["time at the driver limit".into(), pct(s.saturated_time_fraction), "%".into()]);
+    rows.push(vec!["saturation episodes".into(), s.saturation_count.to_string(), "".into()]);
+    rows.push(vec!["peak motor speed".into(), f(s.peak_motor_speed_rpm, 0), "rpm".into()]);
+    rows.push(vec![
+        format!(
+            "time beyond the driver's {:.0} rpm",
+            rig.driver.max_speed_radps * 30.0 / std::f64::consts::PI
+        ),
+        pct(s.over_speed_time_fraction),
+        "%".into(),
+    ]);
+    print!("{}", render(&["current", "value", "unit"], &rows));
+    if let Some(ep) = s.saturations.iter().max_by(|a, b| a.peak_excess_a.total_cmp(&b.peak_excess_a)) {
+        println!(
+            "worst saturation: {:.1}–{:.1} s, demand {:.1} A ({:.1} A beyond the limit, {:.1} N not applied)",
+            ep.start_s, ep.end_s, ep.peak_demand_a, ep.peak_excess_a, ep.peak_force_shortfall_n
+        );
+    }
+    let r = &s.reference_002;
+    println!();
+    print!(
+        "{}",
+        render(
+            &["recommended driver", "this plan A", "002 §6.1 A"],
+            &[
+                vec![
+                    format!("continuous (worst {:.0} s RMS × {:.2})", s.continuous_window_s, 1.0 + s.margin),
+                    f(s.recommended_continuous_a, 0),
+                    f(r.recommended_continuous_a, 0),
+                ],
+                vec![
+                    format!("peak (peak × {:.2})", 1.0 + s.margin),
+                    f(s.recommended_peak_a, 0),
+                    f(r.recommended_peak_a, 0)
+                ],
+            ]
+        )
+    );
+    println!(
+        "002 sized its driver for the Eco-marathon lap (its Figure 34) from the motor's rating: ≈ 30 A continuous, 55 A peak ≈ 2 × 26.7 A."
+    );
+}
+
+/// Writes the plan folder: a fresh folder beside `dir` renamed into place when `dir` does not
+/// exist yet (it appears whole or not at all), else file by file, each atomically.
+fn write(dir: &Path, p: &Plan, json: &str) -> Result<(), CliError> {
+    let other = |e: output::WriteError| CliError::Other(e.to_string());
+    let io = |p: &Path, e: std::io::Error| CliError::Other(format!("{}: {e}", p.display()));
+    let fresh = !dir.exists();
+    let target = if fresh {
+        let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent).map_err(|e| io(parent, e))?;
+        let name = dir.file_name().map_or("out".into(), |n| n.to_string_lossy().into_owned());
+        let staging = parent.join(format!(".{name}.{}.tmp", std::process::id()));
+        std::fs::create_dir_all(&staging).map_err(|e| io(&staging, e))?;
+        staging
+    } else {
+        dir.to_path_buf()
+    };
+    let result = (|| {
+        let cols: Vec<(&str, &[f64])> =
+            p.series.names.iter().zip(&p.series.columns).map(|(n, c)| (*n, c.as_slice())).collect();
+        output::write_atomically(&target.join("timeseries.csv"), |w| {
+            output::csv::write_columns_csv(&cols, w)
+        })
+        .map_err(other)?;
+        output::write_atomically(&target.join("summary.json"), |w| {
+            use std::io::Write;
+            writeln!(w, "{json}").map_err(|e| e.to_string())
+        })
+        .map_err(other)
+    })();
+    match (result, fresh) {
+        (Ok(()), true) => std::fs::rename(&target, dir).map_err(|e| io(dir, e)),
+        (Ok(()), false) => Ok(()),
+        (Err(e), true) => {
+            let _ = std::fs::remove_dir_all(&target);
+            Err(e)
+        }
+        (Err(e), false) => Err(e),
+    }
+}

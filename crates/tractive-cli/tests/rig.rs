@@ -1,0 +1,213 @@
+//! `tractive rig plan` and `tractive rigs` as a user runs them: 002's restricted UDDS test within
+//! the ±15 A driver and the full-scale one beyond it, the capability levels beside 002's figures,
+//! the JSON keys, the output folder, and bad input refused with exit code 2 and nothing in `--out`.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn tractive(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tractive")).args(args).output().expect("the binary runs")
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn plan(extra: &[&str]) -> Output {
+    let mut args = vec!["rig", "plan", "--vehicle", "elba", "--rig", "elba-rig", "--cycle", "udds"];
+    args.extend_from_slice(extra);
+    tractive(&args)
+}
+
+#[test]
+fn udds_at_a_third_with_100_kg_fits_the_15_a_driver_and_full_scale_230_kg_does_not() {
+    let v = json(&plan(&["--speed-scale", "0.333333333333", "--mass", "100", "--json"]));
+    for k in [
+        "peak_force_n",
+        "peak_current_a",
+        "rms_current_a",
+        "saturated_time_fraction",
+        "recommended_continuous_a",
+        "recommended_peak_a",
+    ] {
+        assert!(v[k].is_number(), "{k} missing: {v}");
+    }
+    assert_eq!(v["saturated_time_fraction"].as_f64().unwrap(), 0.0);
+    assert!(v["peak_current_a"].as_f64().unwrap() < 15.0);
+    let full = json(&plan(&["--mass", "230", "--json"]));
+    assert!(full["saturated_time_fraction"].as_f64().unwrap() > 0.05);
+    // UDDS's 1.48 m/s² peak with 230 kg: ≈ 340 N at the roller, beyond ±15 A's 63.29 N.
+    let f = full["peak_force_n"].as_f64().unwrap();
+    assert!(f > 63.29 * 5.0 && f < 230.0 * 1.48 * 1.05, "{f}");
+}
+
+#[test]
+fn the_table_prints_each_level_beside_002s_figures_and_the_recommendation_beside_30_and_55_a() {
+    let o = plan(&["--speed-scale", "0.333333333333", "--mass", "100"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = |start: &str| {
+        text.lines().find(|l| l.starts_with(start)).unwrap_or_else(|| panic!("{start}: {text}")).to_owned()
+    };
+    // From the rig file: 15 A, 26.7 A and 53.4 A through K_T·n_m2r/r = 4.219 N/A; 002's own figures.
+    let l = line("driver limit");
+    assert!(l.contains("63.29  ") && l.matches("63.29").count() == 2, "{l}");
+    let l = line("motor rated current");
+    assert!(l.contains("112.65") && l.contains("122.65"), "{l}");
+    let l = line("2× overload");
+    assert!(l.contains("225.31") && l.contains("245.30"), "{l}");
+    let l = line("continuous");
+    assert!(l.trim_end().ends_with("30"), "{l}");
+    let l = line("peak (peak");
+    assert!(l.trim_end().ends_with("55"), "{l}");
+}
+
+#[test]
+fn rigs_lists_the_preset_and_show_prints_a_file_that_plans_the_same() {
+    let o = tractive(&["rigs"]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.lines().any(|l| l.starts_with("elba-rig") && l.contains("63.29")), "{text}");
+    let shown = tractive(&["rigs", "show", "elba-rig"]);
+    assert!(shown.status.success());
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("rig.toml");
+    std::fs::write(&file, &shown.stdout).unwrap();
+    let a = json(&plan(&["--json"]));
+    let file_s = file.to_string_lossy().into_owned();
+    let b =
+        json(&tractive(&["rig", "plan", "--vehicle", "elba", "--rig", &file_s, "--cycle", "udds", "--json"]));
+    assert_eq!(a["peak_current_a"], b["peak_current_a"]);
+    assert_eq!(a["rms_current_a"], b["rms_current_a"]);
+    let o = tractive(&["rigs", "show", "nope"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("elba-rig"));
+}
+
+#[test]
+fn out_holds_the_time_series_and_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plan");
+    let out_s = out.to_string_lossy().into_owned();
+    let o = plan(&["--speed-scale", "0.5", "--out", &out_s]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["summary.json", "timeseries.csv"]);
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for c in [
+        "time_s",
+        "inertia_n",
+        "rig_friction_n",
+        "current_demand_a",
+        "current_ref_a",
+        "pwm_duty",
+        "saturated",
+    ] {
+        assert!(header.split(',').any(|h| h == c), "{c}: {header}");
+    }
+    // UDDS has 1370 samples: one row per interval.
+    assert_eq!(csv.lines().count(), 1 + 1369);
+    // Nothing left beside it.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+fn refused(args: &[&str], out: &Path, wants: &[&str]) {
+    let o = tractive(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for w in wants {
+        assert!(err.contains(w), "`{w}` not in: {err}");
+    }
+    assert!(!out.exists(), "nothing may be written");
+}
+
+#[test]
+fn bad_input_exits_2_naming_what_and_where_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    let out_s = out.to_string_lossy().into_owned();
+    let text = tractive::presets::rig_toml("elba-rig").unwrap();
+    let bad = dir.path().join("bad-rig.toml");
+    std::fs::write(&bad, text.replace("sample_period_s = 0.1", "sample_period_s = 0.0")).unwrap();
+    let line = text.lines().position(|l| l.starts_with("sample_period_s")).unwrap() + 1;
+    let bad_s = bad.to_string_lossy().into_owned();
+    let at = format!("bad-rig.toml:{line}:");
+    refused(
+        &["rig", "plan", "--vehicle", "elba", "--rig", &bad_s, "--cycle", "udds", "--out", &out_s],
+        &out,
+        &[&at, "`speed_sensor.sample_period_s` = 0", "allowed: [0.00001, 10]"],
+    );
+    let unknown = dir.path().join("unknown-key.toml");
+    std::fs::write(&unknown, text.replace("[roller]\n", "[roller]\nwidth_m = 0.2\n")).unwrap();
+    let unknown_s = unknown.to_string_lossy().into_owned();
+    refused(
+        &["rig", "plan", "--vehicle", "elba", "--rig", &unknown_s, "--cycle", "udds", "--out", &out_s],
+        &out,
+        &["unknown-key.toml:", "width_m"],
+    );
+    refused(
+        &["rig", "plan", "--vehicle", "elba", "--rig", "no-such-rig", "--cycle", "udds", "--out", &out_s],
+        &out,
+        &["elba-rig"],
+    );
+    refused(
+        &[
+            "rig",
+            "plan",
+            "--vehicle",
+            "elba",
+            "--rig",
+            "elba-rig",
+            "--cycle",
+            "udds",
+            "--mass",
+            "-5",
+            "--out",
+            &out_s,
+        ],
+        &out,
+        &["--mass", "-5", "allowed"],
+    );
+    refused(
+        &[
+            "rig",
+            "plan",
+            "--vehicle",
+            "elba",
+            "--rig",
+            "elba-rig",
+            "--cycle",
+            "udds",
+            "--speed-scale",
+            "0",
+            "--out",
+            &out_s,
+        ],
+        &out,
+        &["--speed-scale", "> 0"],
+    );
+    refused(
+        &[
+            "rig",
+            "plan",
+            "--vehicle",
+            "elba",
+            "--rig",
+            "elba-rig",
+            "--cycle",
+            "udds",
+            "--margin",
+            "-1",
+            "--out",
+            &out_s,
+        ],
+        &out,
+        &["--margin", "allowed: [0, 10]"],
+    );
+}
