@@ -1,9 +1,11 @@
 //! `tractive` — the command-line front end of the tractive EV powertrain simulator.
 //!
 //! Exit codes: 0 success, 2 bad input (a file, a key, an option), 1 anything else (an output file
-//! that cannot be written).
+//! that cannot be written, stdout on a full disk), 141 stdout closed by its reader (`| head`;
+//! quiet, as a shell reports a writer stopped by SIGPIPE).
 
 mod commands;
+mod print;
 mod table;
 
 use std::process::ExitCode;
@@ -39,10 +41,24 @@ pub enum CliError {
     Input(String),
     /// Anything else: exit code 1.
     Other(String),
+    /// Stdout's reader has gone (`| head`): no message, exit code 141.
+    BrokenPipe,
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // `--help` and `--version` on stdout (exit 0), usage errors on stderr (exit 2), printed
+        // without a panic.
+        Err(e) => {
+            let code = ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+            return match e.print() {
+                Err(io) if !e.use_stderr() => exit(print::stdout_error(io)),
+                // A usage error whose stderr cannot be written still exits as a usage error.
+                _ => code,
+            };
+        }
+    };
     let result = match cli.command {
         Command::Run(a) => commands::run::run(a),
         Command::Compare(a) => commands::compare::run(a),
@@ -50,15 +66,23 @@ fn main() -> ExitCode {
         Command::Vehicles(a) => commands::vehicles::run(a),
         Command::Cycles(a) => commands::cycles::run(a),
     };
-    match result {
+    match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(CliError::Input(m)) => {
-            eprintln!("error: {m}");
+        Err(e) => exit(e),
+    }
+}
+
+/// Reports an error on stderr and gives its exit code.
+fn exit(e: CliError) -> ExitCode {
+    match e {
+        CliError::Input(m) => {
+            print::note(&format!("error: {m}"));
             ExitCode::from(2)
         }
-        Err(CliError::Other(m)) => {
-            eprintln!("error: {m}");
+        CliError::Other(m) => {
+            print::note(&format!("error: {m}"));
             ExitCode::from(1)
         }
+        CliError::BrokenPipe => ExitCode::from(141),
     }
 }

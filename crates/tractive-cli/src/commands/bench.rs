@@ -9,6 +9,7 @@ use tractive::output;
 use super::run::{Format, SolverArg, input};
 use crate::CliError;
 use crate::table::render;
+use crate::{out, outln};
 
 /// Arguments of `tractive bench`.
 #[derive(Args)]
@@ -63,7 +64,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         write(dir, a.format, &r, &json)?;
     }
     if a.json {
-        println!("{json}");
+        outln!("{json}")?;
     } else {
         let s = &r.summary;
         let f = |x: f64, d: usize| format!("{x:.d$}");
@@ -85,10 +86,10 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             format!("{:.2e}", s.audit_residual_fraction),
             "".into(),
         ]);
-        println!("{} on the bench, {}", s.bench, s.profile);
-        print!("{}", render(&["quantity", "value", "unit"], &rows));
+        outln!("{} on the bench, {}", s.bench, s.profile)?;
+        out!("{}", render(&["quantity", "value", "unit"], &rows))?;
         if let Some(dir) = &a.out {
-            println!("\nwrote {}", dir.display());
+            outln!("\nwrote {}", dir.display())?;
         }
     }
     Ok(())

@@ -13,6 +13,7 @@ use super::report_args::{CompareRuns, ReportArgs};
 use super::run::{CaseArgs, Format, SolverArg, input, run_dynamic, run_quasi_static, write_outputs};
 use crate::CliError;
 use crate::table::render;
+use crate::{out, outln};
 
 /// The default dynamic step of `compare`, s (shortened to what the drive's windings allow).
 pub const DEFAULT_DYNAMIC_DT_S: f64 = 0.01;
@@ -112,14 +113,14 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     };
     let notes = a.report.emit_compare(&runs, &vehicle, &cycle)?;
     if a.json {
-        println!("{json}");
+        outln!("{json}")?;
         for n in &notes {
-            eprintln!("{n}");
+            crate::print::note(n);
         }
         return Ok(());
     }
     let (q, d) = (&c.quasi_static, &c.dynamic);
-    println!("{} on {}: quasi-static vs dynamic (dt {} s)", q.vehicle, q.cycle, tick_label(&dt));
+    outln!("{} on {}: quasi-static vs dynamic (dt {} s)", q.vehicle, q.cycle, tick_label(&dt))?;
     let row = |name: &str, x: f64, y: f64, unit: &str, dec: usize| {
         vec![
             name.to_owned(),
@@ -142,20 +143,20 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     for (k, v) in &q.losses_kwh {
         rows.push(row(&format!("loss: {}", k.replace('_', " ")), *v, d.losses_kwh[k], "kWh", 4));
     }
-    print!("{}", render(&["quantity", "quasi-static", "dynamic", "difference", "unit"], &rows));
-    println!(
+    out!("{}", render(&["quantity", "quasi-static", "dynamic", "difference", "unit"], &rows))?;
+    outln!(
         "SOC difference {:+.4} ({:+.2} % of SOC), Wh/km difference {:+.2} %, speed RMS error {:.3} m/s, pedal reversals {:.2}/min",
         c.soc_final_difference,
         100.0 * c.soc_final_difference,
         100.0 * c.wh_per_km_difference_fraction,
         c.speed_rms_error_mps,
         d.pedal_reversals_per_min.unwrap_or(0.0)
-    );
+    )?;
     if let Some(dir) = &a.out {
-        println!("\nwrote {}", dir.display());
+        outln!("\nwrote {}", dir.display())?;
     }
     for n in &notes {
-        println!("{n}");
+        outln!("{n}")?;
     }
     Ok(())
 }

@@ -5,6 +5,7 @@ use tractive::cycle::DriveCycle;
 
 use crate::CliError;
 use crate::table::render;
+use crate::{out, outln};
 
 /// Arguments of `tractive cycles`.
 #[derive(Args)]
@@ -60,15 +61,15 @@ pub fn run(args: CyclesArgs) -> Result<(), CliError> {
                 let c = DriveCycle::builtin(b.name).map_err(|e| CliError::Other(e.to_string()))?;
                 rows.push(row(&c, b.description));
             }
-            print!("{}", render(HEADER, &rows));
-            println!(
+            out!("{}", render(HEADER, &rows))?;
+            outln!(
                 "\nAny CSV with a time column (time_s) and a speed column (speed_mps, speed_kmh or speed_mph) works too: --cycle FILE."
-            );
+            )?;
             Ok(())
         }
         Some(Action::Show { cycle }) => {
             let c = DriveCycle::load(&cycle).map_err(|e| CliError::Input(e.to_string()))?;
-            print!("{}", render(HEADER, &[row(&c, "")]));
+            out!("{}", render(HEADER, &[row(&c, "")]))?;
             Ok(())
         }
     }

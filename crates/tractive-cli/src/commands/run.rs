@@ -13,6 +13,7 @@ use tractive::vehicle::Vehicle;
 
 use crate::CliError;
 use crate::table::render;
+use crate::{out, outln};
 
 /// The default vehicle of `tractive run`.
 pub const DEFAULT_VEHICLE: &str = "bmw-i3";
@@ -230,17 +231,17 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     }
     let notes = a.report.emit(&summary, series.as_ref(), &vehicle, &cycle)?;
     if a.json {
-        println!("{json}");
+        outln!("{json}")?;
         for n in &notes {
-            eprintln!("{n}");
+            crate::print::note(n);
         }
     } else {
-        print_summary(&summary, &vehicle);
+        print_summary(&summary, &vehicle)?;
         if let Some(dir) = &a.out {
-            println!("\nwrote {}", dir.display());
+            outln!("\nwrote {}", dir.display())?;
         }
         for n in &notes {
-            println!("{n}");
+            outln!("{n}")?;
         }
     }
     Ok(())
@@ -291,8 +292,8 @@ pub fn write_outputs(
 }
 
 /// Prints a summary as a table.
-pub fn print_summary(s: &Summary, v: &Vehicle) {
-    println!("{} on {} ({})", s.vehicle, s.cycle, s.mode.replace('_', "-"));
+pub fn print_summary(s: &Summary, v: &Vehicle) -> Result<(), CliError> {
+    outln!("{} on {} ({})", s.vehicle, s.cycle, s.mode.replace('_', "-"))?;
     let f = |x: f64, d: usize| format!("{x:.d$}");
     let mut rows = vec![
         vec!["distance".into(), f(s.distance_km, 3), "km".into()],
@@ -331,11 +332,12 @@ pub fn print_summary(s: &Summary, v: &Vehicle) {
         rows.push(vec!["speed error, RMS".into(), f(rms, 3), "m/s".into()]);
         rows.push(vec!["pedal reversals".into(), f(rev, 2), "per min".into()]);
     }
-    print!("{}", render(&["quantity", "value", "unit"], &rows));
+    out!("{}", render(&["quantity", "value", "unit"], &rows))?;
     if s.battery_limited_s > 0.0 {
-        println!("note: the battery limited power for {:.0} s", s.battery_limited_s);
+        outln!("note: the battery limited power for {:.0} s", s.battery_limited_s)?;
     }
     if let Some(t) = s.soc_min_reached_s {
-        println!("note: SOC reached its floor at {t:.0} s");
+        outln!("note: SOC reached its floor at {t:.0} s")?;
     }
+    Ok(())
 }

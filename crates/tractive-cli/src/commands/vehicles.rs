@@ -6,6 +6,7 @@ use tractive::vehicle::Vehicle;
 
 use crate::CliError;
 use crate::table::render;
+use crate::{out, outln};
 
 /// Arguments of `tractive vehicles`.
 #[derive(Args)]
@@ -38,16 +39,13 @@ pub fn run(args: VehiclesArgs) -> Result<(), CliError> {
                     p.description.to_owned(),
                 ]);
             }
-            print!(
-                "{}",
-                render(&["preset", "test mass kg", "motor kW", "battery kWh", "description"], &rows)
-            );
-            println!("\n`tractive vehicles show NAME` prints one as a vehicle file.");
+            out!("{}", render(&["preset", "test mass kg", "motor kW", "battery kWh", "description"], &rows))?;
+            outln!("\n`tractive vehicles show NAME` prints one as a vehicle file.")?;
             Ok(())
         }
         Some(Action::Show { name }) => match tractive::presets::vehicle_toml(&name) {
             Some(t) => {
-                print!("{t}");
+                out!("{t}")?;
                 Ok(())
             }
             None => Err(CliError::Input(format!(
