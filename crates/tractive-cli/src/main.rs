@@ -5,6 +5,7 @@
 //! quiet, as a shell reports a writer stopped by SIGPIPE).
 
 mod commands;
+mod flags;
 mod print;
 mod table;
 

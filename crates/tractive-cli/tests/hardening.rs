@@ -74,3 +74,99 @@ fn stdout_closed_by_its_reader_is_a_quiet_exit_141() {
         assert_eq!(e, "", "{args:?}: nothing on stderr");
     }
 }
+
+/// Runs `args` with `--out` into a fresh folder; checks exit 2, one clean `error:` line and
+/// nothing written; returns the message.
+fn refused(args: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = bin().args(args).args(["--out", &path(&out)]).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+    assert!(e.starts_with("error: ") && e.lines().count() == 1, "{args:?}: {e}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "{args:?}: nothing written");
+    e.trim_end().trim_start_matches("error: ").to_owned()
+}
+
+#[test]
+fn dynamic_steps_and_tolerances_out_of_range_are_refused_in_run_and_compare() {
+    for cmd in [&["run", "--mode", "dynamic"][..], &["compare"]] {
+        let with = |extra: &[&str]| refused(&[cmd, extra].concat());
+        let dt_range = "`--dt` = {} is out of range; allowed: [1e-7, 1]";
+        assert_eq!(with(&["--dt", "0"]), dt_range.replace("{}", "0"), "{cmd:?}");
+        assert_eq!(with(&["--dt=-1"]), dt_range.replace("{}", "-1"), "{cmd:?}");
+        assert_eq!(
+            with(&["--dt", "-1"]),
+            dt_range.replace("{}", "-1"),
+            "{cmd:?}: a negative value, not a clap error"
+        );
+        assert_eq!(with(&["--dt", "NaN"]), "`--dt` is not a finite number", "{cmd:?}");
+        assert_eq!(with(&["--dt", "1e6"]), dt_range.replace("{}", "1000000"), "{cmd:?}");
+        assert_eq!(with(&["--sample", "-1"]), "`--sample` = -1 is out of range; allowed: [0, 3600]");
+        assert_eq!(with(&["--sample", "inf"]), "`--sample` is not a finite number");
+        let e = with(&["--rtol", "NaN"]);
+        assert!(e.contains("`--rtol` applies to --solver dopri5 and rodas4 only"), "{cmd:?}: {e}");
+        assert_eq!(with(&["--solver", "dopri5", "--rtol", "NaN"]), "`--rtol` is not a finite number");
+        assert_eq!(
+            with(&["--solver", "rodas4", "--rtol", "0.5"]),
+            "`--rtol` = 0.5 is out of range; allowed: [1e-12, 0.01]"
+        );
+    }
+}
+
+#[test]
+fn a_quasi_static_step_that_changes_the_distance_is_refused_or_warned() {
+    // NEDC is 11.013 km; at 1e6 s it is two points (0 km), at 500 s four (6.611 km).
+    let e = refused(&["run", "--dt", "1e6"]);
+    assert!(
+        e.starts_with("--dt 1000000 resamples nedc to 2 points") && e.contains("to 0.000 km (-100.00 %)"),
+        "{e}"
+    );
+    assert!(e.contains("allowed: a step that keeps the distance within 1 %"), "{e}");
+    let e = refused(&["run", "--dt", "500"]);
+    assert!(e.contains("from 11.013 km to 6.611 km (-39.97 %)"), "{e}");
+    for (dt, why) in [("0", "> 0"), ("-1", "> 0")] {
+        assert_eq!(refused(&["run", "--dt", dt]), format!("`--dt` = {dt} is out of range; allowed: {why}"));
+    }
+    assert_eq!(
+        refused(&["run", "--dt", "1e-9"]),
+        "`--dt` = 1e-9 is out of range; allowed: duration/--dt < 10000000 samples"
+    );
+    // 5 s changes NEDC's distance by +0.14 %: a warning, and the run goes on.
+    let o = bin().args(["run", "--no-range", "--dt", "5"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("warning: --dt 5 resamples nedc to 237 points"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(+0.14 %)"), "{}", stderr(&o));
+    // 0.5 s keeps it exactly: no word.
+    let o = bin().args(["run", "--no-range", "--dt", "0.5"]).output().unwrap();
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
+    // The dynamic mode's flags do not apply.
+    assert_eq!(refused(&["run", "--rtol", "1e-6"]), "--rtol applies to --mode dynamic only");
+}
+
+#[test]
+fn errors_name_the_flag_typed_not_the_library_argument() {
+    assert_eq!(refused(&["run", "--scale", "0"]), "`--scale` = 0 is out of range; allowed: (0, 100]");
+    assert_eq!(refused(&["run", "--scale", "-2"]), "`--scale` = -2 is out of range; allowed: (0, 100]");
+    assert_eq!(refused(&["run", "--scale", "1e300"]), "`--scale` = 1e300 is out of range; allowed: (0, 100]");
+    assert_eq!(refused(&["run", "--repeat", "0"]), "`--repeat` = 0 is out of range; allowed: >= 1");
+    assert_eq!(
+        refused(&["run", "--repeat", "99999999"]),
+        "`--repeat` = 99999999 is out of range; allowed: --repeat·len <= 10000000 samples (len = 1181)"
+    );
+    assert_eq!(
+        refused(&["run", "--soc0", "2"]),
+        "`--soc0` = 2 is out of range; allowed: [0.08, 0.95] (the vehicle's battery.soc_min to battery.soc_max)"
+    );
+    assert!(refused(&["compare", "--soc0", "-1"]).starts_with("`--soc0` = -1 is out of range"));
+}
+
+#[test]
+fn bench_flags_follow_the_same_rules() {
+    let bench = examples().join("bench");
+    let (m, i) = (path(&bench.join("pm-dc-rig-motor.toml")), path(&bench.join("voltage-step.csv")));
+    let with = |extra: &[&str]| refused(&[&["bench", "--machine", &m, "--input", &i][..], extra].concat());
+    assert!(with(&["--rtol", "NaN"]).contains("`--rtol` applies to --solver dopri5 and rodas4 only"));
+    assert_eq!(with(&["--solver", "dopri5", "--rtol", "NaN"]), "`--rtol` is not a finite number");
+    assert_eq!(with(&["--step", "-1"]), "`--step` = -1 is out of range; allowed: [1e-8, 1]");
+}

@@ -10,7 +10,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
     /// The value lies outside the allowed range.
-    #[error("`{field}` = {value} is out of range; allowed: {allowed}")]
+    #[error("`{field}` = {} is out of range; allowed: {allowed}", Number(*value))]
     OutOfRange {
         /// Dotted path of the key.
         field: String,
@@ -82,12 +82,32 @@ pub fn unit_interval(field: &str, v: f64) -> Result<f64, ParamError> {
 /// `min <= v <= max`.
 pub fn within(field: &str, v: f64, min: f64, max: f64) -> Result<f64, ParamError> {
     let v = finite(field, v)?;
-    if v >= min && v <= max { Ok(v) } else { Err(out_of_range(field, v, &format!("[{min}, {max}]"))) }
+    if v >= min && v <= max {
+        Ok(v)
+    } else {
+        Err(out_of_range(field, v, &format!("[{}, {}]", Number(min), Number(max))))
+    }
 }
 
 /// `v >= min`.
 pub fn at_least(field: &str, v: f64, min: f64) -> Result<f64, ParamError> {
-    if finite(field, v)? >= min { Ok(v) } else { Err(out_of_range(field, v, &format!(">= {min}"))) }
+    if finite(field, v)? >= min { Ok(v) } else { Err(out_of_range(field, v, &format!(">= {}", Number(min)))) }
+}
+
+/// A number as a person reads it in a message: plain between 1e-5 and 1e15 (`0.46`, `1195`),
+/// else in exponent form (`1e-7`, `1e300` — not 301 digits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Number(pub f64);
+
+impl std::fmt::Display for Number {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || (1e-5..1e15).contains(&a) || !a.is_finite() {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
 }
 
 #[cfg(test)]
@@ -105,5 +125,17 @@ mod tests {
         assert!(unit_interval("x", 1.01).is_err());
         assert!(within("x", 2.0, 1.0, 3.0).is_ok());
         assert!(at_least("x", 0.5, 1.0).is_err());
+    }
+
+    #[test]
+    fn numbers_read_as_a_person_writes_them() {
+        assert_eq!(
+            within("x", 1e300, 1e-7, 1.0).unwrap_err().to_string(),
+            "`x` = 1e300 is out of range; allowed: [1e-7, 1]"
+        );
+        assert_eq!(Number(-1195.0).to_string(), "-1195");
+        assert_eq!(Number(0.46).to_string(), "0.46");
+        assert_eq!(Number(2.5e-9).to_string(), "2.5e-9");
+        assert_eq!(Number(0.0).to_string(), "0");
     }
 }

@@ -38,9 +38,9 @@ pub struct BenchArgs {
     /// The integrator.
     #[arg(long, value_enum, default_value = "rk4")]
     solver: SolverArg,
-    /// Relative tolerance of the adaptive solvers.
-    #[arg(long, default_value_t = 1e-6)]
-    rtol: f64,
+    /// --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
     /// Print summary.json to stdout instead of the table.
     #[arg(long)]
     json: bool,
@@ -57,7 +57,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     {
         return Err(CliError::Input(format!("--out {}: exists and is not a folder", out.display())));
     }
-    let opts = BenchOptions { step_s: a.step, sample_s: a.sample, solver: a.solver.solver(a.rtol) };
+    let opts = BenchOptions { step_s: a.step, sample_s: a.sample, solver: a.solver.solver(a.rtol)? };
     let r = run_bench(&bench, &profile, &opts).map_err(input)?;
     let json = serde_json::to_string_pretty(&r.summary).map_err(|e| CliError::Other(e.to_string()))?;
     if let Some(dir) = &a.out {

@@ -11,8 +11,8 @@ use tractive_report::plot::tick_label;
 
 use super::report_args::{CompareRuns, ReportArgs};
 use super::run::{CaseArgs, Format, SolverArg, input, run_dynamic, run_quasi_static, write_outputs};
-use crate::CliError;
 use crate::table::render;
+use crate::{CliError, flags};
 use crate::{out, outln};
 
 /// The default dynamic step of `compare`, s (shortened to what the drive's windings allow).
@@ -23,18 +23,18 @@ pub const DEFAULT_DYNAMIC_DT_S: f64 = 0.01;
 pub struct CompareArgs {
     #[command(flatten)]
     case: CaseArgs,
-    /// Dynamic integration step, s (shortened to what the drive's windings allow).
-    #[arg(long, default_value_t = DEFAULT_DYNAMIC_DT_S)]
+    /// Dynamic integration step, s, 1e-7 to 1 (shortened to what the drive's windings allow).
+    #[arg(long, default_value_t = DEFAULT_DYNAMIC_DT_S, allow_negative_numbers = true)]
     dt: f64,
-    /// Dynamic recording interval, s.
-    #[arg(long, default_value_t = 1.0)]
+    /// Dynamic recording interval, s, 0 to 3600 (0: every step).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     sample: f64,
     /// Dynamic mode: the integrator.
     #[arg(long, value_enum, default_value = "rk4")]
     solver: SolverArg,
-    /// Dynamic mode: relative tolerance of the adaptive solvers.
-    #[arg(long, default_value_t = 1e-6)]
-    rtol: f64,
+    /// Dynamic mode, --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
     /// Folder for both runs' time series and summaries (`quasi_static/`, `dynamic/`, `compare.json`).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -60,30 +60,25 @@ pub struct Comparison {
     pub speed_rms_error_mps: f64,
 }
 
-/// The step the dynamic run takes: `dt`, shortened to what the drive's windings allow (0: that
-/// step), as [`run_dynamic`] does, so the table and the report state the step actually used.
+/// The step the dynamic run takes: `dt` (checked), shortened to what the drive's windings allow,
+/// as [`run_dynamic`] does, so the table and the report state the step actually used.
 fn dynamic_step(vehicle: &Vehicle, soc0: Option<f64>, dt: f64) -> Result<f64, CliError> {
     let parts = vehicle.dynamic_parts().map_err(input)?;
     let sim = Dynamic::new(vehicle.clone(), parts, soc0).map_err(input)?;
-    Ok(tractive::sim::dynamic_step_s(&sim, (dt > 0.0).then_some(dt)))
+    Ok(tractive::sim::dynamic_step_s(&sim, Some(dt)))
 }
 
 /// Runs the command.
 pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let (vehicle, cycle) = a.case.load()?;
+    flags::dynamic(Some(a.dt), Some(a.sample))?;
+    let solver = a.solver.solver(a.rtol)?;
     a.report.check()?;
     let dt = dynamic_step(&vehicle, a.case.soc0, a.dt)?;
     let record = a.out.is_some() || a.report.wants_series();
     let (qs, qs_series) = run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, false, record)?;
-    let (dy, dy_series) = run_dynamic(
-        vehicle.clone(),
-        &cycle,
-        a.case.soc0,
-        Some(dt),
-        a.sample,
-        a.solver.solver(a.rtol),
-        record,
-    )?;
+    let (dy, dy_series) =
+        run_dynamic(vehicle.clone(), &cycle, a.case.soc0, Some(dt), a.sample, solver, record)?;
     let diff = Differences::between(&qs, &dy);
     let c = Comparison {
         soc_final_difference: diff.soc_final_difference,

@@ -11,8 +11,8 @@ use tractive::plant::PlantError;
 use tractive::sim::{Recorder, RunOptions, Solver, StepRecord, Summary, TimeSeries};
 use tractive::vehicle::Vehicle;
 
-use crate::CliError;
 use crate::table::render;
+use crate::{CliError, flags};
 use crate::{out, outln};
 
 /// The default vehicle of `tractive run`.
@@ -43,13 +43,16 @@ pub enum SolverArg {
 }
 
 impl SolverArg {
-    /// The library's solver at relative tolerance `rtol`.
-    pub fn solver(self, rtol: f64) -> Solver {
-        match self {
+    /// The library's solver at relative tolerance `rtol` (`--rtol`; default
+    /// [`flags::DEFAULT_RTOL`]), checked: a tolerance in range, and none given to RK4.
+    pub fn solver(self, rtol: Option<f64>) -> Result<Solver, CliError> {
+        let tol = rtol.unwrap_or(flags::DEFAULT_RTOL);
+        let s = match self {
             SolverArg::Rk4 => Solver::Rk4,
-            SolverArg::Dopri5 => Solver::Dopri5 { rtol },
-            SolverArg::Rodas4 => Solver::Rodas4 { rtol },
-        }
+            SolverArg::Dopri5 => Solver::Dopri5 { rtol: tol },
+            SolverArg::Rodas4 => Solver::Rodas4 { rtol: tol },
+        };
+        flags::solver(s, rtol.is_some())
     }
 }
 
@@ -72,16 +75,16 @@ pub struct CaseArgs {
     #[arg(long, default_value = DEFAULT_CYCLE)]
     pub cycle: String,
     /// Multiply the cycle's speeds by this factor (e.g. 0.3333 as in document 002).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub scale: Option<f64>,
     /// Drive the cycle this many times back to back.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub repeat: Option<usize>,
     /// Distance-indexed grade profile CSV (distance_m|distance_km and grade_pct|grade_rad|elevation_m).
     #[arg(long)]
     pub grade: Option<PathBuf>,
     /// Initial state of charge, 0–1 (default: the vehicle file's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub soc0: Option<f64>,
 }
 
@@ -91,16 +94,16 @@ impl CaseArgs {
         let vehicle = Vehicle::load(&self.vehicle).map_err(input)?;
         let mut cycle = DriveCycle::load(&self.cycle).map_err(input)?;
         if let Some(f) = self.scale {
-            cycle = cycle.scaled(f).map_err(input)?;
+            cycle = cycle.scaled(flags::scale(f)?).map_err(|e| flags::cycle_argument("--scale", e))?;
         }
         if let Some(p) = &self.grade {
             cycle = cycle.with_grade_profile(&GradeProfile::from_csv_path(p).map_err(input)?);
         }
         if let Some(n) = self.repeat {
-            cycle = cycle.repeated(n).map_err(input)?;
+            cycle = cycle.repeated(n).map_err(|e| flags::cycle_argument("--repeat", e))?;
         }
         if let Some(s) = self.soc0 {
-            vehicle.battery.initial_state(Some(s)).map_err(|e| CliError::Input(format!("--soc0: {e}")))?;
+            vehicle.battery.initial_state(Some(s)).map_err(soc0_error)?;
         }
         Ok((vehicle, cycle))
     }
@@ -150,19 +153,22 @@ pub struct RunArgs {
     /// Time-series format(s) written to --out.
     #[arg(long, value_enum, default_value = "both")]
     format: Format,
-    /// Time step, s: quasi-static — resample the cycle to it; dynamic — the integration step
-    /// (default and upper bound: what the drive's windings allow, 10 ms for a map machine).
-    #[arg(long)]
+    /// Time step, s: quasi-static — resample the cycle to it (refused if that changes the
+    /// cycle's distance by more than 1 %, a warning above 0.1 %); dynamic — the integration step,
+    /// 1e-7 to 1 (default and upper bound: what the drive's windings allow, 10 ms for a map
+    /// machine).
+    #[arg(long, allow_negative_numbers = true)]
     dt: Option<f64>,
-    /// Dynamic mode: record every this many seconds (default: every cycle sample's spacing, 1 s).
-    #[arg(long)]
+    /// Dynamic mode: record every this many seconds, 0 to 3600 (default: every cycle sample's
+    /// spacing, 1 s; 0: every step).
+    #[arg(long, allow_negative_numbers = true)]
     sample: Option<f64>,
     /// Dynamic mode: the integrator.
     #[arg(long, value_enum, default_value = "rk4")]
     solver: SolverArg,
-    /// Dynamic mode: relative tolerance of the adaptive solvers.
-    #[arg(long, default_value_t = 1e-6)]
-    rtol: f64,
+    /// Dynamic mode, --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
     /// Skip the range estimate (repeating the cycle down to the SOC floor).
     #[arg(long)]
     no_range: bool,
@@ -194,6 +200,11 @@ impl Recorder for Progress {
     }
 }
 
+/// `--soc0` outside the vehicle's SOC window, named after the flag.
+fn soc0_error(e: tractive::params::ParamError) -> CliError {
+    flags::param("--soc0", e, "the vehicle's battery.soc_min to battery.soc_max")
+}
+
 /// A bad-input error.
 pub fn input<E: std::fmt::Display>(e: E) -> CliError {
     CliError::Input(e.to_string())
@@ -203,27 +214,36 @@ pub fn input<E: std::fmt::Display>(e: E) -> CliError {
 pub fn run(a: RunArgs) -> Result<(), CliError> {
     // Everything is read and checked before anything runs or is written.
     let (vehicle, mut cycle) = a.case.load()?;
+    let solver = match a.mode {
+        Mode::Dynamic => {
+            flags::dynamic(a.dt, a.sample)?;
+            Some(a.solver.solver(a.rtol)?)
+        }
+        Mode::QuasiStatic => {
+            for (flag, given) in [("--sample", a.sample.is_some()), ("--rtol", a.rtol.is_some())] {
+                if given {
+                    return Err(CliError::Input(format!("{flag} applies to --mode dynamic only")));
+                }
+            }
+            if let Some(dt) = a.dt {
+                cycle = flags::resample(&cycle, dt)?;
+            }
+            None
+        }
+    };
     a.report.check()?;
     let record = a.out.is_some() || a.report.wants_series();
-    let (summary, series) = match a.mode {
-        Mode::Dynamic => run_dynamic(
+    let (summary, series) = match solver {
+        Some(solver) => run_dynamic(
             vehicle.clone(),
             &cycle,
             a.case.soc0,
             a.dt,
-            a.sample.unwrap_or(1.0),
-            a.solver.solver(a.rtol),
+            a.sample.unwrap_or(tractive::sim::DEFAULT_SAMPLE_S),
+            solver,
             record,
         )?,
-        Mode::QuasiStatic => {
-            if a.sample.is_some() {
-                return Err(CliError::Input("--sample applies to --mode dynamic only".into()));
-            }
-            if let Some(dt) = a.dt {
-                cycle = cycle.resampled(dt).map_err(input)?;
-            }
-            run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, !a.no_range, record)?
-        }
+        None => run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, !a.no_range, record)?,
     };
     let json = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Other(e.to_string()))?;
     if let (Some(dir), Some(ts)) = (&a.out, &series) {
@@ -263,7 +283,7 @@ pub fn run_quasi_static(
     let mut progress = Progress { bar: bar.clone(), started: Instant::now(), shown: false, count: 0 };
     let opts = RunOptions { soc0, record, range, ..RunOptions::default() };
     let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut progress)
-        .map_err(|e| CliError::Input(format!("--soc0: {e}")))?;
+        .map_err(soc0_error)?;
     bar.finish_and_clear();
     Ok((out.summary, out.series))
 }
