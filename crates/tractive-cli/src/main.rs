@@ -6,6 +6,7 @@
 
 mod commands;
 mod flags;
+mod outputs;
 mod print;
 mod table;
 

@@ -170,3 +170,151 @@ fn bench_flags_follow_the_same_rules() {
     assert_eq!(with(&["--solver", "dopri5", "--rtol", "NaN"]), "`--rtol` is not a finite number");
     assert_eq!(with(&["--step", "-1"]), "`--step` = -1 is out of range; allowed: [1e-8, 1]");
 }
+
+/// The names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Runs `args` in `dir`.
+fn tractive_in(dir: &Path, args: &[&str]) -> Output {
+    bin().current_dir(dir).args(args).output().unwrap()
+}
+
+#[test]
+fn output_paths_are_checked_before_the_run_and_nothing_is_left() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("afile"), "x").unwrap();
+    std::fs::create_dir(d.join("folder")).unwrap();
+    // A long dynamic run (minutes in a debug build): each refusal comes before it starts.
+    let long = ["run", "--mode", "dynamic", "--cycle", "wltc3b", "--repeat", "10"];
+    for (extra, message) in [
+        (&["--out", "afile"][..], "--out afile: is a file, not a folder"),
+        (&["--out", "afile/sub"], "--out afile/sub: {d}/afile is a file, not a folder"),
+        (&["--plot", "afile"], "--plot afile: is a file, not a folder"),
+        (&["--report", "folder"], "--report folder: is a folder; give a file name, e.g. folder/report.html"),
+        (
+            &["--out", "res", "--plot", "/proc/x/p"],
+            "--plot /proc/x/p: cannot create a folder in /proc: No such file or directory (os error 2)",
+        ),
+        (&["--out", "res", "--plot", "res"], "--plot res: is also given to --out"),
+        (&["--out", "."], "--out .: is the current folder or above it; name a folder inside it"),
+    ] {
+        let started = std::time::Instant::now();
+        let o = tractive_in(d, &[&long[..], extra].concat());
+        assert!(started.elapsed().as_secs() < 10, "{extra:?}: refused only after the run");
+        assert_eq!(o.status.code(), Some(1), "{extra:?}: {}", stderr(&o));
+        let root = d.canonicalize().unwrap();
+        assert_eq!(
+            stderr(&o).trim_end(),
+            format!("error: {}", message.replace("{d}", &path(&root))),
+            "{extra:?}"
+        );
+        assert_eq!(names(d), ["afile", "folder"], "{extra:?}: nothing written, no staging left");
+        assert!(names(&d.join("folder")).is_empty());
+    }
+    // bench checks its --out the same way.
+    let bench = examples().join("bench");
+    let (m, i) = (path(&bench.join("pm-dc-rig-motor.toml")), path(&bench.join("voltage-step.csv")));
+    let o = tractive_in(d, &["bench", "--machine", &m, "--input", &i, "--out", "afile"]);
+    assert_eq!(stderr(&o).trim_end(), "error: --out afile: is a file, not a folder");
+}
+
+#[test]
+fn a_rerun_replaces_the_run_folder_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str]| {
+        let o = tractive_in(d, &[&["run", "--no-range", "--out", "res"][..], extra].concat());
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+    };
+    run(&[]);
+    assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
+    // Parquet only: the CSV of the first run does not stay beside it.
+    run(&["--format", "parquet", "--cycle", "udds"]);
+    assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.parquet"]);
+    let summary = std::fs::read_to_string(d.join("res/summary.json")).unwrap();
+    assert!(summary.contains("\"cycle\": \"udds\""), "{summary}");
+    // With a report and plots inside it, and again without the plots: they go with the folder.
+    run(&["--report", "res/r.html", "--plot", "res/plots"]);
+    assert_eq!(
+        names(&d.join("res")),
+        ["plots", "r.html", "summary.json", "timeseries.csv", "timeseries.parquet"]
+    );
+    run(&["--report", "res/r.html", "--format", "csv"]);
+    assert_eq!(names(&d.join("res")), ["r.html", "summary.json", "timeseries.csv"]);
+    assert_eq!(names(d), ["res"], "no staging or earlier folder left beside it");
+    // A file tractive does not write is not deleted: the run is refused before it starts.
+    std::fs::write(d.join("res/notes.txt"), "mine").unwrap();
+    let o = tractive_in(d, &["run", "--out", "res", "--report", "res/r.html"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--out res: holds `notes.txt`, which tractive does not write there"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(names(&d.join("res")), ["notes.txt", "r.html", "summary.json", "timeseries.csv"]);
+    // compare's folder too.
+    let short = path(&short_cycle(d));
+    for _ in 0..2 {
+        let o = tractive_in(d, &["compare", "--cycle", &short, "--out", "cmp"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(names(&d.join("cmp")), ["compare.json", "dynamic", "quasi_static"]);
+    assert_eq!(names(&d.join("cmp/dynamic")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
+}
+
+/// The first 40 s of UDDS, as a cycle file in `dir`.
+fn short_cycle(dir: &Path) -> PathBuf {
+    let udds = tractive::cycle::DriveCycle::builtin("udds").unwrap();
+    let mut text = String::from("time_s,speed_mps\n");
+    for k in 0..=40 {
+        text.push_str(&format!("{},{}\n", udds.time_s()[k], udds.speed_mps()[k]));
+    }
+    let p = dir.join("udds40.csv");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn concurrent_runs_into_one_folder_never_mix() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for trial in 0..6 {
+        let spawn = |cycle: &str, format: &str| {
+            bin()
+                .current_dir(d)
+                .args(["run", "--no-range", "--cycle", cycle, "--format", format, "--out", "res"])
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        };
+        let (a, b) = (spawn("nedc", "csv"), spawn("udds", "both"));
+        let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+        assert!(a.status.success() || b.status.success(), "{trial}: {} {}", stderr(&a), stderr(&b));
+        for o in [&a, &b] {
+            assert!(
+                o.status.success() || stderr(o).contains("another run wrote it at the same time"),
+                "{}",
+                stderr(o)
+            );
+        }
+        // Whichever run landed last, the folder is all its own.
+        let summary = std::fs::read_to_string(d.join("res/summary.json")).unwrap();
+        let rows = std::fs::read_to_string(d.join("res/timeseries.csv")).unwrap().lines().count() - 1;
+        let files = names(&d.join("res"));
+        if summary.contains("\"cycle\": \"nedc\"") {
+            assert_eq!((rows, files.len()), (1181, 2), "{trial}: {files:?}");
+        } else {
+            assert_eq!((rows, files.len()), (1370, 3), "{trial}: {files:?}");
+        }
+        assert_eq!(names(d), ["res"], "{trial}: nothing left beside it");
+    }
+}

@@ -8,6 +8,7 @@ use tractive::output;
 
 use super::run::{Format, SolverArg, input};
 use crate::CliError;
+use crate::outputs::{Outputs, RUN_FOLDER, Spec};
 use crate::table::render;
 use crate::{out, outln};
 
@@ -51,18 +52,15 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     // Everything is read and checked before anything runs or is written.
     let bench = Bench::from_path(&a.machine).map_err(input)?;
     let profile = Profile::from_path(&a.input).map_err(input)?;
-    if let Some(out) = &a.out
-        && out.exists()
-        && !out.is_dir()
-    {
-        return Err(CliError::Input(format!("--out {}: exists and is not a folder", out.display())));
-    }
+    let specs: Vec<Spec> = a.out.iter().map(|d| Spec::folder("--out", d, &RUN_FOLDER)).collect();
+    let mut outs = Outputs::check(&specs)?;
     let opts = BenchOptions { step_s: a.step, sample_s: a.sample, solver: a.solver.solver(a.rtol)? };
     let r = run_bench(&bench, &profile, &opts).map_err(input)?;
     let json = serde_json::to_string_pretty(&r.summary).map_err(|e| CliError::Other(e.to_string()))?;
-    if let Some(dir) = &a.out {
-        write(dir, a.format, &r, &json)?;
+    if a.out.is_some() {
+        write(&outs.path(0)?, a.format, &r, &json)?;
     }
+    outs.commit()?;
     if a.json {
         outln!("{json}")?;
     } else {
@@ -95,57 +93,29 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Writes the run folder: into a fresh folder beside `dir` renamed into place when `dir` does not
-/// exist yet (the folder appears whole or not at all), else file by file, each atomically.
+/// Writes the run folder's files into `dir` (its staging, [`Outputs`]).
 fn write(dir: &Path, format: Format, r: &tractive::bench::BenchRun, json: &str) -> Result<(), CliError> {
     let other = |e: output::WriteError| CliError::Other(e.to_string());
-    let io = |p: &Path, e: std::io::Error| CliError::Other(format!("{}: {e}", p.display()));
-    let fresh = !dir.exists();
-    let target = if fresh {
-        let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(parent).map_err(|e| io(parent, e))?;
-        let name = dir.file_name().map_or("out".into(), |n| n.to_string_lossy().into_owned());
-        let staging = parent.join(format!(".{name}.{}.tmp", std::process::id()));
-        std::fs::create_dir_all(&staging).map_err(|e| io(&staging, e))?;
-        staging
-    } else {
-        dir.to_path_buf()
-    };
-    let result = (|| {
-        if format != Format::Parquet {
-            let cols: Vec<(&str, &[f64])> =
-                r.names.iter().zip(&r.columns).map(|(n, c)| (n.as_str(), c.as_slice())).collect();
-            let path = target.join("timeseries.csv");
-            output::write_atomically(&path, |w| output::csv::write_columns_csv(&cols, w)).map_err(other)?;
-        }
-        if format != Format::Csv {
-            let cols: Vec<(&str, &str, &str, &[f64])> = r
-                .names
-                .iter()
-                .zip(&r.units)
-                .zip(&r.columns)
-                .map(|((n, u), c)| (n.as_str(), *u, "", c.as_slice()))
-                .collect();
-            output::parquet::write_columns_parquet_file(
-                &cols,
-                Some(json),
-                &target.join("timeseries.parquet"),
-            )
-            .map_err(other)?;
-        }
-        output::write_atomically(&target.join("summary.json"), |w| {
-            use std::io::Write;
-            writeln!(w, "{json}").map_err(|e| e.to_string())
-        })
-        .map_err(other)
-    })();
-    match (result, fresh) {
-        (Ok(()), true) => std::fs::rename(&target, dir).map_err(|e| io(dir, e)),
-        (Ok(()), false) => Ok(()),
-        (Err(e), true) => {
-            let _ = std::fs::remove_dir_all(&target);
-            Err(e)
-        }
-        (Err(e), false) => Err(e),
+    if format != Format::Parquet {
+        let cols: Vec<(&str, &[f64])> =
+            r.names.iter().zip(&r.columns).map(|(n, c)| (n.as_str(), c.as_slice())).collect();
+        let path = dir.join("timeseries.csv");
+        output::write_atomically(&path, |w| output::csv::write_columns_csv(&cols, w)).map_err(other)?;
     }
+    if format != Format::Csv {
+        let cols: Vec<(&str, &str, &str, &[f64])> = r
+            .names
+            .iter()
+            .zip(&r.units)
+            .zip(&r.columns)
+            .map(|((n, u), c)| (n.as_str(), *u, "", c.as_slice()))
+            .collect();
+        output::parquet::write_columns_parquet_file(&cols, Some(json), &dir.join("timeseries.parquet"))
+            .map_err(other)?;
+    }
+    output::write_atomically(&dir.join("summary.json"), |w| {
+        use std::io::Write;
+        writeln!(w, "{json}").map_err(|e| e.to_string())
+    })
+    .map_err(other)
 }

@@ -11,6 +11,7 @@ use tractive_report::plot::tick_label;
 
 use super::report_args::{CompareRuns, ReportArgs};
 use super::run::{CaseArgs, Format, SolverArg, input, run_dynamic, run_quasi_static, write_outputs};
+use crate::outputs::{COMPARE_FOLDER, Outputs, Spec};
 use crate::table::render;
 use crate::{CliError, flags};
 use crate::{out, outln};
@@ -73,7 +74,13 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let (vehicle, cycle) = a.case.load()?;
     flags::dynamic(Some(a.dt), Some(a.sample))?;
     let solver = a.solver.solver(a.rtol)?;
-    a.report.check()?;
+    let mut specs = Vec::new();
+    let out_slot = a.out.as_deref().map(|d| {
+        specs.push(Spec::folder("--out", d, &COMPARE_FOLDER));
+        specs.len() - 1
+    });
+    let report_slots = a.report.plan(&mut specs);
+    let mut outs = Outputs::check(&specs)?;
     let dt = dynamic_step(&vehicle, a.case.soc0, a.dt)?;
     let record = a.out.is_some() || a.report.wants_series();
     let (qs, qs_series) = run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, false, record)?;
@@ -88,7 +95,8 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
         dynamic: dy,
     };
     let json = serde_json::to_string_pretty(&c).map_err(|e| CliError::Other(e.to_string()))?;
-    if let (Some(dir), Some(q), Some(d)) = (&a.out, &qs_series, &dy_series) {
+    if let (Some(slot), Some(q), Some(d)) = (out_slot, &qs_series, &dy_series) {
+        let dir = outs.path(slot)?;
         let js = |s: &Summary| serde_json::to_string_pretty(s).map_err(|e| CliError::Other(e.to_string()));
         write_outputs(&dir.join("quasi_static"), Format::Both, q, &js(&c.quasi_static)?)?;
         write_outputs(&dir.join("dynamic"), Format::Both, d, &js(&c.dynamic)?)?;
@@ -106,7 +114,8 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
         dt_s: dt,
         sample_s: a.sample,
     };
-    let notes = a.report.emit_compare(&runs, &vehicle, &cycle)?;
+    let notes = a.report.emit_compare(&runs, &vehicle, &cycle, &mut outs, &report_slots)?;
+    outs.commit()?;
     if a.json {
         outln!("{json}")?;
         for n in &notes {

@@ -11,6 +11,7 @@ use tractive::vehicle::Vehicle;
 use tractive_report::{CompareView, ReportError, RunView};
 
 use crate::CliError;
+use crate::outputs::{Outputs, PLOT_FOLDER, Slot, Spec};
 
 /// Plot and report options.
 #[derive(Args, Debug, Clone, Default)]
@@ -29,34 +30,17 @@ impl ReportArgs {
         self.plot.is_some() || self.report.is_some()
     }
 
-    /// Checks that the outputs can be written where asked, before anything runs: the report's
-    /// folder exists and the report is not a folder, the plot folder is not a file. A failure is
-    /// an output problem (exit code 1) and leaves nothing behind.
-    pub fn check(&self) -> Result<(), CliError> {
-        if let Some(p) = &self.report {
-            if p.is_dir() {
-                return Err(CliError::Other(format!(
-                    "--report {}: is a folder; give a file name, e.g. {}",
-                    p.display(),
-                    p.join("report.html").display()
-                )));
-            }
-            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-            if !dir.is_dir() {
-                return Err(CliError::Other(format!(
-                    "--report {}: the folder {} does not exist",
-                    p.display(),
-                    dir.display()
-                )));
-            }
+    /// Adds the plot folder and the report file to the outputs a command checks before it runs
+    /// ([`Outputs::check`]); returns their slots.
+    pub fn plan<'a>(&'a self, specs: &mut Vec<Spec<'a>>) -> ReportSlots {
+        let mut add = |s: Spec<'a>| {
+            specs.push(s);
+            specs.len() - 1
+        };
+        ReportSlots {
+            plot: self.plot.as_deref().map(|d| add(Spec::folder("--plot", d, &PLOT_FOLDER))),
+            report: self.report.as_deref().map(|p| add(Spec::file("--report", p))),
         }
-        if let Some(d) = &self.plot
-            && d.exists()
-            && !d.is_dir()
-        {
-            return Err(CliError::Other(format!("--plot {}: is a file, not a folder", d.display())));
-        }
-        Ok(())
     }
 
     /// Writes the plots and the report a finished run asked for; returns one line per output
@@ -67,6 +51,8 @@ impl ReportArgs {
         series: Option<&TimeSeries>,
         vehicle: &Vehicle,
         cycle: &DriveCycle,
+        outs: &mut Outputs,
+        slots: &ReportSlots,
     ) -> Result<Vec<String>, CliError> {
         if !self.wants_series() {
             return Ok(Vec::new());
@@ -84,6 +70,8 @@ impl ReportArgs {
             envelope: Some(&vehicle.machine.envelope),
         };
         self.write(
+            outs,
+            slots,
             |dir| tractive_report::write_plots(&view, dir),
             |path| tractive_report::write_report(&view, path),
         )
@@ -96,6 +84,8 @@ impl ReportArgs {
         runs: &CompareRuns<'_>,
         vehicle: &Vehicle,
         cycle: &DriveCycle,
+        outs: &mut Outputs,
+        slots: &ReportSlots,
     ) -> Result<Vec<String>, CliError> {
         if !self.wants_series() {
             return Ok(Vec::new());
@@ -117,29 +107,42 @@ impl ReportArgs {
             envelope: Some(&vehicle.machine.envelope),
         };
         self.write(
+            outs,
+            slots,
             |dir| tractive_report::write_compare_plots(&view, dir),
             |path| tractive_report::write_compare_report(&view, path),
         )
     }
 
-    /// Checks, then writes the plots into `--plot` and the report to `--report`.
+    /// Writes the plots for `--plot` and the report for `--report` into their staging; they
+    /// appear when the command commits its outputs.
     fn write(
         &self,
+        outs: &mut Outputs,
+        slots: &ReportSlots,
         plots: impl FnOnce(&Path) -> Result<Vec<PathBuf>, ReportError>,
         report: impl FnOnce(&Path) -> Result<(), ReportError>,
     ) -> Result<Vec<String>, CliError> {
-        self.check()?;
         let mut notes = Vec::new();
-        if let Some(dir) = &self.plot {
-            let files = plots(dir).map_err(report_error)?;
+        if let (Some(dir), Some(slot)) = (&self.plot, slots.plot) {
+            let files = plots(&outs.path(slot)?).map_err(report_error)?;
             notes.push(format!("wrote {} plot files to {}", files.len(), dir.display()));
         }
-        if let Some(path) = &self.report {
-            report(path).map_err(report_error)?;
+        if let (Some(path), Some(slot)) = (&self.report, slots.report) {
+            report(&outs.path(slot)?).map_err(report_error)?;
             notes.push(format!("wrote report {}", path.display()));
         }
         Ok(notes)
     }
+}
+
+/// Where [`ReportArgs::plan`] put the plot folder and the report among a command's outputs.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ReportSlots {
+    /// `--plot`.
+    pub plot: Option<Slot>,
+    /// `--report`.
+    pub report: Option<Slot>,
 }
 
 /// Both runs of `compare`, for [`ReportArgs::emit_compare`].

@@ -11,6 +11,7 @@ use tractive::plant::PlantError;
 use tractive::sim::{Recorder, RunOptions, Solver, StepRecord, Summary, TimeSeries};
 use tractive::vehicle::Vehicle;
 
+use crate::outputs::{Outputs, RUN_FOLDER, Spec};
 use crate::table::render;
 use crate::{CliError, flags};
 use crate::{out, outln};
@@ -231,7 +232,13 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
             None
         }
     };
-    a.report.check()?;
+    let mut specs = Vec::new();
+    let out_slot = a.out.as_deref().map(|d| {
+        specs.push(Spec::folder("--out", d, &RUN_FOLDER));
+        specs.len() - 1
+    });
+    let report_slots = a.report.plan(&mut specs);
+    let mut outs = Outputs::check(&specs)?;
     let record = a.out.is_some() || a.report.wants_series();
     let (summary, series) = match solver {
         Some(solver) => run_dynamic(
@@ -246,10 +253,11 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
         None => run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, !a.no_range, record)?,
     };
     let json = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Other(e.to_string()))?;
-    if let (Some(dir), Some(ts)) = (&a.out, &series) {
-        write_outputs(dir, a.format, ts, &json)?;
+    if let (Some(slot), Some(ts)) = (out_slot, &series) {
+        write_outputs(&outs.path(slot)?, a.format, ts, &json)?;
     }
-    let notes = a.report.emit(&summary, series.as_ref(), &vehicle, &cycle)?;
+    let notes = a.report.emit(&summary, series.as_ref(), &vehicle, &cycle, &mut outs, &report_slots)?;
+    outs.commit()?;
     if a.json {
         outln!("{json}")?;
         for n in &notes {
@@ -288,7 +296,7 @@ pub fn run_quasi_static(
     Ok((out.summary, out.series))
 }
 
-/// Writes the time series and `summary.json` into `dir`, each file atomically.
+/// Writes the time series and `summary.json` into `dir` (a run folder's staging, [`Outputs`]).
 pub fn write_outputs(
     dir: &std::path::Path,
     format: Format,
