@@ -14,9 +14,31 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-/// Electric-vehicle powertrain simulation.
+/// What `tractive --help` says after the commands.
+const EXAMPLES: &str = "\
+Examples:
+  tractive run                                     the BMW i3 over the NEDC: energy, losses, range
+  tractive run --vehicle muev --cycle udds --mode dynamic --out res/
+                                                   a driver follows the trace; time series in res/
+  tractive compare --vehicle golf-cart --report r.html
+                                                   both modes side by side, as an HTML report
+  tractive vehicles show bmw-i3 > car.toml         a preset as a file to edit, then --vehicle car.toml
+
+Vehicle and cycle names are case-insensitive. Exit codes: 0 success, 2 bad input, 1 an output
+that cannot be written, 141 stdout closed by its reader.";
+
+/// Simulates an electric vehicle's powertrain — battery, converter, motor, driveline, wheels —
+/// over a drive cycle: quasi-statically (the cycle prescribes the speed; energy, losses, range)
+/// or dynamically (a driver model follows the cycle; currents and limits in time). Also runs a
+/// machine alone on a test bench.
 #[derive(Parser)]
-#[command(name = "tractive", version, about, long_about = None)]
+#[command(
+    name = "tractive",
+    version,
+    about = "Simulates an electric vehicle's powertrain over a drive cycle: energy use, losses by \
+             component, range; quasi-static or dynamic.",
+    after_help = EXAMPLES
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -318,3 +318,88 @@ fn concurrent_runs_into_one_folder_never_mix() {
         assert_eq!(names(d), ["res"], "{trial}: nothing left beside it");
     }
 }
+
+#[test]
+fn names_are_case_insensitive() {
+    let o =
+        bin().args(["run", "--vehicle", "MUEV", "--cycle", "UDDS", "--no-range", "--json"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lower =
+        bin().args(["run", "--vehicle", "muev", "--cycle", "udds", "--no-range", "--json"]).output().unwrap();
+    assert_eq!(o.stdout, lower.stdout, "the same run");
+    let show = |name: &str| bin().args(["vehicles", "show", name]).output().unwrap();
+    let (upper, lower) = (show("Bmw-I3"), show("bmw-i3"));
+    assert!(upper.status.success(), "{}", stderr(&upper));
+    assert_eq!(upper.stdout, lower.stdout);
+    let o = bin().args(["cycles", "show", "NEDC"]).output().unwrap();
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("nedc"));
+    // The choices of --mode, --format and --solver too.
+    let dir = tempfile::tempdir().unwrap();
+    let out = path(&dir.path().join("res"));
+    let o = bin()
+        .args(["run", "--mode", "Quasi-Static", "--format", "CSV", "--out", &out, "--no-range"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(names(&dir.path().join("res")), ["summary.json", "timeseries.csv"]);
+}
+
+#[test]
+fn top_level_help_says_what_the_tool_does_with_examples() {
+    let o = bin().arg("--help").output().unwrap();
+    assert!(o.status.success());
+    let h = String::from_utf8_lossy(&o.stdout);
+    assert!(h.starts_with("Simulates an electric vehicle's powertrain over a drive cycle"), "{h}");
+    assert!(!h.contains("command-line tool"), "{h}");
+    assert!(h.contains("Examples:\n  tractive run "), "{h}");
+    assert!(h.matches("\n  tractive ").count() >= 3, "three examples or more: {h}");
+}
+
+/// A preset with one line replaced, written as `car.toml` in `dir`; the 1-based line of `from`.
+fn edited(dir: &Path, preset: &str, from: &str, to: &str) -> (PathBuf, usize) {
+    let text = tractive::presets::vehicle_toml(preset).unwrap();
+    let at = text.find(from).unwrap_or_else(|| panic!("{preset} has `{from}`"));
+    let p = dir.join("car.toml");
+    std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    (p, text[..at].matches('\n').count() + 1)
+}
+
+#[test]
+fn toml_type_errors_name_the_key_and_the_kinds_in_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = |preset: &str, from: &str, to: &str| {
+        let (p, line) = edited(dir.path(), preset, from, to);
+        let e = refused(&["run", "--vehicle", &path(&p)]);
+        for rust in ["f64", "u32", "invalid type", "sequence"] {
+            assert!(!e.contains(rust), "Rust words in `{e}`");
+        }
+        let rest = e.split_once(&format!("car.toml:{line}")).unwrap_or_else(|| panic!("line {line}: {e}")).1;
+        // Column (where the parser gave one), then the message.
+        rest.trim_start_matches(|c: char| c == ':' || c.is_ascii_digit()).trim().to_owned()
+    };
+    assert_eq!(
+        err("bmw-i3", "curb_mass_kg = 1195.0", "curb_mass_kg = \"heavy\""),
+        "body.curb_mass_kg: expected a number, found the string \"heavy\""
+    );
+    assert_eq!(
+        err("bmw-i3", "cells_in_series = 96", "cells_in_series = 96.5"),
+        "battery.cells_in_series: expected a non-negative whole number, found the number 96.5"
+    );
+    assert_eq!(
+        err("bmw-i3", "soc = [0.0,", "soc = [0.0, [1],"),
+        "battery.cell.ocv.soc[1]: expected a number, found an array"
+    );
+    // Inside a tagged table (`[motor]`, `model = …`) the parser points only at the table.
+    assert_eq!(
+        err("muev", "field_resistance_ohm = 1.35", "field_resistance_ohm = true"),
+        "motor.field_resistance_ohm: expected a number, found true"
+    );
+    assert_eq!(
+        err("bmw-i3", "payload_mass_kg = 100.0", "curb_mass_kg = 3.0\npayload_mass_kg = 100.0"),
+        "body.curb_mass_kg: the key is set twice"
+    );
+    assert_eq!(
+        err("bmw-i3", "payload_mass_kg = 100.0", "curb_mass_kg.x = 3.0\npayload_mass_kg = 100.0"),
+        "body.curb_mass_kg: is a number, so the dotted key body.curb_mass_kg.x cannot add a key to it"
+    );
+}

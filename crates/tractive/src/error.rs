@@ -7,6 +7,8 @@ use thiserror::Error;
 
 use crate::params::ParamError;
 
+mod words;
+
 /// Where in an input file a problem is.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Location {
@@ -136,7 +138,7 @@ pub fn find_key_line(text: &str, field: &str) -> Option<usize> {
 }
 
 /// Parses TOML text into `T` (unknown keys, wrong types and syntax errors located by line and
-/// column), then validates it with `validate`, locating its error by the key's line. `source`
+/// column, and told in the file's words: the dotted key and the kinds, `words.rs`), then validates it with `validate`, locating its error by the key's line. `source`
 /// names the text in errors (a path, or `preset NAME`).
 pub fn load_toml<T, V>(
     text: &str,
@@ -147,17 +149,16 @@ where
     T: serde::de::DeserializeOwned,
 {
     let config: T = toml::from_str(text).map_err(|e| {
-        let (line, column) = match e.span() {
-            Some(s) => {
+        let (message, key_line) = words::describe(text, e.span().map(|s| s.start), e.message().trim());
+        let (line, column) = match (key_line, e.span()) {
+            (Some(l), _) => (Some(l), None),
+            (None, Some(s)) => {
                 let (l, c) = line_column(text, s.start);
                 (Some(l), Some(c))
             }
-            None => (None, None),
+            (None, None) => (None, None),
         };
-        LoadError::Syntax {
-            at: Location { source: source.to_owned(), line, column },
-            message: e.message().trim().to_owned(),
-        }
+        LoadError::Syntax { at: Location { source: source.to_owned(), line, column }, message }
     })?;
     validate(&config).map_err(|error| LoadError::Param {
         at: Location { source: source.to_owned(), line: find_key_line(text, error.field()), column: None },

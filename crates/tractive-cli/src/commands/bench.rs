@@ -27,7 +27,7 @@ pub struct BenchArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Time-series format(s) written to --out.
-    #[arg(long, value_enum, default_value = "both")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "both")]
     format: Format,
     /// Integration step, s (default: the profile's row interval, at most 0.1 ms and what the
     /// windings allow).
@@ -37,7 +37,7 @@ pub struct BenchArgs {
     #[arg(long, allow_negative_numbers = true)]
     sample: Option<f64>,
     /// The integrator.
-    #[arg(long, value_enum, default_value = "rk4")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "rk4")]
     solver: SolverArg,
     /// --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
     #[arg(long, allow_negative_numbers = true)]

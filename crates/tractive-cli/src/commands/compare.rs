@@ -31,7 +31,7 @@ pub struct CompareArgs {
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     sample: f64,
     /// Dynamic mode: the integrator.
-    #[arg(long, value_enum, default_value = "rk4")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "rk4")]
     solver: SolverArg,
     /// Dynamic mode, --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
     #[arg(long, allow_negative_numbers = true)]

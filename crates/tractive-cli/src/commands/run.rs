@@ -146,13 +146,13 @@ pub struct RunArgs {
     #[command(flatten)]
     case: CaseArgs,
     /// Quasi-static (backward) or dynamic (forward, causal).
-    #[arg(long, value_enum, default_value = "quasi-static")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "quasi-static")]
     mode: Mode,
     /// Folder for the time series and summary.json (created if missing; files written atomically).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Time-series format(s) written to --out.
-    #[arg(long, value_enum, default_value = "both")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "both")]
     format: Format,
     /// Time step, s: quasi-static — resample the cycle to it (refused if that changes the
     /// cycle's distance by more than 1 %, a warning above 0.1 %); dynamic — the integration step,
@@ -165,7 +165,7 @@ pub struct RunArgs {
     #[arg(long, allow_negative_numbers = true)]
     sample: Option<f64>,
     /// Dynamic mode: the integrator.
-    #[arg(long, value_enum, default_value = "rk4")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "rk4")]
     solver: SolverArg,
     /// Dynamic mode, --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
     #[arg(long, allow_negative_numbers = true)]

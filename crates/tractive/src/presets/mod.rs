@@ -41,7 +41,14 @@ pub const VEHICLES: &[VehiclePreset] = &[
     },
 ];
 
-/// The TOML text of a preset, if `name` is one.
+/// The preset called `name`, in any case (`MUEV` is `muev`), surrounding spaces ignored — as
+/// built-in cycle names are.
+pub fn vehicle(name: &str) -> Option<&'static VehiclePreset> {
+    let name = name.trim();
+    VEHICLES.iter().find(|p| p.name.eq_ignore_ascii_case(name))
+}
+
+/// The TOML text of a preset, if `name` is one ([`vehicle`]).
 pub fn vehicle_toml(name: &str) -> Option<&'static str> {
-    VEHICLES.iter().find(|p| p.name == name).map(|p| p.toml)
+    vehicle(name).map(|p| p.toml)
 }

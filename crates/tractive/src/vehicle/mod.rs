@@ -166,10 +166,10 @@ impl Vehicle {
         Self::from_toml_str(&text, &path.display().to_string(), path.parent())
     }
 
-    /// A preset by name, or else a file path.
+    /// A preset by name (in any case: `MUEV` is `muev`), or else a file path.
     pub fn load(name_or_path: &str) -> Result<Self, LoadError> {
-        match crate::presets::vehicle_toml(name_or_path) {
-            Some(text) => Self::from_toml_str(text, &format!("preset `{name_or_path}`"), None),
+        match crate::presets::vehicle(name_or_path) {
+            Some(p) => Self::from_toml_str(p.toml, &format!("preset `{}`", p.name), None),
             None if Path::new(name_or_path).exists() || name_or_path.contains(['/', '.']) => {
                 Self::from_path(Path::new(name_or_path))
             }
