@@ -183,8 +183,9 @@ impl Outputs {
         for s in specs {
             let err = |m: String| fail(s.flag, s.path, m);
             let mut target = absolute(s.path).map_err(|e| err(e.to_string()))?;
-            if target.exists() {
-                target = target.canonicalize().map_err(|e| err(e.to_string()))?;
+            // An existing target by its real path (a concurrent run may swap it away meanwhile).
+            if let Ok(real) = target.canonicalize() {
+                target = real;
             }
             if target.file_name().is_none() || cwd.starts_with(&target) {
                 return Err(err("is the current folder or above it; name a folder inside it".into()));
@@ -254,6 +255,8 @@ impl Outputs {
                 .collect();
             match foreign(&p.target, layout, &claimed) {
                 Ok(None) => {}
+                // Swapped away by a concurrent run meanwhile: nothing of anyone's to lose.
+                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
                 Ok(Some(name)) => {
                     return Err(fail(
                         p.flag,

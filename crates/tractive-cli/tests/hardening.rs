@@ -296,7 +296,8 @@ fn concurrent_runs_into_one_folder_never_mix() {
                 .spawn()
                 .unwrap()
         };
-        let (a, b) = (spawn("nedc", "csv"), spawn("udds", "both"));
+        // Different formats: written file by file, any order of the two would leave a mix.
+        let (a, b) = (spawn("udds", "csv"), spawn("nedc", "parquet"));
         let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
         assert!(a.status.success() || b.status.success(), "{trial}: {} {}", stderr(&a), stderr(&b));
         for o in [&a, &b] {
@@ -308,12 +309,14 @@ fn concurrent_runs_into_one_folder_never_mix() {
         }
         // Whichever run landed last, the folder is all its own.
         let summary = std::fs::read_to_string(d.join("res/summary.json")).unwrap();
-        let rows = std::fs::read_to_string(d.join("res/timeseries.csv")).unwrap().lines().count() - 1;
         let files = names(&d.join("res"));
-        if summary.contains("\"cycle\": \"nedc\"") {
-            assert_eq!((rows, files.len()), (1181, 2), "{trial}: {files:?}");
+        if summary.contains("\"cycle\": \"udds\"") {
+            assert_eq!(files, ["summary.json", "timeseries.csv"], "{trial}");
+            let rows = std::fs::read_to_string(d.join("res/timeseries.csv")).unwrap().lines().count() - 1;
+            assert_eq!(rows, 1370, "{trial}");
         } else {
-            assert_eq!((rows, files.len()), (1370, 3), "{trial}: {files:?}");
+            assert!(summary.contains("\"cycle\": \"nedc\""), "{summary}");
+            assert_eq!(files, ["summary.json", "timeseries.parquet"], "{trial}");
         }
         assert_eq!(names(d), ["res"], "{trial}: nothing left beside it");
     }
