@@ -2,7 +2,8 @@
 //!
 //! Exit codes: 0 success, 2 bad input (a file, a key, an option), 1 anything else (an output file
 //! that cannot be written, stdout on a full disk), 141 stdout closed by its reader (`| head`;
-//! quiet, as a shell reports a writer stopped by SIGPIPE).
+//! quiet, as a shell reports a writer stopped by SIGPIPE), 130 and 143 stopped by SIGINT and
+//! SIGTERM (outputs as they were, or whole).
 
 mod commands;
 mod flags;
@@ -83,6 +84,9 @@ fn main() -> ExitCode {
             };
         }
     };
+    if let Err(e) = outputs::clean_up_on_signals() {
+        print::note(&format!("warning: no clean-up on SIGINT/SIGTERM: {e}"));
+    }
     let result = match cli.command {
         Command::Run(a) => commands::run::run(a),
         Command::Compare(a) => commands::compare::run(a),

@@ -17,12 +17,15 @@
 //!   the whole folder is replaced, an existing folder may hold only what tractive writes there
 //!   (its [`Layout`], and leftover temporary files); anything else is refused before the run
 //!   rather than deleted.
-//! - **Removed on error.** Until [`Outputs::commit`] nothing outside the staging is touched;
-//!   dropping [`Outputs`] uncommitted removes the staging and any parent folders it created.
+//! - **Removed on error or signal.** Until [`Outputs::commit`] nothing outside the staging is
+//!   touched; dropping [`Outputs`] uncommitted removes the staging and any parent folders it
+//!   created. SIGINT or SIGTERM ([`clean_up_on_signals`]) does the same and exits 130 or 143; a
+//!   signal during the commit waits for it, so the outputs are then whole.
 
 use std::ffi::OsStr;
 use std::io;
 use std::path::{Component, Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use crate::CliError;
 
@@ -105,6 +108,72 @@ pub struct Outputs {
     /// Parent folders created for the targets, removed on drop (if still empty) unless committed.
     parents: Vec<PathBuf>,
     committed: bool,
+}
+
+/// The staging of every [`Outputs`] of the process, for the signal handler; the commit holds it.
+static IN_FLIGHT: Mutex<InFlight> =
+    Mutex::new(InFlight { staged: Vec::new(), parents: Vec::new(), committed: false });
+
+struct InFlight {
+    staged: Vec<PathBuf>,
+    parents: Vec<PathBuf>,
+    committed: bool,
+}
+
+fn in_flight() -> MutexGuard<'static, InFlight> {
+    IN_FLIGHT.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Removes a staged folder, or a staged file and the temporary file it is written through.
+fn remove_staged(c: &Path) {
+    // Clean-up after an error or a signal: a failure here has nowhere to go.
+    if c.is_dir() {
+        // The main thread may still be writing into it: try again if something new appeared.
+        for _ in 0..3 {
+            if std::fs::remove_dir_all(c).is_ok() || !c.exists() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+    } else {
+        let _ = std::fs::remove_file(c);
+        if let Some(name) = c.file_name() {
+            let _ = std::fs::remove_file(c.with_file_name(format!(
+                ".{}.{}.tmp",
+                name.to_string_lossy(),
+                std::process::id()
+            )));
+        }
+    }
+}
+
+/// On SIGINT or SIGTERM, at any moment: removes every output's staging, says where the run
+/// stopped, and exits 130 or 143 (128 + the signal, as a shell reports it).
+pub fn clean_up_on_signals() -> io::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            let g = in_flight();
+            for c in &g.staged {
+                remove_staged(c);
+            }
+            for p in g.parents.iter().rev() {
+                let _ = std::fs::remove_dir(p);
+            }
+            let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
+            let when = if g.committed {
+                "after writing the outputs"
+            } else if g.staged.is_empty() {
+                "before writing any output"
+            } else {
+                "while writing the outputs: none written, any earlier ones as they were"
+            };
+            crate::print::note(&format!("stopped by {name} {when}"));
+            std::process::exit(128 + sig);
+        }
+    });
+    Ok(())
 }
 
 /// A planned output, by its position in the specs given to [`Outputs::check`].
@@ -286,9 +355,12 @@ impl Outputs {
             Err(staged) => {
                 if !self.created.contains(&staged) {
                     self.create_parents(target.parent().unwrap_or(Path::new("/"))).map_err(err)?;
+                    // Created and registered at once: a signal sees it, or it is not there yet.
+                    let mut g = in_flight();
                     if folder {
                         std::fs::create_dir(&staged).map_err(err)?;
                     }
+                    g.staged.push(staged.clone());
                     self.created.push(staged.clone());
                 }
                 Ok(staged)
@@ -310,7 +382,9 @@ impl Outputs {
             d = d.parent().unwrap_or(Path::new("/"));
         }
         for m in missing.into_iter().rev() {
+            let mut g = in_flight();
             std::fs::create_dir(&m)?;
+            g.parents.push(m.clone());
             self.parents.push(m);
         }
         Ok(())
@@ -318,6 +392,8 @@ impl Outputs {
 
     /// Renames every staged output into place (see the module header).
     pub fn commit(mut self) -> Result<(), CliError> {
+        // Held to the end: a signal meanwhile waits for the outputs to be whole.
+        let mut g = in_flight();
         let planned = std::mem::take(&mut self.planned);
         for p in &planned {
             let Place::Top { staged } = &p.place else { continue };
@@ -328,6 +404,7 @@ impl Outputs {
             if !p.folder {
                 std::fs::rename(staged, &p.target).map_err(err)?;
                 self.created.retain(|c| c != staged);
+                g.staged.retain(|c| c != staged);
                 continue;
             }
             let old = sibling(&p.target, "old");
@@ -355,6 +432,7 @@ impl Outputs {
                 return Err(err(e));
             }
             self.created.retain(|c| c != staged);
+            g.staged.retain(|c| c != staged);
             if moved && let Err(e) = std::fs::remove_dir_all(&old) {
                 crate::print::note(&format!(
                     "warning: cannot remove the earlier run's folder {}: {e}",
@@ -363,6 +441,8 @@ impl Outputs {
             }
         }
         self.committed = true;
+        g.committed = true;
+        g.parents.retain(|p| !self.parents.contains(p));
         Ok(())
     }
 }
@@ -372,13 +452,16 @@ impl Drop for Outputs {
         if self.committed {
             return;
         }
-        // Clean-up after an error that is already being reported: a failure here has nowhere to go.
+        let mut g = in_flight();
         for c in &self.created {
-            let _ = if c.is_dir() { std::fs::remove_dir_all(c) } else { std::fs::remove_file(c) };
+            remove_staged(c);
         }
         for p in self.parents.iter().rev() {
+            // Only if still empty; nowhere to report a failure of this clean-up.
             let _ = std::fs::remove_dir(p);
         }
+        g.staged.retain(|c| !self.created.contains(c));
+        g.parents.retain(|p| !self.parents.contains(p));
     }
 }
 

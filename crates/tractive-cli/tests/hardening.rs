@@ -406,3 +406,50 @@ fn toml_type_errors_name_the_key_and_the_kinds_in_words() {
         "body.curb_mass_kg: is a number, so the dotted key body.curb_mass_kg.x cannot add a key to it"
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn sigint_and_sigterm_leave_the_folder_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // An earlier run's folder, which an interrupted run must leave as it was.
+    let o = tractive_in(d, &["run", "--no-range", "--out", "res"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let earlier = std::fs::read_to_string(d.join("res/summary.json")).unwrap();
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        for writing in [false, true] {
+            // UDDS × 100: seconds of simulation, then seconds of writing 137 000 rows.
+            let child = bin()
+                .current_dir(d)
+                .args(["run", "--no-range", "--cycle", "udds", "--repeat", "100", "--out", "res"])
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let started = std::time::Instant::now();
+            if writing {
+                // Until the staging folder appears beside `res`.
+                while !names(d).iter().any(|n| n.starts_with(".res.tractive-")) {
+                    assert!(started.elapsed().as_secs() < 120, "no staging folder appeared");
+                    std::thread::sleep(std::time::Duration::from_millis(5));
+                }
+            } else {
+                std::thread::sleep(std::time::Duration::from_millis(300));
+            }
+            let pid = child.id().to_string();
+            assert!(Command::new("kill").args([&format!("-{signal}"), &pid]).status().unwrap().success());
+            let o = child.wait_with_output().unwrap();
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(code), "SIG{signal}, writing {writing}: {e}");
+            let when = if writing {
+                "while writing the outputs: none written, any earlier ones as they were"
+            } else {
+                "before writing any output"
+            };
+            assert!(e.ends_with(&format!("stopped by SIG{signal} {when}\n")), "{e}");
+            assert_eq!(names(d), ["res"], "SIG{signal}, writing {writing}: no staging left");
+            assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
+            assert_eq!(std::fs::read_to_string(d.join("res/summary.json")).unwrap(), earlier);
+        }
+    }
+}
