@@ -1,18 +1,45 @@
 //! `tractive` — the command-line front end of the tractive EV powertrain simulator.
 //!
 //! Exit codes: 0 success, 2 bad input (a file, a key, an option), 1 anything else (an output file
-//! that cannot be written).
+//! that cannot be written, stdout on a full disk), 141 stdout closed by its reader (`| head`;
+//! quiet, as a shell reports a writer stopped by SIGPIPE), 130 and 143 stopped by SIGINT and
+//! SIGTERM (outputs as they were, or whole).
 
 mod commands;
+mod flags;
+mod outputs;
+mod print;
 mod table;
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-/// Electric-vehicle powertrain simulation.
+/// What `tractive --help` says after the commands.
+const EXAMPLES: &str = "\
+Examples:
+  tractive run                                     the BMW i3 over the NEDC: energy, losses, range
+  tractive run --vehicle muev --cycle udds --mode dynamic --out res/
+                                                   a driver follows the trace; time series in res/
+  tractive compare --vehicle golf-cart --report r.html
+                                                   both modes side by side, as an HTML report
+  tractive vehicles show bmw-i3 > car.toml         a preset as a file to edit, then --vehicle car.toml
+
+Vehicle and cycle names are case-insensitive. Exit codes: 0 success, 2 bad input, 1 an output
+that cannot be written, 141 stdout closed by its reader.";
+
+/// Simulates an electric vehicle's powertrain — battery, converter, motor, driveline, wheels —
+/// over a drive cycle: quasi-statically (the cycle prescribes the speed; energy, losses, range)
+/// or dynamically (a driver model follows the cycle; currents and limits in time). Also runs a
+/// machine alone on a test bench.
 #[derive(Parser)]
-#[command(name = "tractive", version, about, long_about = None)]
+#[command(
+    name = "tractive",
+    version,
+    about = "Simulates an electric vehicle's powertrain over a drive cycle: energy use, losses by \
+             component, range; quasi-static or dynamic.",
+    after_help = EXAMPLES
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -43,10 +70,27 @@ pub enum CliError {
     Input(String),
     /// Anything else: exit code 1.
     Other(String),
+    /// Stdout's reader has gone (`| head`): no message, exit code 141.
+    BrokenPipe,
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // `--help` and `--version` on stdout (exit 0), usage errors on stderr (exit 2), printed
+        // without a panic.
+        Err(e) => {
+            let code = ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+            return match e.print() {
+                Err(io) if !e.use_stderr() => exit(print::stdout_error(io)),
+                // A usage error whose stderr cannot be written still exits as a usage error.
+                _ => code,
+            };
+        }
+    };
+    if let Err(e) = outputs::clean_up_on_signals() {
+        print::note(&format!("warning: no clean-up on SIGINT/SIGTERM: {e}"));
+    }
     let result = match cli.command {
         Command::Run(a) => commands::run::run(a),
         Command::Compare(a) => commands::compare::run(a),
@@ -56,15 +100,23 @@ fn main() -> ExitCode {
         Command::Rig(a) => commands::rig::run(a),
         Command::Rigs(a) => commands::rigs::run(a),
     };
-    match result {
+    match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(CliError::Input(m)) => {
-            eprintln!("error: {m}");
+        Err(e) => exit(e),
+    }
+}
+
+/// Reports an error on stderr and gives its exit code.
+fn exit(e: CliError) -> ExitCode {
+    match e {
+        CliError::Input(m) => {
+            print::note(&format!("error: {m}"));
             ExitCode::from(2)
         }
-        Err(CliError::Other(m)) => {
-            eprintln!("error: {m}");
+        CliError::Other(m) => {
+            print::note(&format!("error: {m}"));
             ExitCode::from(1)
         }
+        CliError::BrokenPipe => ExitCode::from(141),
     }
 }

@@ -8,7 +8,9 @@ use tractive::output;
 
 use super::run::{Format, SolverArg, input};
 use crate::CliError;
+use crate::outputs::{Outputs, RUN_FOLDER, Spec};
 use crate::table::render;
+use crate::{out, outln};
 
 /// Arguments of `tractive bench`.
 #[derive(Args)]
@@ -25,7 +27,7 @@ pub struct BenchArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Time-series format(s) written to --out.
-    #[arg(long, value_enum, default_value = "both")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "both")]
     format: Format,
     /// Integration step, s (default: the profile's row interval, at most 0.1 ms and what the
     /// windings allow).
@@ -35,11 +37,11 @@ pub struct BenchArgs {
     #[arg(long, allow_negative_numbers = true)]
     sample: Option<f64>,
     /// The integrator.
-    #[arg(long, value_enum, default_value = "rk4")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "rk4")]
     solver: SolverArg,
-    /// Relative tolerance of the adaptive solvers.
-    #[arg(long, default_value_t = 1e-6)]
-    rtol: f64,
+    /// --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
     /// Print summary.json to stdout instead of the table.
     #[arg(long)]
     json: bool,
@@ -50,20 +52,17 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     // Everything is read and checked before anything runs or is written.
     let bench = Bench::from_path(&a.machine).map_err(input)?;
     let profile = Profile::from_path(&a.input).map_err(input)?;
-    if let Some(out) = &a.out
-        && out.exists()
-        && !out.is_dir()
-    {
-        return Err(CliError::Input(format!("--out {}: exists and is not a folder", out.display())));
-    }
-    let opts = BenchOptions { step_s: a.step, sample_s: a.sample, solver: a.solver.solver(a.rtol) };
+    let specs: Vec<Spec> = a.out.iter().map(|d| Spec::folder("--out", d, &RUN_FOLDER)).collect();
+    let mut outs = Outputs::check(&specs)?;
+    let opts = BenchOptions { step_s: a.step, sample_s: a.sample, solver: a.solver.solver(a.rtol)? };
     let r = run_bench(&bench, &profile, &opts).map_err(input)?;
     let json = serde_json::to_string_pretty(&r.summary).map_err(|e| CliError::Other(e.to_string()))?;
-    if let Some(dir) = &a.out {
-        write(dir, a.format, &r, &json)?;
+    if a.out.is_some() {
+        write(&outs.path(0)?, a.format, &r, &json)?;
     }
+    outs.commit()?;
     if a.json {
-        println!("{json}");
+        outln!("{json}")?;
     } else {
         let s = &r.summary;
         let f = |x: f64, d: usize| format!("{x:.d$}");
@@ -85,66 +84,38 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             format!("{:.2e}", s.audit_residual_fraction),
             "".into(),
         ]);
-        println!("{} on the bench, {}", s.bench, s.profile);
-        print!("{}", render(&["quantity", "value", "unit"], &rows));
+        outln!("{} on the bench, {}", s.bench, s.profile)?;
+        out!("{}", render(&["quantity", "value", "unit"], &rows))?;
         if let Some(dir) = &a.out {
-            println!("\nwrote {}", dir.display());
+            outln!("\nwrote {}", dir.display())?;
         }
     }
     Ok(())
 }
 
-/// Writes the run folder: into a fresh folder beside `dir` renamed into place when `dir` does not
-/// exist yet (the folder appears whole or not at all), else file by file, each atomically.
+/// Writes the run folder's files into `dir` (its staging, [`Outputs`]).
 fn write(dir: &Path, format: Format, r: &tractive::bench::BenchRun, json: &str) -> Result<(), CliError> {
     let other = |e: output::WriteError| CliError::Other(e.to_string());
-    let io = |p: &Path, e: std::io::Error| CliError::Other(format!("{}: {e}", p.display()));
-    let fresh = !dir.exists();
-    let target = if fresh {
-        let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(parent).map_err(|e| io(parent, e))?;
-        let name = dir.file_name().map_or("out".into(), |n| n.to_string_lossy().into_owned());
-        let staging = parent.join(format!(".{name}.{}.tmp", std::process::id()));
-        std::fs::create_dir_all(&staging).map_err(|e| io(&staging, e))?;
-        staging
-    } else {
-        dir.to_path_buf()
-    };
-    let result = (|| {
-        if format != Format::Parquet {
-            let cols: Vec<(&str, &[f64])> =
-                r.names.iter().zip(&r.columns).map(|(n, c)| (n.as_str(), c.as_slice())).collect();
-            let path = target.join("timeseries.csv");
-            output::write_atomically(&path, |w| output::csv::write_columns_csv(&cols, w)).map_err(other)?;
-        }
-        if format != Format::Csv {
-            let cols: Vec<(&str, &str, &str, &[f64])> = r
-                .names
-                .iter()
-                .zip(&r.units)
-                .zip(&r.columns)
-                .map(|((n, u), c)| (n.as_str(), *u, "", c.as_slice()))
-                .collect();
-            output::parquet::write_columns_parquet_file(
-                &cols,
-                Some(json),
-                &target.join("timeseries.parquet"),
-            )
-            .map_err(other)?;
-        }
-        output::write_atomically(&target.join("summary.json"), |w| {
-            use std::io::Write;
-            writeln!(w, "{json}").map_err(|e| e.to_string())
-        })
-        .map_err(other)
-    })();
-    match (result, fresh) {
-        (Ok(()), true) => std::fs::rename(&target, dir).map_err(|e| io(dir, e)),
-        (Ok(()), false) => Ok(()),
-        (Err(e), true) => {
-            let _ = std::fs::remove_dir_all(&target);
-            Err(e)
-        }
-        (Err(e), false) => Err(e),
+    if format != Format::Parquet {
+        let cols: Vec<(&str, &[f64])> =
+            r.names.iter().zip(&r.columns).map(|(n, c)| (n.as_str(), c.as_slice())).collect();
+        let path = dir.join("timeseries.csv");
+        output::write_atomically(&path, |w| output::csv::write_columns_csv(&cols, w)).map_err(other)?;
     }
+    if format != Format::Csv {
+        let cols: Vec<(&str, &str, &str, &[f64])> = r
+            .names
+            .iter()
+            .zip(&r.units)
+            .zip(&r.columns)
+            .map(|((n, u), c)| (n.as_str(), *u, "", c.as_slice()))
+            .collect();
+        output::parquet::write_columns_parquet_file(&cols, Some(json), &dir.join("timeseries.parquet"))
+            .map_err(other)?;
+    }
+    output::write_atomically(&dir.join("summary.json"), |w| {
+        use std::io::Write;
+        writeln!(w, "{json}").map_err(|e| e.to_string())
+    })
+    .map_err(other)
 }

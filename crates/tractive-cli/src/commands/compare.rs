@@ -11,8 +11,10 @@ use tractive_report::plot::tick_label;
 
 use super::report_args::{CompareRuns, ReportArgs};
 use super::run::{CaseArgs, Format, SolverArg, input, run_dynamic, run_quasi_static, write_outputs};
-use crate::CliError;
+use crate::outputs::{COMPARE_FOLDER, Outputs, Spec};
 use crate::table::render;
+use crate::{CliError, flags};
+use crate::{out, outln};
 
 /// The default dynamic step of `compare`, s (shortened to what the drive's windings allow).
 pub const DEFAULT_DYNAMIC_DT_S: f64 = 0.01;
@@ -22,18 +24,18 @@ pub const DEFAULT_DYNAMIC_DT_S: f64 = 0.01;
 pub struct CompareArgs {
     #[command(flatten)]
     case: CaseArgs,
-    /// Dynamic integration step, s (shortened to what the drive's windings allow).
-    #[arg(long, default_value_t = DEFAULT_DYNAMIC_DT_S)]
+    /// Dynamic integration step, s, 1e-7 to 1 (shortened to what the drive's windings allow).
+    #[arg(long, default_value_t = DEFAULT_DYNAMIC_DT_S, allow_negative_numbers = true)]
     dt: f64,
-    /// Dynamic recording interval, s.
-    #[arg(long, default_value_t = 1.0)]
+    /// Dynamic recording interval, s, 0 to 3600 (0: every step).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     sample: f64,
     /// Dynamic mode: the integrator.
-    #[arg(long, value_enum, default_value = "rk4")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "rk4")]
     solver: SolverArg,
-    /// Dynamic mode: relative tolerance of the adaptive solvers.
-    #[arg(long, default_value_t = 1e-6)]
-    rtol: f64,
+    /// Dynamic mode, --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
     /// Folder for both runs' time series and summaries (`quasi_static/`, `dynamic/`, `compare.json`).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -59,30 +61,31 @@ pub struct Comparison {
     pub speed_rms_error_mps: f64,
 }
 
-/// The step the dynamic run takes: `dt`, shortened to what the drive's windings allow (0: that
-/// step), as [`run_dynamic`] does, so the table and the report state the step actually used.
+/// The step the dynamic run takes: `dt` (checked), shortened to what the drive's windings allow,
+/// as [`run_dynamic`] does, so the table and the report state the step actually used.
 fn dynamic_step(vehicle: &Vehicle, soc0: Option<f64>, dt: f64) -> Result<f64, CliError> {
     let parts = vehicle.dynamic_parts().map_err(input)?;
     let sim = Dynamic::new(vehicle.clone(), parts, soc0).map_err(input)?;
-    Ok(tractive::sim::dynamic_step_s(&sim, (dt > 0.0).then_some(dt)))
+    Ok(tractive::sim::dynamic_step_s(&sim, Some(dt)))
 }
 
 /// Runs the command.
 pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let (vehicle, cycle) = a.case.load()?;
-    a.report.check()?;
+    flags::dynamic(Some(a.dt), Some(a.sample))?;
+    let solver = a.solver.solver(a.rtol)?;
+    let mut specs = Vec::new();
+    let out_slot = a.out.as_deref().map(|d| {
+        specs.push(Spec::folder("--out", d, &COMPARE_FOLDER));
+        specs.len() - 1
+    });
+    let report_slots = a.report.plan(&mut specs);
+    let mut outs = Outputs::check(&specs)?;
     let dt = dynamic_step(&vehicle, a.case.soc0, a.dt)?;
     let record = a.out.is_some() || a.report.wants_series();
     let (qs, qs_series) = run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, false, record)?;
-    let (dy, dy_series) = run_dynamic(
-        vehicle.clone(),
-        &cycle,
-        a.case.soc0,
-        Some(dt),
-        a.sample,
-        a.solver.solver(a.rtol),
-        record,
-    )?;
+    let (dy, dy_series) =
+        run_dynamic(vehicle.clone(), &cycle, a.case.soc0, Some(dt), a.sample, solver, record)?;
     let diff = Differences::between(&qs, &dy);
     let c = Comparison {
         soc_final_difference: diff.soc_final_difference,
@@ -92,7 +95,8 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
         dynamic: dy,
     };
     let json = serde_json::to_string_pretty(&c).map_err(|e| CliError::Other(e.to_string()))?;
-    if let (Some(dir), Some(q), Some(d)) = (&a.out, &qs_series, &dy_series) {
+    if let (Some(slot), Some(q), Some(d)) = (out_slot, &qs_series, &dy_series) {
+        let dir = outs.path(slot)?;
         let js = |s: &Summary| serde_json::to_string_pretty(s).map_err(|e| CliError::Other(e.to_string()));
         write_outputs(&dir.join("quasi_static"), Format::Both, q, &js(&c.quasi_static)?)?;
         write_outputs(&dir.join("dynamic"), Format::Both, d, &js(&c.dynamic)?)?;
@@ -110,16 +114,17 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
         dt_s: dt,
         sample_s: a.sample,
     };
-    let notes = a.report.emit_compare(&runs, &vehicle, &cycle)?;
+    let notes = a.report.emit_compare(&runs, &vehicle, &cycle, &mut outs, &report_slots)?;
+    outs.commit()?;
     if a.json {
-        println!("{json}");
+        outln!("{json}")?;
         for n in &notes {
-            eprintln!("{n}");
+            crate::print::note(n);
         }
         return Ok(());
     }
     let (q, d) = (&c.quasi_static, &c.dynamic);
-    println!("{} on {}: quasi-static vs dynamic (dt {} s)", q.vehicle, q.cycle, tick_label(&dt));
+    outln!("{} on {}: quasi-static vs dynamic (dt {} s)", q.vehicle, q.cycle, tick_label(&dt))?;
     let row = |name: &str, x: f64, y: f64, unit: &str, dec: usize| {
         vec![
             name.to_owned(),
@@ -142,20 +147,20 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     for (k, v) in &q.losses_kwh {
         rows.push(row(&format!("loss: {}", k.replace('_', " ")), *v, d.losses_kwh[k], "kWh", 4));
     }
-    print!("{}", render(&["quantity", "quasi-static", "dynamic", "difference", "unit"], &rows));
-    println!(
+    out!("{}", render(&["quantity", "quasi-static", "dynamic", "difference", "unit"], &rows))?;
+    outln!(
         "SOC difference {:+.4} ({:+.2} % of SOC), Wh/km difference {:+.2} %, speed RMS error {:.3} m/s, pedal reversals {:.2}/min",
         c.soc_final_difference,
         100.0 * c.soc_final_difference,
         100.0 * c.wh_per_km_difference_fraction,
         c.speed_rms_error_mps,
         d.pedal_reversals_per_min.unwrap_or(0.0)
-    );
+    )?;
     if let Some(dir) = &a.out {
-        println!("\nwrote {}", dir.display());
+        outln!("\nwrote {}", dir.display())?;
     }
     for n in &notes {
-        println!("{n}");
+        outln!("{n}")?;
     }
     Ok(())
 }

@@ -1,0 +1,455 @@
+//! The edges a new user finds (issue 15): stdout on a full disk or a closed pipe, flags out of
+//! range, output paths that cannot be written, names in any case, messages in the file's words.
+//! Each test failed before its fix.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tractive"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn path(p: &Path) -> String {
+    p.to_string_lossy().into_owned()
+}
+
+fn examples() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+/// Commands that print to stdout, one of each kind.
+fn printing_commands() -> Vec<Vec<String>> {
+    let bench = examples().join("bench");
+    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    vec![
+        s(&["run", "--json", "--no-range"]),
+        s(&["run", "--no-range"]),
+        s(&["vehicles", "show", "bmw-i3"]),
+        s(&["vehicles"]),
+        s(&["cycles"]),
+        s(&["cycles", "show", "udds"]),
+        s(&["--help"]),
+        vec![
+            "bench".into(),
+            "--machine".into(),
+            path(&bench.join("pm-dc-rig-motor.toml")),
+            "--input".into(),
+            path(&bench.join("voltage-step.csv")),
+            "--step".into(),
+            "1e-3".into(),
+        ],
+    ]
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn stdout_on_a_full_disk_is_an_error_not_a_panic() {
+    for args in printing_commands() {
+        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let o = bin().args(&args).stdout(Stdio::from(full)).output().unwrap();
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+        assert!(!e.contains("panicked"), "{args:?}: {e}");
+        assert_eq!(
+            e.trim_end(),
+            "error: cannot write to stdout: No space left on device (os error 28)",
+            "{args:?}"
+        );
+    }
+}
+
+#[test]
+fn stdout_closed_by_its_reader_is_a_quiet_exit_141() {
+    for args in printing_commands() {
+        // The reader is gone before the child starts: its first write fails with EPIPE.
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = bin().args(&args).stdout(Stdio::from(writer)).stderr(Stdio::piped()).output().unwrap();
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(141), "{args:?}: {e}");
+        assert_eq!(e, "", "{args:?}: nothing on stderr");
+    }
+}
+
+/// Runs `args` with `--out` into a fresh folder; checks exit 2, one clean `error:` line and
+/// nothing written; returns the message.
+fn refused(args: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = bin().args(args).args(["--out", &path(&out)]).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+    assert!(e.starts_with("error: ") && e.lines().count() == 1, "{args:?}: {e}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "{args:?}: nothing written");
+    e.trim_end().trim_start_matches("error: ").to_owned()
+}
+
+#[test]
+fn dynamic_steps_and_tolerances_out_of_range_are_refused_in_run_and_compare() {
+    for cmd in [&["run", "--mode", "dynamic"][..], &["compare"]] {
+        let with = |extra: &[&str]| refused(&[cmd, extra].concat());
+        let dt_range = "`--dt` = {} is out of range; allowed: [1e-7, 1]";
+        assert_eq!(with(&["--dt", "0"]), dt_range.replace("{}", "0"), "{cmd:?}");
+        assert_eq!(with(&["--dt=-1"]), dt_range.replace("{}", "-1"), "{cmd:?}");
+        assert_eq!(
+            with(&["--dt", "-1"]),
+            dt_range.replace("{}", "-1"),
+            "{cmd:?}: a negative value, not a clap error"
+        );
+        assert_eq!(with(&["--dt", "NaN"]), "`--dt` is not a finite number", "{cmd:?}");
+        assert_eq!(with(&["--dt", "1e6"]), dt_range.replace("{}", "1000000"), "{cmd:?}");
+        assert_eq!(with(&["--sample", "-1"]), "`--sample` = -1 is out of range; allowed: [0, 3600]");
+        assert_eq!(with(&["--sample", "inf"]), "`--sample` is not a finite number");
+        let e = with(&["--rtol", "NaN"]);
+        assert!(e.contains("`--rtol` applies to --solver dopri5 and rodas4 only"), "{cmd:?}: {e}");
+        assert_eq!(with(&["--solver", "dopri5", "--rtol", "NaN"]), "`--rtol` is not a finite number");
+        assert_eq!(
+            with(&["--solver", "rodas4", "--rtol", "0.5"]),
+            "`--rtol` = 0.5 is out of range; allowed: [1e-12, 0.01]"
+        );
+    }
+}
+
+#[test]
+fn a_quasi_static_step_that_changes_the_distance_is_refused_or_warned() {
+    // NEDC is 11.013 km; at 1e6 s it is two points (0 km), at 500 s four (6.611 km).
+    let e = refused(&["run", "--dt", "1e6"]);
+    assert!(
+        e.starts_with("--dt 1000000 resamples nedc to 2 points") && e.contains("to 0.000 km (-100.00 %)"),
+        "{e}"
+    );
+    assert!(e.contains("allowed: a step that keeps the distance within 1 %"), "{e}");
+    let e = refused(&["run", "--dt", "500"]);
+    assert!(e.contains("from 11.013 km to 6.611 km (-39.97 %)"), "{e}");
+    for (dt, why) in [("0", "> 0"), ("-1", "> 0")] {
+        assert_eq!(refused(&["run", "--dt", dt]), format!("`--dt` = {dt} is out of range; allowed: {why}"));
+    }
+    assert_eq!(
+        refused(&["run", "--dt", "1e-9"]),
+        "`--dt` = 1e-9 is out of range; allowed: duration/--dt < 10000000 samples"
+    );
+    // 5 s changes NEDC's distance by +0.14 %: a warning, and the run goes on.
+    let o = bin().args(["run", "--no-range", "--dt", "5"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("warning: --dt 5 resamples nedc to 237 points"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(+0.14 %)"), "{}", stderr(&o));
+    // 0.5 s keeps it exactly: no word.
+    let o = bin().args(["run", "--no-range", "--dt", "0.5"]).output().unwrap();
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
+    // The dynamic mode's flags do not apply.
+    assert_eq!(refused(&["run", "--rtol", "1e-6"]), "--rtol applies to --mode dynamic only");
+}
+
+#[test]
+fn errors_name_the_flag_typed_not_the_library_argument() {
+    assert_eq!(refused(&["run", "--scale", "0"]), "`--scale` = 0 is out of range; allowed: (0, 100]");
+    assert_eq!(refused(&["run", "--scale", "-2"]), "`--scale` = -2 is out of range; allowed: (0, 100]");
+    assert_eq!(refused(&["run", "--scale", "1e300"]), "`--scale` = 1e300 is out of range; allowed: (0, 100]");
+    assert_eq!(refused(&["run", "--repeat", "0"]), "`--repeat` = 0 is out of range; allowed: >= 1");
+    assert_eq!(
+        refused(&["run", "--repeat", "99999999"]),
+        "`--repeat` = 99999999 is out of range; allowed: --repeat·len <= 10000000 samples (len = 1181)"
+    );
+    assert_eq!(
+        refused(&["run", "--soc0", "2"]),
+        "`--soc0` = 2 is out of range; allowed: [0.08, 0.95] (the vehicle's battery.soc_min to battery.soc_max)"
+    );
+    assert!(refused(&["compare", "--soc0", "-1"]).starts_with("`--soc0` = -1 is out of range"));
+}
+
+#[test]
+fn bench_flags_follow_the_same_rules() {
+    let bench = examples().join("bench");
+    let (m, i) = (path(&bench.join("pm-dc-rig-motor.toml")), path(&bench.join("voltage-step.csv")));
+    let with = |extra: &[&str]| refused(&[&["bench", "--machine", &m, "--input", &i][..], extra].concat());
+    assert!(with(&["--rtol", "NaN"]).contains("`--rtol` applies to --solver dopri5 and rodas4 only"));
+    assert_eq!(with(&["--solver", "dopri5", "--rtol", "NaN"]), "`--rtol` is not a finite number");
+    assert_eq!(with(&["--step", "-1"]), "`--step` = -1 is out of range; allowed: [1e-8, 1]");
+}
+
+/// The names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Runs `args` in `dir`.
+fn tractive_in(dir: &Path, args: &[&str]) -> Output {
+    bin().current_dir(dir).args(args).output().unwrap()
+}
+
+#[test]
+fn output_paths_are_checked_before_the_run_and_nothing_is_left() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("afile"), "x").unwrap();
+    std::fs::create_dir(d.join("folder")).unwrap();
+    // A long dynamic run (minutes in a debug build): each refusal comes before it starts.
+    let long = ["run", "--mode", "dynamic", "--cycle", "wltc3b", "--repeat", "10"];
+    for (extra, message) in [
+        (&["--out", "afile"][..], "--out afile: is a file, not a folder"),
+        (&["--out", "afile/sub"], "--out afile/sub: {d}/afile is a file, not a folder"),
+        (&["--plot", "afile"], "--plot afile: is a file, not a folder"),
+        (&["--report", "folder"], "--report folder: is a folder; give a file name, e.g. folder/report.html"),
+        (
+            &["--out", "res", "--plot", "/proc/x/p"],
+            "--plot /proc/x/p: cannot create a folder in /proc: No such file or directory (os error 2)",
+        ),
+        (&["--out", "res", "--plot", "res"], "--plot res: is also given to --out"),
+        (&["--out", "."], "--out .: is the current folder or above it; name a folder inside it"),
+    ] {
+        let started = std::time::Instant::now();
+        let o = tractive_in(d, &[&long[..], extra].concat());
+        assert!(started.elapsed().as_secs() < 10, "{extra:?}: refused only after the run");
+        assert_eq!(o.status.code(), Some(1), "{extra:?}: {}", stderr(&o));
+        let root = d.canonicalize().unwrap();
+        assert_eq!(
+            stderr(&o).trim_end(),
+            format!("error: {}", message.replace("{d}", &path(&root))),
+            "{extra:?}"
+        );
+        assert_eq!(names(d), ["afile", "folder"], "{extra:?}: nothing written, no staging left");
+        assert!(names(&d.join("folder")).is_empty());
+    }
+    // bench checks its --out the same way.
+    let bench = examples().join("bench");
+    let (m, i) = (path(&bench.join("pm-dc-rig-motor.toml")), path(&bench.join("voltage-step.csv")));
+    let o = tractive_in(d, &["bench", "--machine", &m, "--input", &i, "--out", "afile"]);
+    assert_eq!(stderr(&o).trim_end(), "error: --out afile: is a file, not a folder");
+}
+
+#[test]
+fn a_rerun_replaces_the_run_folder_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str]| {
+        let o = tractive_in(d, &[&["run", "--no-range", "--out", "res"][..], extra].concat());
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+    };
+    run(&[]);
+    assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
+    // Parquet only: the CSV of the first run does not stay beside it.
+    run(&["--format", "parquet", "--cycle", "udds"]);
+    assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.parquet"]);
+    let summary = std::fs::read_to_string(d.join("res/summary.json")).unwrap();
+    assert!(summary.contains("\"cycle\": \"udds\""), "{summary}");
+    // With a report and plots inside it, and again without the plots: they go with the folder.
+    run(&["--report", "res/r.html", "--plot", "res/plots"]);
+    assert_eq!(
+        names(&d.join("res")),
+        ["plots", "r.html", "summary.json", "timeseries.csv", "timeseries.parquet"]
+    );
+    run(&["--report", "res/r.html", "--format", "csv"]);
+    assert_eq!(names(&d.join("res")), ["r.html", "summary.json", "timeseries.csv"]);
+    assert_eq!(names(d), ["res"], "no staging or earlier folder left beside it");
+    // A file tractive does not write is not deleted: the run is refused before it starts.
+    std::fs::write(d.join("res/notes.txt"), "mine").unwrap();
+    let o = tractive_in(d, &["run", "--out", "res", "--report", "res/r.html"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--out res: holds `notes.txt`, which tractive does not write there"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(names(&d.join("res")), ["notes.txt", "r.html", "summary.json", "timeseries.csv"]);
+    // compare's folder too.
+    let short = path(&short_cycle(d));
+    for _ in 0..2 {
+        let o = tractive_in(d, &["compare", "--cycle", &short, "--out", "cmp"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(names(&d.join("cmp")), ["compare.json", "dynamic", "quasi_static"]);
+    assert_eq!(names(&d.join("cmp/dynamic")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
+}
+
+/// The first 40 s of UDDS, as a cycle file in `dir`.
+fn short_cycle(dir: &Path) -> PathBuf {
+    let udds = tractive::cycle::DriveCycle::builtin("udds").unwrap();
+    let mut text = String::from("time_s,speed_mps\n");
+    for k in 0..=40 {
+        text.push_str(&format!("{},{}\n", udds.time_s()[k], udds.speed_mps()[k]));
+    }
+    let p = dir.join("udds40.csv");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn concurrent_runs_into_one_folder_never_mix() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for trial in 0..6 {
+        let spawn = |cycle: &str, format: &str| {
+            bin()
+                .current_dir(d)
+                .args(["run", "--no-range", "--cycle", cycle, "--format", format, "--out", "res"])
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        };
+        // Different formats: written file by file, any order of the two would leave a mix.
+        let (a, b) = (spawn("udds", "csv"), spawn("nedc", "parquet"));
+        let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+        assert!(a.status.success() || b.status.success(), "{trial}: {} {}", stderr(&a), stderr(&b));
+        for o in [&a, &b] {
+            assert!(
+                o.status.success() || stderr(o).contains("another run wrote it at the same time"),
+                "{}",
+                stderr(o)
+            );
+        }
+        // Whichever run landed last, the folder is all its own.
+        let summary = std::fs::read_to_string(d.join("res/summary.json")).unwrap();
+        let files = names(&d.join("res"));
+        if summary.contains("\"cycle\": \"udds\"") {
+            assert_eq!(files, ["summary.json", "timeseries.csv"], "{trial}");
+            let rows = std::fs::read_to_string(d.join("res/timeseries.csv")).unwrap().lines().count() - 1;
+            assert_eq!(rows, 1370, "{trial}");
+        } else {
+            assert!(summary.contains("\"cycle\": \"nedc\""), "{summary}");
+            assert_eq!(files, ["summary.json", "timeseries.parquet"], "{trial}");
+        }
+        assert_eq!(names(d), ["res"], "{trial}: nothing left beside it");
+    }
+}
+
+#[test]
+fn names_are_case_insensitive() {
+    let o =
+        bin().args(["run", "--vehicle", "MUEV", "--cycle", "UDDS", "--no-range", "--json"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lower =
+        bin().args(["run", "--vehicle", "muev", "--cycle", "udds", "--no-range", "--json"]).output().unwrap();
+    assert_eq!(o.stdout, lower.stdout, "the same run");
+    let show = |name: &str| bin().args(["vehicles", "show", name]).output().unwrap();
+    let (upper, lower) = (show("Bmw-I3"), show("bmw-i3"));
+    assert!(upper.status.success(), "{}", stderr(&upper));
+    assert_eq!(upper.stdout, lower.stdout);
+    let o = bin().args(["cycles", "show", "NEDC"]).output().unwrap();
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("nedc"));
+    // The choices of --mode, --format and --solver too.
+    let dir = tempfile::tempdir().unwrap();
+    let out = path(&dir.path().join("res"));
+    let o = bin()
+        .args(["run", "--mode", "Quasi-Static", "--format", "CSV", "--out", &out, "--no-range"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(names(&dir.path().join("res")), ["summary.json", "timeseries.csv"]);
+}
+
+#[test]
+fn top_level_help_says_what_the_tool_does_with_examples() {
+    let o = bin().arg("--help").output().unwrap();
+    assert!(o.status.success());
+    let h = String::from_utf8_lossy(&o.stdout);
+    assert!(h.starts_with("Simulates an electric vehicle's powertrain over a drive cycle"), "{h}");
+    assert!(!h.contains("command-line tool"), "{h}");
+    assert!(h.contains("Examples:\n  tractive run "), "{h}");
+    assert!(h.matches("\n  tractive ").count() >= 3, "three examples or more: {h}");
+}
+
+/// A preset with one line replaced, written as `car.toml` in `dir`; the 1-based line of `from`.
+fn edited(dir: &Path, preset: &str, from: &str, to: &str) -> (PathBuf, usize) {
+    let text = tractive::presets::vehicle_toml(preset).unwrap();
+    let at = text.find(from).unwrap_or_else(|| panic!("{preset} has `{from}`"));
+    let p = dir.join("car.toml");
+    std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    (p, text[..at].matches('\n').count() + 1)
+}
+
+#[test]
+fn toml_type_errors_name_the_key_and_the_kinds_in_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = |preset: &str, from: &str, to: &str| {
+        let (p, line) = edited(dir.path(), preset, from, to);
+        let e = refused(&["run", "--vehicle", &path(&p)]);
+        for rust in ["f64", "u32", "invalid type", "sequence"] {
+            assert!(!e.contains(rust), "Rust words in `{e}`");
+        }
+        let rest = e.split_once(&format!("car.toml:{line}")).unwrap_or_else(|| panic!("line {line}: {e}")).1;
+        // Column (where the parser gave one), then the message.
+        rest.trim_start_matches(|c: char| c == ':' || c.is_ascii_digit()).trim().to_owned()
+    };
+    assert_eq!(
+        err("bmw-i3", "curb_mass_kg = 1195.0", "curb_mass_kg = \"heavy\""),
+        "body.curb_mass_kg: expected a number, found the string \"heavy\""
+    );
+    assert_eq!(
+        err("bmw-i3", "cells_in_series = 96", "cells_in_series = 96.5"),
+        "battery.cells_in_series: expected a non-negative whole number, found the number 96.5"
+    );
+    assert_eq!(
+        err("bmw-i3", "soc = [0.0,", "soc = [0.0, [1],"),
+        "battery.cell.ocv.soc[1]: expected a number, found an array"
+    );
+    // Inside a tagged table (`[motor]`, `model = …`) the parser points only at the table.
+    assert_eq!(
+        err("muev", "field_resistance_ohm = 1.35", "field_resistance_ohm = true"),
+        "motor.field_resistance_ohm: expected a number, found true"
+    );
+    assert_eq!(
+        err("bmw-i3", "payload_mass_kg = 100.0", "curb_mass_kg = 3.0\npayload_mass_kg = 100.0"),
+        "body.curb_mass_kg: the key is set twice"
+    );
+    assert_eq!(
+        err("bmw-i3", "payload_mass_kg = 100.0", "curb_mass_kg.x = 3.0\npayload_mass_kg = 100.0"),
+        "body.curb_mass_kg: is a number, so the dotted key body.curb_mass_kg.x cannot add a key to it"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_and_sigterm_leave_the_folder_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // An earlier run's folder, which an interrupted run must leave as it was.
+    let o = tractive_in(d, &["run", "--no-range", "--out", "res"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let earlier = std::fs::read_to_string(d.join("res/summary.json")).unwrap();
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        for writing in [false, true] {
+            // UDDS × 100: seconds of simulation, then seconds of writing 137 000 rows.
+            let child = bin()
+                .current_dir(d)
+                .args(["run", "--no-range", "--cycle", "udds", "--repeat", "100", "--out", "res"])
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let started = std::time::Instant::now();
+            if writing {
+                // Until the staging folder appears beside `res`.
+                while !names(d).iter().any(|n| n.starts_with(".res.tractive-")) {
+                    assert!(started.elapsed().as_secs() < 120, "no staging folder appeared");
+                    std::thread::sleep(std::time::Duration::from_millis(5));
+                }
+            } else {
+                std::thread::sleep(std::time::Duration::from_millis(300));
+            }
+            let pid = child.id().to_string();
+            assert!(Command::new("kill").args([&format!("-{signal}"), &pid]).status().unwrap().success());
+            let o = child.wait_with_output().unwrap();
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(code), "SIG{signal}, writing {writing}: {e}");
+            let when = if writing {
+                "while writing the outputs: none written, any earlier ones as they were"
+            } else {
+                "before writing any output"
+            };
+            assert!(e.ends_with(&format!("stopped by SIG{signal} {when}\n")), "{e}");
+            assert_eq!(names(d), ["res"], "SIG{signal}, writing {writing}: no staging left");
+            assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
+            assert_eq!(std::fs::read_to_string(d.join("res/summary.json")).unwrap(), earlier);
+        }
+    }
+}
