@@ -24,11 +24,12 @@ pub mod pmsm;
 pub mod terminals;
 
 use crate::control::pi::PiState;
+use crate::control::{CurrentController, CurrentControllerState, MotorController};
 use crate::machines::dc::DcMachine;
-use crate::machines::pmsm::{CurrentController, CurrentControllerState};
 use crate::machines::{LossModel, Machine};
 use crate::numeric::bisect::{bisect, bisect_to_width};
 use crate::numeric::interp::lerp;
+use crate::params::ParamError;
 use crate::power::current_limit::CurrentLimitState;
 use crate::power::{Chopper, ChopperModel, Converter, Topology};
 use crate::sim::step::Limits;
@@ -166,6 +167,8 @@ pub enum Drive {
     Dc {
         /// Machine, controller limits and envelope.
         q: Box<crate::machines::DcQuasiStatic>,
+        /// The controller's current loops, time ratings and duty law.
+        controller: Box<dc::DcController>,
         /// The armature (or series-winding) chopper.
         armature_chopper: Chopper,
         /// The field chopper (separately excited machines).
@@ -329,22 +332,38 @@ pub(crate) fn dq_state(s: &DriveControlState) -> CurrentControllerState {
     CurrentControllerState { d: PiState { integral: s.integral[0] }, q: PiState { integral: s.integral[1] } }
 }
 
-/// Builds the drive of a vehicle's machine.
-pub fn drive_for(machine: &Machine, converter: Converter) -> Drive {
-    match &machine.losses {
+/// Builds the drive of a machine with its controller (`[motor_controller]`: a physical machine
+/// needs it, an efficiency machine takes none) and its converter.
+pub fn drive_for(
+    machine: &Machine,
+    controller: Option<&MotorController>,
+    converter: Converter,
+) -> Result<Drive, ParamError> {
+    let needs = |c: Option<&MotorController>| {
+        c.cloned().ok_or_else(|| {
+            ParamError::invalid("motor_controller", "a physical machine's drive needs its [motor_controller]")
+        })
+    };
+    Ok(match &machine.losses {
         LossModel::Dc(q) => {
+            let c = needs(controller)?;
             // A series motor cannot reverse its current; 000's Alltrax motors only (regeneration
             // is not modelled: the friction brakes take the braking). `[motor_controller]`'s
             // choppers where given (validated against the machine), else ideal averaged ones at
             // 18 kHz (000's Alltrax DC-X).
-            let one_quadrant = matches!(q.machine, DcMachine::Series(_)) || q.alltrax.is_some();
-            let armature = q.controller.armature_chopper.unwrap_or(Chopper::ideal(
+            let one_quadrant = matches!(q.machine, DcMachine::Series(_)) || c.alltrax.is_some();
+            let armature = c.armature_chopper.unwrap_or(Chopper::ideal(
                 if one_quadrant { Topology::OneQuadrant } else { Topology::TwoQuadrant },
                 18_000.0,
             ));
-            let field = q.controller.field_chopper.unwrap_or(Chopper::ideal(Topology::OneQuadrant, 18_000.0));
+            let field = c.field_chopper.unwrap_or(Chopper::ideal(Topology::OneQuadrant, 18_000.0));
             Drive::Dc {
                 q: q.clone(),
+                controller: Box::new(dc::DcController {
+                    current_loop_bandwidth_hz: c.current_loop_bandwidth_hz,
+                    current_limit: c.current_limit,
+                    alltrax: c.alltrax,
+                }),
                 ideal_choppers: armature.is_ideal() && field.is_ideal(),
                 armature_chopper: armature,
                 field_chopper: field,
@@ -352,10 +371,23 @@ pub fn drive_for(machine: &Machine, converter: Converter) -> Drive {
             }
         }
         LossModel::Pmsm(q) => {
-            Drive::Pmsm { current_controller: q.current_controller, q: q.clone(), converter }
+            let c = needs(controller)?;
+            Drive::Pmsm {
+                current_controller: CurrentController::new(&q.machine, c.current_loop_bandwidth_hz)?,
+                q: q.clone(),
+                converter,
+            }
         }
-        _ => Drive::Map { machine: Box::new(machine.clone()), converter },
-    }
+        _ => {
+            if controller.is_some() {
+                return Err(ParamError::invalid(
+                    "motor_controller",
+                    "only physical machine models (DC machines, PMSM) take a [motor_controller]",
+                ));
+            }
+            Drive::Map { machine: Box::new(machine.clone()), converter }
+        }
+    })
 }
 
 impl Drive {
@@ -368,9 +400,9 @@ impl Drive {
             Drive::Map { machine, .. } => {
                 (machine.max_motoring_torque_nm(speed_radps), -machine.max_regen_torque_nm(speed_radps))
             }
-            Drive::Dc { q, .. } => (
+            Drive::Dc { q, controller, .. } => (
                 q.max_motoring_torque_nm(speed_radps),
-                if q.alltrax.is_some() { 0.0 } else { -q.max_regen_torque_nm(speed_radps) },
+                if controller.alltrax.is_some() { 0.0 } else { -q.max_regen_torque_nm(speed_radps) },
             ),
             Drive::Pmsm { q, .. } => {
                 (q.max_motoring_torque_nm(speed_radps), -q.max_regen_torque_nm(speed_radps))
@@ -405,8 +437,8 @@ impl Drive {
                 let f = largest_fraction(|f| within_bus_limits(p_dc(f * t), dc_power_limits_w), 50);
                 (*s, DriveCommand { torque_nm: f * t, bus_voltage_v, ..DriveCommand::default() })
             }
-            Drive::Dc { q, armature_chopper, converter, .. } => dc::control(
-                &dc::DcDrive { q, armature_chopper, converter },
+            Drive::Dc { q, controller, armature_chopper, converter, .. } => dc::control(
+                &dc::DcDrive { q, controller, armature_chopper, converter },
                 s,
                 x,
                 &DriveRequest { torque_nm: t, ..*req },
@@ -457,7 +489,7 @@ impl Drive {
         bus: impl FnOnce(BusDemand) -> BusState,
     ) -> (DriveEval, BusState) {
         match self {
-            Drive::Dc { q, armature_chopper, field_chopper, converter, ideal_choppers } => {
+            Drive::Dc { q, armature_chopper, field_chopper, converter, ideal_choppers, .. } => {
                 dc::evaluate_on_bus(
                     &q.machine,
                     armature_chopper,
@@ -529,8 +561,8 @@ impl Drive {
     pub fn recommended_dt_s(&self) -> f64 {
         match self {
             Drive::Map { .. } => 0.01,
-            Drive::Dc { q, armature_chopper, field_chopper, .. } => {
-                let mut dt = dc::recommended_dt_s(q);
+            Drive::Dc { q, controller, armature_chopper, field_chopper, .. } => {
+                let mut dt = dc::recommended_dt_s(q, controller);
                 for c in [armature_chopper, field_chopper] {
                     if c.model == ChopperModel::Switched {
                         dt = dt.min(c.period_s() / SWITCHED_STEPS_PER_PERIOD);
@@ -538,7 +570,7 @@ impl Drive {
                 }
                 dt
             }
-            Drive::Pmsm { q, .. } => pmsm::recommended_dt_s(q),
+            Drive::Pmsm { q, current_controller, .. } => pmsm::recommended_dt_s(q, current_controller),
             Drive::Terminals(m) => m.recommended_dt_s(),
         }
     }

@@ -47,6 +47,18 @@ impl ParamError {
             Self::OutOfRange { field, .. } | Self::NotFinite { field } | Self::Invalid { field, .. } => field,
         }
     }
+
+    /// The same error with `prefix` before its dotted key (a sub-table validated on its own:
+    /// `motor_controller.` + `current_limit.ratings[0]`).
+    pub fn prefixed(self, prefix: &str) -> Self {
+        match self {
+            Self::OutOfRange { field, value, allowed } => {
+                Self::OutOfRange { field: format!("{prefix}{field}"), value, allowed }
+            }
+            Self::NotFinite { field } => Self::NotFinite { field: format!("{prefix}{field}") },
+            Self::Invalid { field, message } => Self::Invalid { field: format!("{prefix}{field}"), message },
+        }
+    }
 }
 
 fn finite(field: &str, v: f64) -> Result<f64, ParamError> {

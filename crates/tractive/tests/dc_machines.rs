@@ -1103,11 +1103,11 @@ fn zero_torque_and_standstill_book_the_field_copper_and_friction_losses() {
     #[derive(Deserialize)]
     struct File {
         motor: tractive::machines::MotorConfig,
-        motor_controller: tractive::machines::MotorControllerConfig,
+        motor_controller: tractive::control::MotorControllerConfig,
     }
     let f: File = toml::from_str(ZERO_TORQUE_MOTOR).unwrap();
-    let m =
-        tractive::machines::Machine::from_config(&f.motor, Some(&f.motor_controller), 48.0, None).unwrap();
+    let (m, _) =
+        tractive::control::machine_and_controller(&f.motor, Some(&f.motor_controller), 48.0, None).unwrap();
     // By hand: the field at its 10 A (below base speed), K = 0.0307·10^0.7; shaft torque T means
     // the armature carries T + T_f, i_a = (T + T_f)/K, T_f = 0.3·tanh(ω/1) + 0.001·ω; the
     // terminals take R_f·I_f² + R_a·i_a² + K·ω·i_a (the last = (T + T_f)·ω).

@@ -511,10 +511,10 @@ fn pmsm_current_loops_recover_from_saturation_in_field_weakening() {
     // The i3 drive alone at 30 m/s (5 123 rad/s electrical: 1.65 × the back-EMF the 354.7 V bus
     // can hold) starting from zero current, at the recommended step and a quarter of it: the
     // voltage saturates at once; the loops must pull the currents back onto the references.
+    use tractive::control::{CurrentControlInputs, CurrentController, CurrentControllerState};
     use tractive::drive::{DriveControlState, DriveRequest, drive_for};
-    use tractive::machines::pmsm::{CurrentControlInputs, CurrentControllerState};
     let v = i3_pmsm();
-    let drive = drive_for(&v.machine, v.converter);
+    let drive = drive_for(&v.machine, v.motor_controller.as_ref(), v.converter).unwrap();
     let q = pmsm_drive(&v);
     let (w, bus) = (v.motor_speed_radps(30.0), 354.7);
     let rk4 = |x: &mut [f64; 2], f: &dyn Fn(&[f64; 2]) -> [f64; 2], dt: f64| {
@@ -541,9 +541,13 @@ fn pmsm_current_loops_recover_from_saturation_in_field_weakening() {
             let b = (k * 10 / steps).min(9);
             dev[b] = dev[b].max(e);
         }
-        // current_control.rs's own update (decoupling from the measured currents) on the same
+        // dq_current.rs's own update (decoupling from the measured currents) on the same
         // references, for comparison.
-        let cc = &q.current_controller;
+        let cc = &CurrentController::new(
+            &q.machine,
+            v.motor_controller.as_ref().unwrap().current_loop_bandwidth_hz,
+        )
+        .unwrap();
         let (mut c, mut y) = (CurrentControllerState::default(), [0.0; 2]);
         let mut dev_measured = 0.0f64;
         for k in 0..steps {

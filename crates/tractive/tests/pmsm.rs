@@ -4,9 +4,9 @@
 
 use std::f64::consts::{PI, SQRT_2};
 
+use tractive::control::{CurrentControlInputs, CurrentController, CurrentControllerState};
 use tractive::machines::pmsm::{
-    CurrentControlInputs, CurrentController, CurrentControllerState, FocRegion, Pmsm, PmsmConfig, PmsmInputs,
-    PmsmState, abc_to_dq, dq_to_abc, flux,
+    FocRegion, Pmsm, PmsmConfig, PmsmInputs, PmsmState, abc_to_dq, dq_to_abc, flux,
 };
 use tractive::power::inverter::{Inverter, InverterConfig, linear_modulation_limit_v};
 use tractive::units::rpm_to_radps;

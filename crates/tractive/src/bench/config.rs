@@ -4,12 +4,13 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::control::{MotorControllerConfig, machine_and_controller};
 use crate::drive::terminals::TerminalMachine;
 use crate::drive::{Drive, drive_for};
 use crate::error::{LoadError, Location, load_toml};
+use crate::machines::MotorConfig;
 use crate::machines::dc::DcMachine;
 use crate::machines::pmsm::Pmsm;
-use crate::machines::{Machine, MotorConfig, MotorControllerConfig};
 use crate::mechanics::{LoadTorque, LoadTorqueConfig};
 use crate::params::{self, ParamError};
 use crate::power::Converter;
@@ -105,8 +106,8 @@ impl Bench {
                     0.0,
                     1e3,
                 )?;
-                let machine = Machine::from_config(&c.motor, Some(mc), v, base_dir)?;
-                Some((drive_for(&machine, Converter { efficiency: 1.0 }), v, r))
+                let (machine, controller) = machine_and_controller(&c.motor, Some(mc), v, base_dir)?;
+                Some((drive_for(&machine, controller.as_ref(), Converter { efficiency: 1.0 })?, v, r))
             }
             (Some(_), None) => {
                 return Err(ParamError::invalid(

@@ -41,13 +41,14 @@ use super::{
     BusDemand, BusState, DriveCommand, DriveControlState, DriveEval, DriveRequest, feasible_fraction,
     filter_bus_voltage, ramped, reference_due, set_references, through,
 };
-use crate::control::alltrax::{DutyLimits, WindingPrediction, limit_duties};
+use crate::control::alltrax::{Alltrax, DutyLimits, WindingPrediction, limit_duties};
 use crate::machines::DcQuasiStatic;
 use crate::machines::dc::DcOperatingPoint;
 use crate::machines::dc::{
     DcInputs, DcMachine, DcOutputs, PermanentMagnetState, SeparatelyExcitedInputs, SeparatelyExcitedState,
     SeriesState,
 };
+use crate::power::current_limit::CurrentLimit;
 use crate::power::{Chopper, Converter, Topology};
 use crate::sim::step::Limits;
 
@@ -55,10 +56,23 @@ use crate::sim::step::Limits;
 /// then step by the resolution each millisecond and the duties wiggle — `tests/drives.rs`.)
 const BACK_OFF_STEPS: usize = 16;
 
+/// What a DC drive's controller adds to the machine's limits (from `[motor_controller]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DcController {
+    /// Bandwidth of the PI current loops, Hz.
+    pub current_loop_bandwidth_hz: f64,
+    /// The time-rated current limit, if any.
+    pub current_limit: Option<CurrentLimit>,
+    /// 000's empirical duty law instead of torque control, if chosen.
+    pub alltrax: Option<Box<Alltrax>>,
+}
+
 /// The parts of a DC drive its controller reads.
 pub struct DcDrive<'a> {
-    /// Machine, limits, envelope, optional Alltrax model.
+    /// Machine, limits, envelope.
     pub q: &'a DcQuasiStatic,
+    /// Current loops, time ratings, duty law.
+    pub controller: &'a DcController,
     /// The armature chopper.
     pub armature_chopper: &'a Chopper,
     /// `[converter]`.
@@ -127,9 +141,9 @@ fn has_field_supply(m: &DcMachine) -> bool {
 
 /// The armature current the controller allows now, A.
 #[inline]
-pub fn allowed_armature_current_a(q: &DcQuasiStatic, s: &DriveControlState) -> f64 {
-    let max = q.controller.max_armature_current_a;
-    q.controller.current_limit.map_or(max, |l| l.allowed_current_a(&s.current_limit).min(max))
+pub fn allowed_armature_current_a(d: &DcDrive<'_>, s: &DriveControlState) -> f64 {
+    let max = d.q.controller.max_armature_current_a;
+    d.controller.current_limit.map_or(max, |l| l.allowed_current_a(&s.current_limit).min(max))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -209,13 +223,13 @@ pub fn control(
     let v_bus = bus_voltage_v.max(1e-3);
     let mut next = *s;
     filter_bus_voltage(&mut next, v_bus, dt_s);
-    if let Some(l) = &q.controller.current_limit {
+    if let Some(l) = &d.controller.current_limit {
         next.current_limit = l.update(&s.current_limit, x[0], dt_s).0;
     }
-    let i_max = allowed_armature_current_a(q, &next);
+    let i_max = allowed_armature_current_a(d, &next);
     let base = DriveCommand { bus_voltage_v: v_bus, ..DriveCommand::default() };
 
-    if let Some(a) = &q.alltrax {
+    if let Some(a) = &d.controller.alltrax {
         // The controller measures the conducting currents; its duty law's duties are lowered to
         // the field, armature and battery limits by the current-limit loop
         // (`control::alltrax::limit_duties`).
@@ -274,7 +288,7 @@ pub fn control(
     // The thermal limit moves between references too.
     let i_ref = [i_ref[0].clamp(-i_max, i_max), i_ref[1]];
     let (r, l) = dc_circuits(&q.machine, x);
-    let wc = 2.0 * std::f64::consts::PI * q.controller.current_loop_bandwidth_hz;
+    let wc = 2.0 * std::f64::consts::PI * d.controller.current_loop_bandwidth_hz;
     let loops = if has_field_supply(&q.machine) { 2 } else { 1 };
     let mut duty = [0.0; 2];
     for k in 0..loops {
@@ -381,9 +395,9 @@ pub fn stored_energy_j(m: &DcMachine, armature_chopper: &Chopper, x: &[f64; 2]) 
 
 /// A fifth of the fastest winding time constant, and `ω_c·Δt ≤ 0.2` for the discrete current
 /// loops to behave like their continuous design, s.
-pub fn recommended_dt_s(q: &DcQuasiStatic) -> f64 {
+pub fn recommended_dt_s(q: &DcQuasiStatic, c: &DcController) -> f64 {
     let (r, l) = dc_circuits(&q.machine, &[q.controller.max_armature_current_a, 0.0]);
     let tau = (l[0] / r[0]).min(if has_field_supply(&q.machine) { l[1] / r[1] } else { f64::INFINITY });
-    let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * q.controller.current_loop_bandwidth_hz);
+    let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * c.current_loop_bandwidth_hz);
     (tau / 5.0).min(loop_dt).clamp(1e-6, 0.01)
 }

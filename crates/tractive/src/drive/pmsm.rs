@@ -5,7 +5,7 @@
 //! every 1 ms:  T* → (i_d*, i_q*) = operating_point_for_torque(T*, ω, V_f)   MTPA / field weakening at the
 //!              filtered bus voltage V_f, backed off to the largest feasible T* with P_dc within the
 //!              battery's limits (foc.rs, quasi_static.rs)
-//! every step:  (v_d*, v_q*) = PI_dq(i* − i) + decoupling(i*),  |v*| ≤ V_bus/√3      current_control.rs gains
+//! every step:  (v_d*, v_q*) = PI_dq(i* − i) + decoupling(i*),  |v*| ≤ V_bus/√3      control/dq_current.rs gains
 //!              held over the step (the inverter applies the reference: averaged, no ripple)
 //! plant:       L_d·di_d/dt = v_d − R·i_d + ω_e·L_q·i_q,  L_q·di_q/dt = v_q − R·i_q − ω_e·(L_d·i_d + ψ)
 //! bus:         P_dc = [1.5·(v_d·i_d + v_q·i_q) + P_inv(i, V_cmd)] through [converter]   (a power demand)
@@ -27,9 +27,9 @@ use super::{
     DriveCommand, DriveControlState, DriveEval, dq_state, feasible_fraction, filter_bus_voltage, ramped,
     reference_due, set_references,
 };
-use crate::control::Pi;
+use crate::control::{CurrentController, CurrentControllerState, Pi};
 use crate::machines::PmsmQuasiStatic;
-use crate::machines::pmsm::{CurrentController, CurrentControllerState, Pmsm, PmsmInputs, PmsmState};
+use crate::machines::pmsm::{Pmsm, PmsmInputs, PmsmState};
 use crate::power::Converter;
 use crate::power::inverter::linear_modulation_limit_v;
 
@@ -204,10 +204,10 @@ pub fn stored_energy_j(m: &Pmsm, x: &[f64; 2]) -> f64 {
 }
 
 /// `min(τ/5, 0.2/ω_c, 1.5/ω_e,max)`, s (see the module header).
-pub fn recommended_dt_s(q: &PmsmQuasiStatic) -> f64 {
+pub fn recommended_dt_s(q: &PmsmQuasiStatic, c: &CurrentController) -> f64 {
     let m = &q.machine;
     let tau = m.d_inductance_h.min(m.q_inductance_h) / m.stator_resistance_ohm;
-    let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * q.current_loop_bandwidth_hz);
+    let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * c.bandwidth_hz);
     let we_max = m.electrical_speed_radps(m.max_speed_radps);
     (tau / 5.0).min(loop_dt).min(1.5 / we_max.max(1e-9)).clamp(1e-7, 0.01)
 }

@@ -9,7 +9,9 @@
 //! - `efficiency_map`: η from a speed × torque table ([`map`]);
 //! - the physical models — the DC machines ([`dc`], [`physical`]) and the PMSM ([`pmsm`],
 //!   [`pmsm_drive`]) — whose envelope and losses come from their own steady-state equations under
-//!   `[motor_controller]`'s limits, so the dynamic mode runs the same machine.
+//!   `[motor_controller]`'s limits ([`ControllerLimits`]), so the dynamic mode runs the same
+//!   machine. The controller itself (its file table, current loops, choppers) is not a machine's:
+//!   `control/motor_controller.rs` validates it and hands the limits here.
 //!
 //! The efficiency models share the torque–speed [`envelope`]; the physical ones tabulate theirs.
 //! Sign convention: motoring torque and power positive.
@@ -30,7 +32,7 @@ use crate::params::{self, ParamError};
 use crate::power::inverter::Inverter;
 pub use envelope::Envelope;
 pub use map::{EfficiencyMap, MapConfig};
-pub use physical::{DcQuasiStatic, MotorController, MotorControllerConfig};
+pub use physical::{ControllerLimits, DcQuasiStatic};
 pub use pmsm_drive::PmsmQuasiStatic;
 pub use tabulated::TabulatedEnvelope;
 
@@ -64,6 +66,12 @@ impl MotorConfig {
             Self::PermanentMagnetDc(c) => dc::DcMachineConfig::PermanentMagnetDc(c.clone()),
             _ => return None,
         })
+    }
+
+    /// Whether the model is a physical machine (a DC machine or a PMSM), which runs under a
+    /// controller's limits; the efficiency models carry their own limits.
+    pub fn is_physical(&self) -> bool {
+        !matches!(self, Self::ConstantEfficiency(_) | Self::EfficiencyMap(_))
     }
 }
 
@@ -144,46 +152,30 @@ pub struct Machine {
 }
 
 impl Machine {
-    /// Validates `[motor]`; `base_dir` resolves relative map files. A physical model needs
-    /// `[motor_controller]` and the supply voltage the quasi-static mode evaluates it at.
+    /// Validates `[motor]`; `base_dir` resolves relative map files. A physical model needs its
+    /// controller's limits (`[motor_controller]`, validated by `control/motor_controller.rs`) and
+    /// the supply voltage the quasi-static mode evaluates it at; a PMSM takes its inverter
+    /// (`None`: ideal), a DC machine none.
     pub fn from_config(
         c: &MotorConfig,
-        controller: Option<&MotorControllerConfig>,
+        controller: Option<&ControllerLimits>,
+        inverter: Option<&Inverter>,
         supply_v: f64,
         base_dir: Option<&Path>,
     ) -> Result<Self, ParamError> {
         if let Some(dc_cfg) = c.dc() {
-            let cfg = controller.ok_or_else(|| {
+            let ctrl = *controller.ok_or_else(|| {
                 ParamError::invalid("motor_controller", "a DC machine model needs a [motor_controller] table")
             })?;
-            if cfg.inverter.is_some() {
+            if inverter.is_some() {
                 return Err(ParamError::invalid(
                     "motor_controller.inverter",
                     "the three-phase inverter belongs to a PMSM (model = \"pmsm\"); a DC machine's choppers are averaged and ideal",
                 ));
             }
-            let ctrl = MotorController::from_config(cfg)?;
             let machine = dc::DcMachine::from_config(&dc_cfg, "motor")?;
-            let one_quadrant = matches!(machine, dc::DcMachine::Series(_)) || cfg.alltrax.is_some();
-            if one_quadrant
-                && ctrl.armature_chopper.is_some_and(|c| c.topology == crate::power::Topology::TwoQuadrant)
-            {
-                return Err(ParamError::invalid(
-                    "motor_controller.armature_chopper.topology",
-                    "a series motor (or 000's Alltrax, which does not regenerate) cannot reverse its current: use \"one_quadrant\"",
-                ));
-            }
-            if ctrl.field_chopper.is_some() && !matches!(machine, dc::DcMachine::SeparatelyExcited(_)) {
-                return Err(ParamError::invalid(
-                    "motor_controller.field_chopper",
-                    "only a separately excited machine has a field supply of its own: leave the table out",
-                ));
-            }
             let rotor = machine.rotor_inertia_kgm2();
-            let mut q = DcQuasiStatic::new(machine, ctrl, supply_v)?;
-            if let Some(a) = &cfg.alltrax {
-                q = q.with_alltrax(a)?;
-            }
+            let q = DcQuasiStatic::new(machine, ctrl, supply_v)?;
             let (t_peak, p_peak) = q.peaks();
             let w_max = ctrl.max_speed_radps;
             return Ok(Self {
@@ -206,13 +198,14 @@ impl Machine {
             });
         }
         if let MotorConfig::Pmsm(pc) = c {
-            let cfg = controller.ok_or_else(|| {
+            let ctrl = *controller.ok_or_else(|| {
                 ParamError::invalid(
                     "motor_controller",
                     "a PMSM needs a [motor_controller] table (its current and speed limits)",
                 )
             })?;
-            let q = pmsm_quasi_static(pc, cfg, supply_v)?;
+            let machine = pmsm::Pmsm::from_config(pc, "motor")?;
+            let q = PmsmQuasiStatic::new(machine, ctrl, inverter.copied(), supply_v)?;
             let (t_peak, p_peak) = q.peaks();
             let (r_peak, rp_peak) = q.regen_peaks();
             return Ok(Self {
@@ -324,57 +317,6 @@ impl Machine {
     }
 }
 
-/// Validates a PMSM and its `[motor_controller]` into the quasi-static drive.
-fn pmsm_quasi_static(
-    c: &pmsm::PmsmConfig,
-    cfg: &MotorControllerConfig,
-    supply_v: f64,
-) -> Result<PmsmQuasiStatic, ParamError> {
-    let refuse = |key: &str, why: &str| Err(ParamError::invalid(format!("motor_controller.{key}"), why));
-    if cfg.max_field_current_a.is_some() {
-        return refuse("max_field_current_a", "a PMSM has no field winding: leave the key out");
-    }
-    if cfg.armature_chopper.is_some() || cfg.field_chopper.is_some() {
-        return refuse(
-            if cfg.armature_chopper.is_some() { "armature_chopper" } else { "field_chopper" },
-            "a PMSM is fed by its inverter ([motor_controller.inverter]), not by choppers",
-        );
-    }
-    if cfg.base_speed_rpm.is_some() {
-        return refuse(
-            "base_speed_rpm",
-            "a PMSM weakens its field where its voltage limit requires it (docs/machines-pmsm.md): leave the key out",
-        );
-    }
-    if cfg.alltrax.is_some() {
-        return refuse(
-            "alltrax",
-            "000's Alltrax controller drives a separately excited DC machine, not a PMSM",
-        );
-    }
-    if cfg.current_limit.is_some() {
-        return refuse("current_limit", "time-rated current limits are implemented for the DC drives only");
-    }
-    let machine = pmsm::Pmsm::from_config(c, "motor")?;
-    let ctrl = MotorController::from_config(cfg)?;
-    let bandwidth_hz = match (cfg.current_loop_bandwidth_hz, machine.current_loop_bandwidth_hz) {
-        (Some(_), Some(_)) => {
-            return refuse(
-                "current_loop_bandwidth_hz",
-                "given in both [motor] and [motor_controller]: keep one",
-            );
-        }
-        (None, Some(f)) => f,
-        _ => ctrl.current_loop_bandwidth_hz,
-    };
-    let inverter = cfg
-        .inverter
-        .as_ref()
-        .map(|i| Inverter::from_config(i).map_err(|e| physical::prefixed("motor_controller.", e)))
-        .transpose()?;
-    PmsmQuasiStatic::new(machine, ctrl, inverter, bandwidth_hz, supply_v)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -391,6 +333,7 @@ mod tests {
                 regen_max_power_w: None,
                 efficiency: 0.8,
             }),
+            None,
             None,
             0.0,
             None,

@@ -1,6 +1,6 @@
-//! The PMSM drive — machine ([`super::pmsm`]), its controller's limits (`[motor_controller]`) and
-//! its averaged inverter (`[motor_controller.inverter]`, optional) — as the quasi-static mode sees
-//! it: a torque–speed envelope tabulated at the supply voltage and the electrical power of a
+//! The PMSM drive — machine ([`super::pmsm`]), its controller's limits (`[motor_controller]`,
+//! [`ControllerLimits`]) and its averaged inverter (`[motor_controller.inverter]`, optional) — as
+//! the quasi-static mode sees it: a torque–speed envelope tabulated at the supply voltage and the electrical power of a
 //! steady operating point. The dynamic drive (`drive`) uses the same machine, limits
 //! and inverter, so both modes share one parameter set and one loss model (STYLE §4).
 //!
@@ -24,8 +24,8 @@
 //! interpolation of a concave curve can promise a little more than the machine gives) the power of
 //! the nearest feasible point is scaled, which keeps the loss positive.
 
-use super::physical::MotorController;
-use super::pmsm::{CurrentController, Pmsm};
+use super::physical::ControllerLimits;
+use super::pmsm::Pmsm;
 use super::tabulated::TabulatedEnvelope;
 use crate::params::{self, ParamError};
 use crate::power::inverter::Inverter;
@@ -36,14 +36,10 @@ pub struct PmsmQuasiStatic {
     /// The machine, with `max_current_a` and `max_speed_radps` already lowered to the
     /// controller's limits.
     pub machine: Pmsm,
-    /// The controller.
-    pub controller: MotorController,
+    /// The controller's limits.
+    pub controller: ControllerLimits,
     /// The inverter (`None`: ideal).
     pub inverter: Option<Inverter>,
-    /// Bandwidth of the dynamic mode's current loops, Hz.
-    pub current_loop_bandwidth_hz: f64,
-    /// The dynamic mode's dq PI current loops at that bandwidth (gains `2π·f·L`, `2π·f·R_s`).
-    pub current_controller: CurrentController,
     /// Bus voltage of the quasi-static mode, V.
     pub supply_v: f64,
     envelope: TabulatedEnvelope,
@@ -53,9 +49,8 @@ impl PmsmQuasiStatic {
     /// Applies the controller's limits to `machine` and tabulates the envelope at `supply_v`.
     pub fn new(
         machine: Pmsm,
-        controller: MotorController,
+        controller: ControllerLimits,
         inverter: Option<Inverter>,
-        current_loop_bandwidth_hz: f64,
         supply_v: f64,
     ) -> Result<Self, ParamError> {
         let supply_v = params::positive("battery (supply voltage)", supply_v)?;
@@ -68,15 +63,7 @@ impl PmsmQuasiStatic {
             |w| m.max_shaft_torque_nm(w, supply_v),
             |w| m.max_regen_shaft_torque_nm(w, supply_v),
         )?;
-        Ok(Self {
-            current_controller: CurrentController::new(&m, current_loop_bandwidth_hz)?,
-            machine: m,
-            controller,
-            inverter,
-            current_loop_bandwidth_hz,
-            supply_v,
-            envelope,
-        })
+        Ok(Self { machine: m, controller, inverter, supply_v, envelope })
     }
 
     /// Largest motoring shaft torque at ω, N·m (0 above top speed).

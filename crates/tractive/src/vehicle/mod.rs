@@ -16,9 +16,12 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::battery::{BatteryConfig, Pack};
-use crate::control::{DriverConfig, RegenConfig, RegenPolicy, Vcu, VcuConfig};
+use crate::control::{
+    DriverConfig, MotorController, MotorControllerConfig, RegenConfig, RegenPolicy, Vcu, VcuConfig,
+    machine_and_controller,
+};
 use crate::error::{LoadError, load_toml};
-use crate::machines::{Machine, MotorConfig, MotorControllerConfig};
+use crate::machines::{Machine, MotorConfig};
 use crate::params::ParamError;
 use crate::power::{Converter, ConverterConfig};
 pub use auxiliary::{Auxiliaries, AuxiliaryConfig};
@@ -87,6 +90,9 @@ pub struct Vehicle {
     pub brakes: Brakes,
     /// Traction machine.
     pub machine: Machine,
+    /// A physical machine's controller (`[motor_controller]`): its limits are in `machine` too;
+    /// the dynamic drive takes its current loops, choppers or inverter, and time ratings.
+    pub motor_controller: Option<MotorController>,
     /// Motor controller / inverter.
     pub converter: Converter,
     /// Traction battery (the quasi-static mode's pack; for RC and supercapacitor models their
@@ -114,7 +120,8 @@ impl Vehicle {
         let driveline = Driveline::from_config(&c.driveline)?;
         let battery = Pack::from_config(&c.battery)?;
         let supply_v = battery.open_circuit_voltage_v(&battery.initial_state(None)?);
-        let machine = Machine::from_config(&c.motor, c.motor_controller.as_ref(), supply_v, base_dir)?;
+        let (machine, motor_controller) =
+            machine_and_controller(&c.motor, c.motor_controller.as_ref(), supply_v, base_dir)?;
         let body = Body::from_config(&c.body, driveline.gear_ratio, machine.rotor_inertia_kgm2)?;
         let road_load = RoadLoad::from_config(&c.road_load, body.mass_kg, &environment)?;
         let brakes = Brakes::from_config(&c.brakes, body.equivalent_mass_kg)?;
@@ -126,6 +133,7 @@ impl Vehicle {
             driveline,
             brakes,
             machine,
+            motor_controller,
             converter: Converter::from_config(&c.converter)?,
             battery,
             store: crate::battery::dynamic_store(&c.battery)?,

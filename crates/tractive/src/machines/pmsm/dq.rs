@@ -56,7 +56,7 @@ pub struct Pmsm {
     pub iron_loss_resistance_ohm: Option<f64>,
     /// Shaft friction, 004 eq. 5 (`[motor.friction]`, shared with the DC machines).
     pub friction: Friction,
-    /// Current-loop bandwidth for [`CurrentController`](super::CurrentController), Hz, if given.
+    /// Current-loop bandwidth of the controller's dq loops (`control/dq_current.rs`), Hz, if given.
     pub current_loop_bandwidth_hz: Option<f64>,
 }
 

@@ -110,7 +110,8 @@ pub fn vehicle_plant(vehicle: &Vehicle, soc0: Option<f64>) -> Result<Plant, Plan
             driveline: vehicle.driveline,
         },
     )?;
-    b.drive("motor", drive_for(&vehicle.machine, vehicle.converter), node, DriveMode::Torque)?;
+    let drive = drive_for(&vehicle.machine, vehicle.motor_controller.as_ref(), vehicle.converter)?;
+    b.drive("motor", drive, node, DriveMode::Torque)?;
     b.build(&Initial { soc: soc0 })
 }
 

@@ -1,5 +1,7 @@
-//! The dq current controller: two PI loops (`crate::control::pi`) with decoupling feed-forward
+//! A PMSM's dq current controller: two PI loops ([`super::pi`]) with decoupling feed-forward
 //! and the inverter's voltage limit, as a plain-data state advanced by [`CurrentController::update`].
+//! The machine it controls is [`crate::machines::pmsm::dq`]; the dynamic drive that runs it,
+//! [`crate::drive::pmsm`].
 //!
 //! ```text
 //! v_d* = PI_d(i_d* − i_d) − ω_e·L_q·i_q                 |v_d*| ≤ V_max
@@ -14,8 +16,8 @@
 //! the SVPWM linear range (`power/inverter.rs`); the limits change every step with the bus, so
 //! the PIs are copied with the step's limits (no allocation).
 
-use super::dq::Pmsm;
-use crate::control::pi::{Pi, PiState};
+use super::pi::{Pi, PiState};
+use crate::machines::pmsm::Pmsm;
 use crate::params::{self, ParamError};
 use crate::power::inverter::linear_modulation_limit_v;
 
@@ -26,6 +28,8 @@ pub struct CurrentController {
     pub d: Pi,
     /// q-axis PI (likewise).
     pub q: Pi,
+    /// The closed-loop bandwidth the gains are tuned for, Hz.
+    pub bandwidth_hz: f64,
     pole_pairs: f64,
     d_inductance_h: f64,
     q_inductance_h: f64,
@@ -72,12 +76,13 @@ pub struct CurrentControlOutput {
 impl CurrentController {
     /// Gains for a closed-loop bandwidth `f_c` (Hz, > 0) on `machine`.
     pub fn new(machine: &Pmsm, bandwidth_hz: f64) -> Result<Self, ParamError> {
-        let wc =
-            2.0 * std::f64::consts::PI * params::positive("motor.current_loop_bandwidth_hz", bandwidth_hz)?;
+        let bandwidth_hz = params::positive("motor.current_loop_bandwidth_hz", bandwidth_hz)?;
+        let wc = 2.0 * std::f64::consts::PI * bandwidth_hz;
         let r = machine.stator_resistance_ohm;
         Ok(Self {
             d: Pi::new("motor.current_loop.d", wc * machine.d_inductance_h, wc * r, -1.0, 1.0)?,
             q: Pi::new("motor.current_loop.q", wc * machine.q_inductance_h, wc * r, -1.0, 1.0)?,
+            bandwidth_hz,
             pole_pairs: f64::from(machine.pole_pairs),
             d_inductance_h: machine.d_inductance_h,
             q_inductance_h: machine.q_inductance_h,
