@@ -9,6 +9,12 @@ use crate::ReportError;
 use crate::html::{Block, Section, Table};
 use crate::tables::key_table;
 
+/// The recording rule, for the column table of an "About this file" section.
+pub const RECORDING_RULE: &str = "A row at time t_k describes the interval since the previous row. \
+     state: the value at t_k; mean: the interval's mean (powers: their sum times the interval is the \
+     energy ledger); flow: the step's operating point (quasi-static) or the instant t_k (dynamic, \
+     bench); held: a command or input held over the last step (docs/timeseries.md).";
+
 /// How to read the interactive plots, for the top of a plots section.
 pub fn plots_note() -> Block<'static> {
     Block::Paragraph(
@@ -56,14 +62,15 @@ pub fn definitions_section<'a>(
     ))
 }
 
-/// The "About this file" section: generator, the recorded columns of `series` with their units
-/// and the vendored licences.
+/// The "About this file" section: generator, the recorded columns of `series` with their units,
+/// kinds (the recording rule) and meanings, and the vendored licences.
 pub fn about_section<'a>(series: &TimeSeries) -> Section<'a> {
-    let mut signals = Table::new(&["column", "unit", "meaning"]);
+    let mut signals = Table::new(&["column", "unit", "kind", "meaning"]);
     for (s, _) in series.columns() {
-        signals.rows.push(vec![s.name.into(), s.unit.into(), s.description.into()]);
+        signals.rows.push(vec![s.name.into(), s.unit.into(), s.kind.name().into(), s.description.into()]);
     }
     Section::new("about", "About this file")
+        .with(Block::Paragraph(RECORDING_RULE.into()))
         .with(Block::Paragraph(format!(
             "Written by tractive-report {}. Self-contained: it loads nothing from the network. \
              Plots drawn with uPlot 1.6.32 (MIT licence, © 2022 Leon Sorokin), embedded in this file; \

@@ -14,7 +14,7 @@ pub use dynamic::{Dynamic, DynamicOptions, DynamicParts, Solver, vehicle_plant};
 pub use ledger::{Audit, EnergyLedger};
 pub use quasi_static::{QuasiStatic, RunStats, SimState, TRACE_MISS_TOLERANCE_MPS};
 pub use range::{RangeEstimate, estimate_range};
-pub use record::{DYNAMIC_SIGNALS, Recorder, SIGNALS, Signal, TimeSeries};
+pub use record::{DYNAMIC_SIGNALS, Recorder, SIGNALS, Signal, SignalKind, TimeSeries};
 pub use step::{Limits, StepRecord};
 pub use summary::Summary;
 

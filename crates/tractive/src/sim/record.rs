@@ -1,17 +1,55 @@
-//! Recording a run: one row per time sample, one column per signal (struct of arrays).
+//! Recording a run: one row per recorded time, one column per signal (struct of arrays).
 //!
-//! Interval quantities (forces, torques, powers, currents) are the mean over the step that ends at
-//! the row's time; speeds, distance and SOC are the values at that time. Row 0 is the initial state.
+//! The recording rule, the same in both modes (`docs/timeseries.md`, per column): a row at `t_k`
+//! describes the interval `(t_{k−1}, t_k]` since the previous row (row 0: the initial state), and
+//! each column is one [`SignalKind`]:
+//! - [`SignalKind::State`] — a state (time, speed, distance, SOC, winding currents) at `t_k`;
+//! - [`SignalKind::Mean`] — a power, the interval's mean, so `Σ P·Δt` over the rows equals the
+//!   energy ledger exactly: in the quasi-static mode each step's power (constant over the step by
+//!   the model), in the dynamic mode `ΔE/Δt` of the plant's integrated energy channels between
+//!   the recorded rows, whatever the sampling;
+//! - [`SignalKind::Flow`] — any other flow (forces, torques, speeds of the operating point,
+//!   currents, voltages, acceleration): the quasi-static step's operating point (constant over
+//!   the step by the model), the dynamic mode's instant at `t_k`;
+//! - [`SignalKind::Held`] — a command or input held over the last step (grade, pedals, duties,
+//!   limit flags).
 
 use super::step::StepRecord;
 
-/// A signal: column name (unit in the name), unit and how to read it off a step.
+/// What a column's value at row `t_k` stands for (the recording rule, module header).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SignalKind {
+    /// A state at `t_k`.
+    State,
+    /// The mean over `(t_{k−1}, t_k]` (powers: `Σ P·Δt` is the ledger).
+    Mean,
+    /// The operating point of the step (quasi-static), the instant `t_k` (dynamic).
+    Flow,
+    /// A command or input held over the last step.
+    Held,
+}
+
+impl SignalKind {
+    /// `state`, `mean`, `flow` or `held`, as `docs/timeseries.md` names them.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::State => "state",
+            Self::Mean => "mean",
+            Self::Flow => "flow",
+            Self::Held => "held",
+        }
+    }
+}
+
+/// A signal: column name (unit in the name), unit, kind and how to read it off a step.
 #[derive(Clone, Copy)]
 pub struct Signal {
     /// Column name, e.g. `speed_mps`.
     pub name: &'static str,
     /// Unit, e.g. `m/s`.
     pub unit: &'static str,
+    /// What its value at a row stands for.
+    pub kind: SignalKind,
     /// What it is.
     pub description: &'static str,
     get: fn(&StepRecord) -> f64,
@@ -37,54 +75,56 @@ impl Signal {
     }
 }
 
-/// A table row of [`SIGNALS`]: builds a [`Signal`] (no logic, just the row's four cells).
+/// A table row of [`SIGNALS`]: builds a [`Signal`] (no logic, just the row's five cells).
 macro_rules! signals {
-    ($list:ident, $doc:literal, $($name:literal, $unit:literal, $desc:literal, |$r:ident| $e:expr;)*) => {
+    ($list:ident, $doc:literal, $($name:literal, $unit:literal, $kind:ident, $desc:literal, |$r:ident| $e:expr;)*) => {
         #[doc = $doc]
-        pub const $list: &[Signal] = &[$(Signal { name: $name, unit: $unit, description: $desc, get: |$r| $e }),*];
+        pub const $list: &[Signal] = &[$(Signal {
+            name: $name, unit: $unit, kind: SignalKind::$kind, description: $desc, get: |$r| $e
+        }),*];
     };
 }
 
 signals! {
     SIGNALS, "Every signal a run records, in column order.",
-    "time_s", "s", "time", |r| r.time_s;
-    "speed_ref_mps", "m/s", "reference (cycle) speed", |r| r.speed_ref_mps;
-    "speed_mps", "m/s", "achieved speed", |r| r.speed_mps;
-    "acceleration_mps2", "m/s^2", "mean acceleration over the step", |r| r.acceleration_mps2;
-    "distance_m", "m", "distance travelled", |r| r.distance_m;
-    "grade_rad", "rad", "road grade, uphill positive", |r| r.grade_rad;
-    "force_rolling_n", "N", "rolling resistance", |r| r.forces.rolling_n;
-    "force_aero_n", "N", "aerodynamic drag", |r| r.forces.aero_n;
-    "force_grade_n", "N", "grade force", |r| r.forces.grade_n;
-    "force_inertia_n", "N", "inertial force m_e*a", |r| r.force_inertia_n;
-    "force_wheel_n", "N", "total wheel force demanded (powertrain + friction brakes)", |r| r.force_wheel_n;
-    "force_friction_brake_n", "N", "friction-brake force (negative)", |r| r.force_friction_brake_n;
-    "wheel_torque_nm", "N*m", "powertrain torque at the wheels", |r| r.wheel_torque_nm;
-    "wheel_speed_radps", "rad/s", "wheel speed", |r| r.wheel_speed_radps;
-    "motor_torque_nm", "N*m", "motor shaft torque", |r| r.motor_torque_nm;
-    "motor_speed_radps", "rad/s", "motor speed", |r| r.motor_speed_radps;
-    "power_wheel_w", "W", "total wheel power demanded", |r| r.power_wheel_w;
-    "power_motor_shaft_w", "W", "motor shaft power", |r| r.power_motor_shaft_w;
-    "power_motor_electrical_w", "W", "motor electrical power", |r| r.power_motor_electrical_w;
-    "power_dc_bus_w", "W", "converter DC-side power", |r| r.power_dc_bus_w;
-    "power_auxiliary_w", "W", "auxiliary loads", |r| r.power_auxiliary_w;
-    "power_battery_w", "W", "battery terminal power (discharge positive)", |r| r.power_battery_w;
-    "power_friction_brake_w", "W", "friction-brake dissipation", |r| r.power_friction_brake_w;
-    "battery_current_a", "A", "battery terminal current (discharge positive)", |r| r.battery_current_a;
-    "battery_voltage_v", "V", "battery terminal voltage", |r| r.battery_voltage_v;
-    "battery_ocv_v", "V", "battery open-circuit voltage", |r| r.battery_ocv_v;
-    "soc", "1", "state of charge at the end of the step", |r| r.soc;
-    "limits", "bits", "active limits: 1 motor torque/power, 2 motor speed, 4 battery, 8 friction brakes, 16 regen inhibited, 32 breakaway", |r| f64::from(r.limits.bits());
+    "time_s", "s", State, "time at the end of the interval the row describes", |r| r.time_s;
+    "speed_ref_mps", "m/s", State, "reference (cycle) speed", |r| r.speed_ref_mps;
+    "speed_mps", "m/s", State, "achieved speed", |r| r.speed_mps;
+    "acceleration_mps2", "m/s^2", Flow, "acceleration (quasi-static: the step's mean)", |r| r.acceleration_mps2;
+    "distance_m", "m", State, "distance travelled", |r| r.distance_m;
+    "grade_rad", "rad", Held, "road grade over the step, uphill positive", |r| r.grade_rad;
+    "force_rolling_n", "N", Flow, "rolling resistance", |r| r.forces.rolling_n;
+    "force_aero_n", "N", Flow, "aerodynamic drag", |r| r.forces.aero_n;
+    "force_grade_n", "N", Flow, "grade force", |r| r.forces.grade_n;
+    "force_inertia_n", "N", Flow, "inertial force m_e*a", |r| r.force_inertia_n;
+    "force_wheel_n", "N", Flow, "total wheel force demanded (powertrain + friction brakes)", |r| r.force_wheel_n;
+    "force_friction_brake_n", "N", Flow, "friction-brake force (negative)", |r| r.force_friction_brake_n;
+    "wheel_torque_nm", "N*m", Flow, "powertrain torque at the wheels", |r| r.wheel_torque_nm;
+    "wheel_speed_radps", "rad/s", Flow, "wheel speed (quasi-static: at the step's mean speed)", |r| r.wheel_speed_radps;
+    "motor_torque_nm", "N*m", Flow, "motor shaft torque", |r| r.motor_torque_nm;
+    "motor_speed_radps", "rad/s", Flow, "motor speed (quasi-static: at the step's mean speed)", |r| r.motor_speed_radps;
+    "power_wheel_w", "W", Mean, "total wheel power demanded", |r| r.power_wheel_w;
+    "power_motor_shaft_w", "W", Mean, "motor shaft power", |r| r.power_motor_shaft_w;
+    "power_motor_electrical_w", "W", Mean, "motor electrical power", |r| r.power_motor_electrical_w;
+    "power_dc_bus_w", "W", Mean, "converter DC-side power", |r| r.power_dc_bus_w;
+    "power_auxiliary_w", "W", Mean, "auxiliary loads", |r| r.power_auxiliary_w;
+    "power_battery_w", "W", Mean, "battery terminal power (discharge positive)", |r| r.power_battery_w;
+    "power_friction_brake_w", "W", Mean, "friction-brake dissipation", |r| r.power_friction_brake_w;
+    "battery_current_a", "A", Flow, "battery terminal current (discharge positive)", |r| r.battery_current_a;
+    "battery_voltage_v", "V", Flow, "battery terminal voltage", |r| r.battery_voltage_v;
+    "battery_ocv_v", "V", Flow, "battery open-circuit voltage", |r| r.battery_ocv_v;
+    "soc", "1", State, "state of charge", |r| r.soc;
+    "limits", "bits", Held, "active limits: 1 motor torque/power, 2 motor speed, 4 battery, 8 friction brakes, 16 regen inhibited, 32 breakaway", |r| f64::from(r.limits.bits());
 }
 
 signals! {
     DYNAMIC_SIGNALS, "The signals only the dynamic mode has, recorded after [`SIGNALS`].",
-    "throttle", "1", "throttle pedal", |r| r.throttle;
-    "brake", "1", "brake pedal", |r| r.brake;
-    "winding_current_1_a", "A", "armature / series / d-axis current", |r| r.winding_current_1_a;
-    "winding_current_2_a", "A", "field / q-axis current", |r| r.winding_current_2_a;
-    "duty_1", "1", "converter duty, armature / d", |r| r.duty_1;
-    "duty_2", "1", "converter duty, field / q", |r| r.duty_2;
+    "throttle", "1", Held, "throttle pedal", |r| r.throttle;
+    "brake", "1", Held, "brake pedal", |r| r.brake;
+    "winding_current_1_a", "A", State, "armature / series / d-axis current", |r| r.winding_current_1_a;
+    "winding_current_2_a", "A", State, "field / q-axis current", |r| r.winding_current_2_a;
+    "duty_1", "1", Held, "converter duty, armature / d", |r| r.duty_1;
+    "duty_2", "1", Held, "converter duty, field / q", |r| r.duty_2;
 }
 
 /// Receives each step of a run. `()` records nothing (and costs nothing).

@@ -139,7 +139,17 @@ pub struct Dynamic {
     initial_stored_j: f64,
     record: StepRecord,
     last: LastStep,
+    /// The ledger at the last recorded row, for the interval means of the next.
+    mark: RecordMark,
     scratch: Eval,
+}
+
+/// Time and ledger at the last recorded row (or the start): a row's powers are the ledger's
+/// change since then over the time since then (`docs/timeseries.md`).
+#[derive(Debug, Clone, Copy, Default)]
+struct RecordMark {
+    time_s: f64,
+    ledger: EnergyLedger,
 }
 
 /// What the last step held, for building its record on demand.
@@ -149,7 +159,6 @@ struct LastStep {
     pedals: DriverOutput,
     v_ref_end: f64,
     grade_rad: f64,
-    dt_s: f64,
 }
 
 impl Dynamic {
@@ -194,6 +203,7 @@ impl Dynamic {
             initial_stored_j,
             record: StepRecord::default(),
             last: LastStep::default(),
+            mark: RecordMark::default(),
             scratch: Eval::default(),
             vehicle,
         };
@@ -258,6 +268,7 @@ impl Dynamic {
     /// Sets time and speed before the first step (a cycle that starts moving).
     pub fn reset_motion(&mut self, time_s: f64, speed_mps: f64) {
         self.plant.set_initial_motion(time_s, 0, speed_mps);
+        self.mark = RecordMark { time_s, ledger: self.ledger() };
         self.initial_speed_mps = speed_mps;
         self.driver_state = self.driver.initial_state(speed_mps);
     }
@@ -265,8 +276,8 @@ impl Dynamic {
     /// One control + integration step of `dt_s`: the driver sees the reference `v_ref` now and
     /// `v_preview` at `t + preview_s()` (it and the VCU act when their period is due — the first
     /// step, then every [`VEHICLE_CONTROL_PERIOD_S`] — and hold in between); `v_ref_end` is the
-    /// reference at the end of the step (for the speed error). Returns the step's record (values
-    /// at its end).
+    /// reference at the end of the step (for the speed error). Returns the step's record: states
+    /// and flows at its end, powers as the means since the last record (`docs/timeseries.md`).
     pub fn step(
         &mut self,
         v_ref: f64,
@@ -416,13 +427,17 @@ impl Dynamic {
             st.soc_min_reached_distance_m = Some(st.distance_m + (f - 1.0) * d_dist);
         }
 
-        self.last = LastStep { limits, pedals, v_ref_end, grade_rad, dt_s };
+        self.last = LastStep { limits, pedals, v_ref_end, grade_rad };
         Ok(())
     }
 
-    /// The record of the step just taken, with the algebraic values at its end.
+    /// The record of the step just taken: the states and the instantaneous flows (forces,
+    /// torques, currents, voltages, duties) at its end; the powers as the means over the interval
+    /// since the last record, from the ledger's integrated channels (so `Σ P·Δt` over the rows is
+    /// the ledger exactly, whatever the sampling; `docs/timeseries.md`). Called at record points
+    /// only: the hot loop never pays for it.
     fn finish_record(&mut self) -> &StepRecord {
-        let LastStep { limits, pedals, v_ref_end, grade_rad, dt_s } = self.last;
+        let LastStep { limits, pedals, v_ref_end, grade_rad } = self.last;
         let mut end = self.scratch;
         self.plant.evaluate_into(&mut end);
         let veh = &self.vehicle;
@@ -431,16 +446,31 @@ impl Dynamic {
         let st = &self.stats;
         let de = &end.drive[0];
         let i = end.bus.current_a;
-        let p = i * end.bus.voltage_v;
         let w = end.shaft_speed_radps[0];
-        let shaft_w = de.shaft_torque_nm * w;
         let v_end = self.plant.node_speed(0);
         let acc = end.node_acceleration[0];
         let ve = &end.vehicle;
         let f_total = ve.powertrain_force_n + ve.brake_force_n;
+        let time_s = self.plant.time_s();
+        let ledger = self.ledger();
+        let (l, l0) = (&ledger, &self.mark.ledger);
+        let span = time_s - self.mark.time_s;
+        // The mean over the interval of a power whose integral is `e(ledger)`, W.
+        let mean = |e: fn(&EnergyLedger) -> f64| if span > 0.0 { (e(l) - e(l0)) / span } else { 0.0 };
+        let battery = |l: &EnergyLedger| l.battery_discharge_j - l.battery_regen_j;
+        let dc_bus = |l: &EnergyLedger| l.battery_discharge_j - l.battery_regen_j - l.auxiliary_j;
+        let electrical =
+            |l: &EnergyLedger| l.battery_discharge_j - l.battery_regen_j - l.auxiliary_j - l.converter_loss_j;
+        let wheel = |l: &EnergyLedger| l.wheel_positive_j - l.wheel_braking_j;
+        let powertrain = |l: &EnergyLedger| l.wheel_positive_j - l.wheel_braking_j + l.friction_brake_j;
+        // The shaft power reaches the wheels through the driveline: mean(T·ω) without the
+        // windings' stored energy, which the motor's own channels would include.
+        let shaft = |l: &EnergyLedger| {
+            l.wheel_positive_j - l.wheel_braking_j + l.friction_brake_j + l.driveline_loss_j
+        };
         self.record = StepRecord {
-            time_s: self.plant.time_s(),
-            dt_s,
+            time_s,
+            dt_s: span,
             speed_ref_mps: v_ref_end,
             speed_mps: v_end,
             mean_speed_mps: v_end,
@@ -455,16 +485,16 @@ impl Dynamic {
             wheel_speed_radps: v_end / r,
             motor_torque_nm: de.shaft_torque_nm,
             motor_speed_radps: w,
-            power_wheel_w: f_total * v_end,
-            power_wheel_powertrain_w: ve.powertrain_force_n * v_end,
-            power_motor_shaft_w: shaft_w,
-            power_motor_electrical_w: de.electrical_power_w,
-            power_dc_bus_w: de.dc_power_w,
-            power_auxiliary_w: end.bus.auxiliary_w,
-            power_battery_w: p,
-            power_battery_internal_w: end.bus.source_v * i,
-            power_battery_loss_w: (end.bus.source_v - end.bus.voltage_v) * i,
-            power_friction_brake_w: -ve.brake_force_n * v_end,
+            power_wheel_w: mean(wheel),
+            power_wheel_powertrain_w: mean(powertrain),
+            power_motor_shaft_w: mean(shaft),
+            power_motor_electrical_w: mean(electrical),
+            power_dc_bus_w: mean(dc_bus),
+            power_auxiliary_w: mean(|l| l.auxiliary_j),
+            power_battery_w: mean(battery),
+            power_battery_internal_w: mean(|l| l.battery_internal_j),
+            power_battery_loss_w: mean(|l| l.battery_loss_j),
+            power_friction_brake_w: mean(|l| l.friction_brake_j),
             battery_current_a: i,
             battery_voltage_v: end.bus.voltage_v,
             battery_ocv_v: end.bus.source_v,
@@ -477,6 +507,7 @@ impl Dynamic {
             duty_1: cmd.duty[0],
             duty_2: cmd.duty[1],
         };
+        self.mark = RecordMark { time_s, ledger };
         self.scratch = end;
         &self.record
     }
