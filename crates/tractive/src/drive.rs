@@ -45,7 +45,15 @@ pub struct DriveRequest {
     pub brake: f64,
     /// Prescribed terminal voltages, V ([`Drive::Terminals`] only).
     pub voltage_v: [f64; 2],
+    /// Current references the current loops follow instead of the torque request, A
+    /// ([`Drive::current_inputs`]: DC armature and field — the field NaN for its rated current —,
+    /// PMSM d and q); `None`: torque control.
+    pub current_ref_a: Option<[f64; 2]>,
 }
+
+/// A current-reference input a drive takes: its name, default value and whether NaN ("not set")
+/// is allowed.
+pub type CurrentInput = (&'static str, f64, bool);
 
 /// Commands the drive's controller holds over one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -391,6 +399,73 @@ pub fn drive_for(
 }
 
 impl Drive {
+    /// The names of the winding currents and voltages, `([first, second], [first, second])`
+    /// (`None`: not modelled): DC `armature`/`field` (a series machine's one `current_a`, a shunt
+    /// machine's one supply `voltage_v`), PMSM `d`/`q`.
+    pub fn winding_names(&self) -> ([Option<&'static str>; 2], [Option<&'static str>; 2]) {
+        let dc = |m: &DcMachine| match m {
+            DcMachine::SeparatelyExcited(_) => (
+                [Some("armature_current_a"), Some("field_current_a")],
+                [Some("armature_voltage_v"), Some("field_voltage_v")],
+            ),
+            DcMachine::Shunt(_) => {
+                ([Some("armature_current_a"), Some("field_current_a")], [Some("voltage_v"), None])
+            }
+            DcMachine::Series(_) => ([Some("current_a"), None], [Some("voltage_v"), None]),
+            DcMachine::PermanentMagnet(_) => {
+                ([Some("armature_current_a"), None], [Some("armature_voltage_v"), None])
+            }
+        };
+        let dq = ([Some("d_current_a"), Some("q_current_a")], [Some("d_voltage_v"), Some("q_voltage_v")]);
+        match self {
+            Drive::Map { .. } => ([None, None], [None, None]),
+            Drive::Dc { q, .. } => dc(&q.machine),
+            Drive::Terminals(t) => match t.as_ref() {
+                terminals::TerminalMachine::Dc(m) => dc(m.as_ref()),
+                terminals::TerminalMachine::Pmsm(_) => dq,
+            },
+            Drive::Pmsm { .. } => dq,
+        }
+    }
+
+    /// The names of the converter's duty outputs (`None`: unused): a DC drive's choppers
+    /// (`armature_duty`, `field_duty`; a series or shunt machine's one `duty`), a PMSM
+    /// inverter's modulation `d_modulation`, `q_modulation` (`v/V_max`, `V_max = V_dc/√3`).
+    pub fn duty_names(&self) -> [Option<&'static str>; 2] {
+        match self {
+            Drive::Dc { q, .. } => match q.machine {
+                DcMachine::SeparatelyExcited(_) => [Some("armature_duty"), Some("field_duty")],
+                DcMachine::PermanentMagnet(_) => [Some("armature_duty"), None],
+                DcMachine::Series(_) | DcMachine::Shunt(_) => [Some("duty"), None],
+            },
+            Drive::Pmsm { .. } => [Some("d_modulation"), Some("q_modulation")],
+            Drive::Map { .. } | Drive::Terminals(_) => [None, None],
+        }
+    }
+
+    /// The current references the drive's loops can follow instead of a torque request
+    /// ([`DriveRequest::current_ref_a`]), `None` where it has no current loops (an efficiency
+    /// machine, a machine at its terminals, 000's Alltrax duty law): a DC machine's armature
+    /// current (the series winding's for a series machine) and a separately excited machine's
+    /// field current (default NaN: the controller's rated field current,
+    /// `motor_controller.max_field_current_a`); a PMSM's d- and q-axis currents (d default 0).
+    pub fn current_inputs(&self) -> Option<[Option<CurrentInput>; 2]> {
+        match self {
+            Drive::Dc { q, controller, .. } if controller.alltrax.is_none() => Some([
+                Some(("armature_current_ref_a", 0.0, false)),
+                matches!(q.machine, DcMachine::SeparatelyExcited(_)).then_some((
+                    "field_current_ref_a",
+                    f64::NAN,
+                    true,
+                )),
+            ]),
+            Drive::Pmsm { .. } => {
+                Some([Some(("d_current_ref_a", 0.0, false)), Some(("q_current_ref_a", 0.0, false))])
+            }
+            _ => None,
+        }
+    }
+
     /// The motoring and generating torque limits at shaft speed ω (rad/s ≥ 0), N·m:
     /// `(max ≥ 0, min ≤ 0)` — the quasi-static envelope (the references then meet the actual bus
     /// voltage); a pedal-driven DC controller offers no generating torque.
@@ -452,6 +527,7 @@ impl Drive {
                 s,
                 x,
                 t,
+                req.current_ref_a,
                 speed_radps,
                 bus_voltage_v,
                 dc_power_limits_w,

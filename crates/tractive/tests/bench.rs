@@ -387,3 +387,154 @@ fn a_lossy_chopper_from_the_file_books_its_conduction_loss() {
     eprintln!("lossy chopper: converter loss {conv:.4} J (steady {expected:.4} J over 0.3 s)");
     assert!(conv > 0.8 * expected && conv < 1.05 * expected, "{conv} vs {expected}");
 }
+
+/// 002's PM DC motor behind a current-controlled chopper on a 24 V supply (the default ideal
+/// two-quadrant chopper, 200 Hz current loop).
+fn current_controlled_pm_dc() -> Bench {
+    let text = std::fs::read_to_string(examples().join("pm-dc-rig-motor.toml")).unwrap().replace(
+        "[bench]\n",
+        "[motor_controller]\nmax_armature_current_a = 20.0\nmax_speed_rpm = 3000.0\n\n[bench]\nsupply_voltage_v = 24.0\n",
+    );
+    Bench::from_toml_str(&text, "pm-dc + controller", None).unwrap()
+}
+
+#[test]
+fn an_armature_current_reference_on_a_locked_shaft_reaches_its_current_and_k_t_i() {
+    let bench = current_controlled_pm_dc();
+    let i_ref = 5.0;
+    // The shaft held at standstill (a locked rotor: speed imposed at 0).
+    let profile = Profile::from_csv_str(
+        &format!("time_s,armature_current_ref_a,speed_radps\n0,{i_ref},0\n0.1,{i_ref},0\n"),
+        "locked.csv",
+    )
+    .unwrap();
+    let h = 1e-5;
+    let run =
+        run_bench(&bench, &profile, &BenchOptions { step_s: Some(h), ..BenchOptions::default() }).unwrap();
+    let col = |name: &str| &run.columns[run.names.iter().position(|n| n == name).unwrap()];
+    let (t, i, torque, v) =
+        (col("time_s"), col("armature_current_a"), col("torque_nm"), col("armature_voltage_v"));
+    // The loop's closed form: the plant L·di/dt = v − R·i (ω = 0) under the pole-cancelling PI
+    // (k_p = L·ω_c, k_i = R·ω_c) with the steady-state feed-forward R·i* gives
+    // I/I* = ((a + b)s + ab)/((s + a)(s + b)), a = R/L, b = ω_c, for a reference ramped to I* over
+    // T_r = 1 ms (the controller's reference period): i(t) = I*·(Q(t) − Q(t − T_r))/T_r with Q the
+    // integral of the step response S(t) = 1 − (b·e^{−bt} − a·e^{−at})/(b − a),
+    // Q(t) = t − (e^{−at} − e^{−bt})/(b − a).
+    let (a, b, t_r) = (R / L, 2.0 * std::f64::consts::PI * 200.0, 1e-3);
+    let q = |t: f64| {
+        if t <= 0.0 {
+            return 0.0;
+        }
+        t - ((-a * t).exp() - (-b * t).exp()) / (b - a)
+    };
+    let closed = |t: f64| i_ref * (q(t) - q(t - t_r)) / t_r;
+    let worst = (0..t.len()).map(|k| (i[k] - closed(t[k])).abs()).fold(0.0, f64::max);
+    let (i_end, t_end, v_end) = (*i.last().unwrap(), *torque.last().unwrap(), *v.last().unwrap());
+    eprintln!(
+        "locked PM DC, i* = {i_ref} A: i(0.1 s) = {i_end:.9} A, T = {t_end:.9} N·m (K·i* = {:.9}), v = {v_end:.6} V (R·i* = {:.6}); \
+         worst gap to the loop's closed form {worst:.2e} A",
+        K * i_ref,
+        R * i_ref
+    );
+    // At steady state: the commanded current, the torque K_T·I, the voltage R·I.
+    assert!((i_end - i_ref).abs() < 1e-6 * i_ref, "{i_end}");
+    assert!((t_end - K * i_ref).abs() < 1e-6 * K * i_ref, "{t_end}");
+    assert!((v_end - R * i_ref).abs() < 1e-5 * R * i_ref, "{v_end}");
+    // Along the way the sampled loop (h = 10 µs, ω_c·h = 0.013) follows the continuous closed form
+    // within 1 % of the command.
+    assert!(worst < 0.01 * i_ref, "worst {worst}");
+    // The recorded torque is K·i at every row (electromagnetic, no field).
+    for k in 0..t.len() {
+        assert!((torque[k] - K * i[k]).abs() <= 1e-12 * K * i_ref, "row {k}");
+    }
+}
+
+#[test]
+fn a_pmsm_q_current_reference_gives_the_closed_form_torque_and_wrong_columns_are_named() {
+    let bench = bench_pmsm();
+    let iq = 4.0;
+    let profile = Profile::from_csv_str(
+        &format!("time_s,q_current_ref_a,speed_radps\n0,{iq},0\n0.05,{iq},0\n"),
+        "q.csv",
+    )
+    .unwrap();
+    let run = run_bench(&bench, &profile, &BenchOptions::default()).unwrap();
+    let last = |name: &str| *run.columns[run.names.iter().position(|n| n == name).unwrap()].last().unwrap();
+    // ψ from K_e = 4.75 V line-rms per krpm: a phase peak of 4.75·√2/√3 V at ω_e = 4·1000·2π/60.
+    let psi = 4.75 * 2f64.sqrt() / 3f64.sqrt() / (4.0 * 1000.0 * 2.0 * std::f64::consts::PI / 60.0);
+    let torque = 1.5 * 4.0 * psi * iq;
+    eprintln!(
+        "locked PMSM, i_q* = {iq} A: i_q {:.6} A, i_d {:.2e} A, T {:.6} N·m (1.5·p·ψ·i_q = {torque:.6})",
+        last("q_current_a"),
+        last("d_current_a"),
+        last("torque_nm")
+    );
+    assert!((last("q_current_a") - iq).abs() < 1e-6 * iq);
+    assert!(last("d_current_a").abs() < 1e-6 * iq);
+    assert!((last("torque_nm") - torque).abs() < 1e-6 * torque);
+
+    // A current reference the machine has no loop for is an error naming the column.
+    let err = |bench: &Bench, csv: &str| {
+        let p = Profile::from_csv_str(csv, "c.csv").unwrap();
+        run_bench(bench, &p, &BenchOptions::default()).unwrap_err().to_string()
+    };
+    let e = err(&bench, "time_s,armature_current_ref_a\n0,1\n1,1\n");
+    assert!(e.contains("armature_current_ref_a") && e.contains("q_current_ref_a"), "{e}");
+    let dc = current_controlled_pm_dc();
+    let e = err(&dc, "time_s,q_current_ref_a\n0,1\n1,1\n");
+    assert!(e.contains("q_current_ref_a") && e.contains("armature_current_ref_a"), "{e}");
+    let e = err(&dc, "time_s,field_current_ref_a\n0,1\n1,1\n");
+    assert!(e.contains("field_current_ref_a") && e.contains("separately excited"), "{e}");
+    let e = err(&dc, "time_s,armature_current_ref_a,torque_ref_nm\n0,1,1\n1,1,1\n");
+    assert!(e.contains("armature_current_ref_a") && e.contains("not both"), "{e}");
+    let bare = Bench::from_path(&examples().join("pm-dc-rig-motor.toml")).unwrap();
+    let e = err(&bare, "time_s,armature_current_ref_a\n0,1\n1,1\n");
+    assert!(e.contains("armature_current_ref_a") && e.contains("[motor_controller]"), "{e}");
+}
+
+#[test]
+fn the_summary_and_the_columns_name_the_windings_as_an_engineer_does() {
+    let keys = |run: &tractive::bench::BenchRun| -> Vec<String> {
+        serde_json::to_value(&run.summary).unwrap().as_object().unwrap().keys().cloned().collect()
+    };
+    let short = |csv: &str| Profile::from_csv_str(csv, "p.csv").unwrap();
+    let opts = BenchOptions { sample_s: Some(1e-3), ..BenchOptions::default() };
+    // 000's separately excited motor at its terminals: armature and field.
+    let se = Bench::from_path(&examples().join("muev-motor.toml")).unwrap();
+    let run =
+        run_bench(&se, &short("time_s,armature_voltage_v,field_voltage_v\n0,12,12\n0.05,12,12\n"), &opts)
+            .unwrap();
+    let k = keys(&run);
+    assert!(
+        k.contains(&"armature_current_peak_a".into()) && k.contains(&"field_current_peak_a".into()),
+        "{k:?}"
+    );
+    assert!(!k.iter().any(|k| k.contains("current_1") || k.contains("current_2")), "{k:?}");
+    let peak = run.summary.current_peaks_a["field_current_peak_a"];
+    let field = &run.columns[run.names.iter().position(|n| n == "field_current_a").unwrap()];
+    assert_eq!(peak, field.iter().fold(0.0f64, |m, x| m.max(x.abs())), "the peak is the column's");
+    // 002's PM DC motor through its controller: one armature, one chopper duty.
+    let run = run_bench(
+        &current_controlled_pm_dc(),
+        &short("time_s,armature_current_ref_a,speed_radps\n0,2,0\n0.01,2,0\n"),
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(run.summary.current_peaks_a.keys().collect::<Vec<_>>(), ["armature_current_peak_a"]);
+    assert!(run.names.contains(&"armature_duty".into()), "{:?}", run.names);
+    assert!(!run.names.iter().any(|n| n.starts_with("duty_") || n.contains("field")), "{:?}", run.names);
+    // A PMSM through its inverter: d and q, and the inverter's dq modulation.
+    let run = run_bench(
+        &bench_pmsm(),
+        &short("time_s,torque_ref_nm,speed_radps\n0,0.1,100\n0.01,0.1,100\n"),
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(
+        run.summary.current_peaks_a.keys().collect::<Vec<_>>(),
+        ["d_current_peak_a", "q_current_peak_a"]
+    );
+    for c in ["d_modulation", "q_modulation", "d_current_a", "q_current_a"] {
+        assert!(run.names.contains(&c.into()), "{c}: {:?}", run.names);
+    }
+}

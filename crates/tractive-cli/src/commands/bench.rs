@@ -73,10 +73,17 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             vec!["steps".into(), s.steps.to_string(), "".into()],
             vec!["final speed".into(), f(s.speed_final_radps, 3), "rad/s".into()],
             vec!["peak speed".into(), f(s.speed_peak_radps, 3), "rad/s".into()],
-            vec!["peak winding current 1".into(), f(s.current_1_peak_a, 3), "A".into()],
-            vec!["peak winding current 2".into(), f(s.current_2_peak_a, 3), "A".into()],
-            vec!["electrical input".into(), format!("{:.4e}", s.electrical_input_kwh * 1000.0), "Wh".into()],
         ];
+        for (key, peak) in &s.current_peaks_a {
+            // `armature_current_peak_a` → "peak armature current".
+            let winding = key.trim_end_matches("_peak_a").replace('_', " ");
+            rows.push(vec![format!("peak {winding}"), f(*peak, 3), "A".into()]);
+        }
+        rows.push(vec![
+            "electrical input".into(),
+            format!("{:.4e}", s.electrical_input_kwh * 1000.0),
+            "Wh".into(),
+        ]);
         for (k, v) in &s.energy_kwh {
             rows.push(vec![k.clone(), format!("{:.4e}", v * 1000.0), "Wh".into()]);
         }

@@ -27,11 +27,21 @@ pub enum BenchInput {
     Speed,
     /// `torque_ref_nm`: the controller's torque reference, N·m.
     TorqueRef,
+    /// `armature_current_ref_a`: a DC machine's armature (series: winding) current reference
+    /// through the controller's current loop, A.
+    ArmatureCurrentRef,
+    /// `field_current_ref_a`: a separately excited machine's field current reference through the
+    /// controller's field loop, A (absent: the controller's rated field current).
+    FieldCurrentRef,
+    /// `d_current_ref_a`: a PMSM's d-axis current reference (peak phase), A (absent: 0).
+    DCurrentRef,
+    /// `q_current_ref_a`: a PMSM's q-axis current reference (peak phase), A.
+    QCurrentRef,
 }
 
 impl BenchInput {
     /// Every input column, as named in a header.
-    pub const ALL: [(&'static str, BenchInput); 8] = [
+    pub const ALL: [(&'static str, BenchInput); 12] = [
         ("armature_voltage_v", BenchInput::ArmatureVoltage),
         ("field_voltage_v", BenchInput::FieldVoltage),
         ("voltage_v", BenchInput::Voltage),
@@ -40,11 +50,26 @@ impl BenchInput {
         ("load_torque_nm", BenchInput::LoadTorque),
         ("speed_radps", BenchInput::Speed),
         ("torque_ref_nm", BenchInput::TorqueRef),
+        ("armature_current_ref_a", BenchInput::ArmatureCurrentRef),
+        ("field_current_ref_a", BenchInput::FieldCurrentRef),
+        ("d_current_ref_a", BenchInput::DCurrentRef),
+        ("q_current_ref_a", BenchInput::QCurrentRef),
     ];
 
     /// The column name.
     pub fn name(self) -> &'static str {
         Self::ALL.iter().find(|(_, i)| *i == self).map_or("", |(n, _)| n)
+    }
+
+    /// Whether it is a current reference through the controller's current loops.
+    pub fn is_current_ref(self) -> bool {
+        matches!(
+            self,
+            BenchInput::ArmatureCurrentRef
+                | BenchInput::FieldCurrentRef
+                | BenchInput::DCurrentRef
+                | BenchInput::QCurrentRef
+        )
     }
 
     /// Whether it feeds the machine's terminals directly.

@@ -1,6 +1,6 @@
 //! Running a bench over a profile: the plant is assembled from what the profile drives (the
-//! machine's terminals, its controller's torque reference, the load torque, or an imposed
-//! speed), stepped at a fixed step with the profile's rows held, and every step recorded.
+//! machine's terminals, its controller's torque or current references, the load torque, or an
+//! imposed speed), stepped at a fixed step with the profile's rows held, and every step recorded.
 
 use serde::Serialize;
 
@@ -52,10 +52,12 @@ pub struct BenchSummary {
     pub speed_final_radps: f64,
     /// Largest |shaft speed|, rad/s.
     pub speed_peak_radps: f64,
-    /// Largest |first winding current| (armature, series, d), A.
-    pub current_1_peak_a: f64,
-    /// Largest |second winding current| (field, q), A.
-    pub current_2_peak_a: f64,
+    /// Largest |winding current| per winding, A, by the winding's name:
+    /// `armature_current_peak_a` and `field_current_peak_a` (a DC machine with a field winding;
+    /// a series machine's one `current_peak_a`), `d_current_peak_a` and `q_current_peak_a` (PMSM).
+    /// Flattened into the summary's keys.
+    #[serde(flatten)]
+    pub current_peaks_a: std::collections::BTreeMap<String, f64>,
     /// Energy the supplies delivered, kWh (laboratory supplies or the controller's DC supply).
     pub electrical_input_kwh: f64,
     /// Losses by part and channel, kWh (`<part>.<channel>`).
@@ -81,49 +83,109 @@ pub struct BenchRun {
     pub plant: Plant,
 }
 
-/// What the profile asks of the bench, checked against the machine.
-fn plan(bench: &Bench, profile: &Profile) -> Result<(bool, bool), ParamError> {
+/// How a profile commands the machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Command {
+    /// Its terminal voltages (laboratory supplies).
+    Voltages,
+    /// A torque reference through its controller.
+    Torque,
+    /// Current references through its controller's current loops.
+    Currents,
+}
+
+/// What the profile asks of the bench, checked against the machine: how it is commanded, and
+/// whether the shaft speed is imposed.
+fn plan(bench: &Bench, profile: &Profile) -> Result<(Command, bool), ParamError> {
     let has = |i: BenchInput| profile.column(i).is_some();
-    let voltages: Vec<BenchInput> =
-        profile.columns.iter().map(|(k, _)| *k).filter(|k| k.is_voltage()).collect();
+    let of_kind = |f: fn(BenchInput) -> bool| -> Vec<BenchInput> {
+        profile.columns.iter().map(|(k, _)| *k).filter(|k| f(*k)).collect()
+    };
+    let voltages = of_kind(BenchInput::is_voltage);
+    let currents = of_kind(BenchInput::is_current_ref);
     let torque = has(BenchInput::TorqueRef);
     let speed = has(BenchInput::Speed);
     let source = &profile.source;
-    if !voltages.is_empty() && torque {
+    let commands: Vec<(&str, &str)> = [
+        (voltages.first().map(|v| v.name()), "the machine's voltages"),
+        (torque.then_some("torque_ref_nm"), "a torque reference"),
+        (currents.first().map(|c| c.name()), "current references"),
+    ]
+    .into_iter()
+    .filter_map(|(column, what)| column.map(|c| (c, what)))
+    .collect();
+    if let [(_, first), (column, second), ..] = commands.as_slice() {
         return Err(ParamError::invalid(
-            "torque_ref_nm",
-            format!(
-                "{source}: give the machine's voltages or a torque reference through its controller, not both"
-            ),
+            *column,
+            format!("{source}: give {first} or {second} through its controller, not both"),
         ));
     }
     let accepted = bench.terminals.voltage_inputs();
+    let takes: Vec<&str> = accepted.iter().flatten().copied().collect();
     for v in &voltages {
         if !accepted.contains(&Some(v.name())) {
-            let takes: Vec<&str> = accepted.iter().flatten().copied().collect();
             return Err(ParamError::invalid(
                 v.name(),
                 format!("{source}: this machine is fed by {}", takes.join(" and ")),
             ));
         }
     }
-    if voltages.is_empty() && !torque {
-        let takes: Vec<&str> = accepted.iter().flatten().copied().collect();
+    let Some(&(column, _)) = commands.first() else {
         return Err(ParamError::invalid(
             "time_s",
             format!(
-                "{source}: no input column for the machine; give {} (its supplies) or torque_ref_nm (through [motor_controller])",
+                "{source}: no input column for the machine; give {} (its supplies), or torque_ref_nm or current references (through [motor_controller])",
                 takes.join(" and ")
             ),
         ));
-    }
-    if torque && bench.controlled.is_none() {
-        return Err(ParamError::invalid(
-            "torque_ref_nm",
-            format!(
-                "{source}: a torque reference needs the bench file's [motor_controller] and bench.supply_voltage_v"
-            ),
-        ));
+    };
+    let command = if !voltages.is_empty() {
+        Command::Voltages
+    } else if torque {
+        Command::Torque
+    } else {
+        Command::Currents
+    };
+    let drive = match (&bench.controlled, command) {
+        (_, Command::Voltages) => None,
+        (Some((d, _, _)), _) => Some(d),
+        (None, _) => {
+            return Err(ParamError::invalid(
+                column,
+                format!(
+                    "{source}: a {} needs the bench file's [motor_controller] and bench.supply_voltage_v",
+                    if torque { "torque reference" } else { "current reference" }
+                ),
+            ));
+        }
+    };
+    if let (Command::Currents, Some(d)) = (command, drive) {
+        let Some(loops) = d.current_inputs() else {
+            return Err(ParamError::invalid(
+                column,
+                format!(
+                    "{source}: 000's Alltrax duty law has no current loop to follow a current reference; command it by torque_ref_nm, or leave [motor_controller.alltrax] out"
+                ),
+            ));
+        };
+        let takes: Vec<&str> = loops.iter().flatten().map(|(n, _, _)| *n).collect();
+        for c in &currents {
+            if !takes.contains(&c.name()) {
+                let why = match c {
+                    BenchInput::ArmatureCurrentRef => {
+                        "a PMSM has no armature winding: command its q-axis current (q_current_ref_a) and d-axis current (d_current_ref_a, default 0)"
+                    }
+                    BenchInput::FieldCurrentRef => {
+                        "only a separately excited machine has a field loop of its own"
+                    }
+                    _ => "a DC machine has no d and q axes: command its armature_current_ref_a",
+                };
+                return Err(ParamError::invalid(
+                    c.name(),
+                    format!("{source}: {why}; this machine takes {}", takes.join(" and ")),
+                ));
+            }
+        }
     }
     if speed && has(BenchInput::LoadTorque) {
         return Err(ParamError::invalid(
@@ -133,18 +195,18 @@ fn plan(bench: &Bench, profile: &Profile) -> Result<(bool, bool), ParamError> {
             ),
         ));
     }
-    Ok((torque, speed))
+    Ok((command, speed))
 }
 
 /// The bench's plant for a profile: the machine (`motor`) on a shaft (`shaft`), or on a speed
 /// source when the profile imposes the speed.
 pub fn bench_plant(bench: &Bench, profile: &Profile) -> Result<Plant, PlantError> {
-    let (torque, speed) = plan(bench, profile)?;
+    let (command, speed) = plan(bench, profile)?;
     let mut b = PlantBuilder::new();
-    let (drive, mode) = match (&bench.controlled, torque) {
-        (Some((d, v, r)), true) => {
+    let (drive, mode) = match (&bench.controlled, command) {
+        (Some((d, v, r)), Command::Torque | Command::Currents) => {
             b = b.bus("supply", Store::Ideal { voltage_v: *v, resistance_ohm: *r }, Auxiliaries::none())?;
-            (d.clone(), DriveMode::Torque)
+            (d.clone(), if command == Command::Torque { DriveMode::Torque } else { DriveMode::Current })
         }
         _ => (Drive::Terminals(Box::new(bench.terminals.clone())), DriveMode::Voltage),
     };
@@ -199,15 +261,14 @@ pub fn run_bench(bench: &Bench, profile: &Profile, opts: &BenchOptions) -> Resul
         }
     };
     record(&plant, &mut row, &mut columns);
-    let (mut peak_w, mut peak_1, mut peak_2) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut peak_w, mut peak_i) = (0.0f64, [0.0f64; 2]);
     for k in 0..steps {
         let now = t0 + k as f64 * h;
         let next = if k + 1 == steps { t_end } else { t0 + (k + 1) as f64 * h };
         apply(&mut plant, now, &mut cursor)?;
         plant.step(next - now)?;
         let i = plant.drive_currents_a(0);
-        peak_1 = peak_1.max(i[0].abs());
-        peak_2 = peak_2.max(i[1].abs());
+        peak_i = [peak_i[0].max(i[0].abs()), peak_i[1].max(i[1].abs())];
         peak_w = peak_w.max(plant.node_speed(0).abs());
         if (k + 1) % every == 0 || k + 1 == steps {
             record(&plant, &mut row, &mut columns);
@@ -225,8 +286,14 @@ pub fn run_bench(bench: &Bench, profile: &Profile, opts: &BenchOptions) -> Resul
         steps,
         speed_final_radps: plant.node_speed(0),
         speed_peak_radps: peak_w,
-        current_1_peak_a: peak_1,
-        current_2_peak_a: peak_2,
+        current_peaks_a: plant
+            .drive(0)
+            .winding_names()
+            .0
+            .iter()
+            .zip(peak_i)
+            .filter_map(|(name, peak)| name.map(|n| (format!("{}_peak_a", n.trim_end_matches("_a")), peak)))
+            .collect(),
         electrical_input_kwh: kwh(audit.input_j),
         energy_kwh: ledger
             .iter()

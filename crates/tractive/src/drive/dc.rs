@@ -1,7 +1,7 @@
 //! The DC drive of the dynamic mode: a DC machine ([`crate::machines::dc`]) fed by averaged
 //! choppers (001 eq. 1–2: `V = D·V_bus`, `I_bus = D·I`; two-quadrant for the armature so
 //! regeneration flows back, one quadrant for a field, a series motor and 000's Alltrax), under
-//! one of two controls:
+//! one of three controls:
 //!
 //! - **torque control** (001): every [`REFERENCE_PERIOD_S`](super::REFERENCE_PERIOD_S) the torque
 //!   request becomes current references from the machine's steady state at the filtered bus
@@ -18,6 +18,12 @@
 //!   torque request is not used. The armature chopper is
 //!   one-quadrant: at zero throttle the current freewheels to zero (000's regeneration path is not
 //!   modelled; the VCU gives the braking to the friction brakes).
+//!
+//! - **current control** (a bench's `armature_current_ref_a`, and `field_current_ref_a` for a
+//!   separately excited machine — default its rated field current): the same current loops follow
+//!   the commanded currents, clamped to the controller's current limits, with the steady-state
+//!   winding voltages at those currents as feed-forward (the references are sampled and ramped as
+//!   in torque control); the bus power limits are not applied.
 //!
 //! Time-rated current limit (`[motor_controller.current_limit]`, [`crate::power::current_limit`]):
 //! the thermal state advances every control step with the measured armature current, and the
@@ -206,6 +212,37 @@ fn references(
     }
 }
 
+/// Current references `(i_ref, v_ff, torque)` for commanded currents `c` (A: armature, field —
+/// NaN for the rated field) at ω: the armature clamped to `±i_max` (a one-quadrant chopper: to
+/// `[0, i_max]`), a separately excited machine's field to `[0, max_field_current_a]` (other
+/// machines have no field loop: their field current is the measured one); the feed-forward is
+/// the winding voltages that hold those currents at ω (the windings' equations are affine in
+/// their voltages: two evaluations give it exactly); the torque, the shaft torque there. The bus
+/// power limits are not applied: a current-commanded drive obeys its current limits only.
+fn current_references(
+    d: &DcDrive<'_>,
+    c: [f64; 2],
+    w: f64,
+    i_max: f64,
+    x: &[f64; 2],
+) -> ([f64; 2], [f64; 2], f64) {
+    let m = &d.q.machine;
+    let lo = if d.armature_chopper.topology == Topology::OneQuadrant { 0.0 } else { -i_max };
+    let armature = c[0].clamp(lo, i_max);
+    let field_loop = has_field_supply(m);
+    let field = if field_loop {
+        let max = d.q.controller.max_field_current_a;
+        if c[1].is_nan() { max } else { c[1].clamp(0.0, max) }
+    } else {
+        x[1]
+    };
+    let i = [armature, field];
+    let (d0, o) = dc_eval(m, &i, [0.0, 0.0], w);
+    let (d1, _) = dc_eval(m, &i, [1.0, 1.0], w);
+    let hold = |k: usize| -d0[k] / (d1[k] - d0[k]);
+    (i, [hold(0), if field_loop { hold(1) } else { 0.0 }], o.shaft_torque_nm)
+}
+
 #[allow(clippy::too_many_arguments)]
 /// One control step (see the module header).
 #[inline]
@@ -272,16 +309,19 @@ pub fn control(
     next.since_reference_s = since;
     if due {
         let v_ref = next.bus_voltage_filtered_v;
-        let (i_ref, v_ff, t) = references(
-            d,
-            req.torque_nm,
-            speed_radps,
-            v_ref,
-            i_max,
-            x,
-            dc_power_limits_w,
-            s.reference_torque_nm,
-        );
+        let (i_ref, v_ff, t) = match req.current_ref_a {
+            Some(c) => current_references(d, c, speed_radps, i_max, x),
+            None => references(
+                d,
+                req.torque_nm,
+                speed_radps,
+                v_ref,
+                i_max,
+                x,
+                dc_power_limits_w,
+                s.reference_torque_nm,
+            ),
+        };
         set_references(&mut next, i_ref, v_ff, t);
     }
     let (i_ref, v_ff) = ramped(&next);

@@ -77,6 +77,19 @@ fn references(
     }
 }
 
+/// Commanded dq currents `c` (A, peak phase) as references `(i_d*, i_q*, T)`: scaled down
+/// together to the current limit `|i| ≤ I_max` where they exceed it; `T` the shaft torque they
+/// give at ω. No MTPA, no field weakening, no bus power limit: the bench asks for these currents.
+fn current_references(d: &PmsmDrive<'_>, c: [f64; 2], w: f64) -> (f64, f64, f64) {
+    let m = &d.q.machine;
+    let norm = c[0].hypot(c[1]);
+    let k = if norm > m.max_current_a { m.max_current_a / norm } else { 1.0 };
+    let (id, iq) = (k * c[0], k * c[1]);
+    let st = PmsmState { d_current_a: id, q_current_a: iq };
+    let o = m.outputs(&st, &PmsmInputs { d_voltage_v: 0.0, q_voltage_v: 0.0, speed_radps: w });
+    (id, iq, o.shaft_torque_nm)
+}
+
 #[allow(clippy::too_many_arguments)]
 /// The dq PI loops of [`CurrentController`] — its gains (`k_p = 2π·f_c·L`, `k_i = 2π·f_c·R_s`), its
 /// d-axis-priority voltage limit `|v| ≤ V_bus/√3` and its conditional-integration anti-windup —
@@ -120,6 +133,7 @@ pub fn control(
     s: &DriveControlState,
     x: &[f64; 2],
     torque_nm: f64,
+    current_ref_a: Option<[f64; 2]>,
     speed_radps: f64,
     bus_voltage_v: f64,
     dc_power_limits_w: (f64, f64),
@@ -131,8 +145,13 @@ pub fn control(
     let (due, since) = reference_due(s, dt_s);
     next.since_reference_s = since;
     if due {
-        let v_ref = REFERENCE_VOLTAGE_FRACTION * next.bus_voltage_filtered_v;
-        let (id, iq, t) = references(d, torque_nm, speed_radps, v_ref, dc_power_limits_w);
+        let (id, iq, t) = match current_ref_a {
+            Some(c) => current_references(d, c, speed_radps),
+            None => {
+                let v_ref = REFERENCE_VOLTAGE_FRACTION * next.bus_voltage_filtered_v;
+                references(d, torque_nm, speed_radps, v_ref, dc_power_limits_w)
+            }
+        };
         set_references(&mut next, [id, iq], [0.0; 2], t);
     }
     let (i_ref, _) = ramped(&next);

@@ -629,13 +629,15 @@ impl Plant {
                     speed_loop = s;
                     t
                 }
-                DriveMode::Voltage => 0.0,
+                DriveMode::Voltage | DriveMode::Current => 0.0,
             };
             let req = DriveRequest {
                 torque_nm,
                 throttle: u[i.throttle],
                 brake: u[i.brake],
                 voltage_v: [u[i.voltage[0]], u[i.voltage[1]]],
+                current_ref_a: matches!(d.mode, DriveMode::Current)
+                    .then(|| [u[i.current_ref[0]], u[i.current_ref[1]]]),
             };
             let xd = [self.x[d.offset], self.x[d.offset + 1]];
             let (cs, cmd) = d.drive.control(

@@ -81,6 +81,10 @@ pub enum DriveMode {
     },
     /// The inputs are the winding voltages ([`Drive::Terminals`]).
     Voltage,
+    /// The drive's current loops follow current-reference inputs instead of a torque reference
+    /// ([`Drive::current_inputs`]: a DC machine's `armature_current_ref_a`, a separately excited
+    /// machine's `field_current_ref_a`, a PMSM's `d_current_ref_a` and `q_current_ref_a`).
+    Current,
 }
 
 /// The input slots a drive reads.
@@ -88,6 +92,7 @@ pub enum DriveMode {
 pub(crate) struct DriveInputs {
     pub torque_ref: usize,
     pub speed_ref: usize,
+    pub current_ref: [usize; 2],
     pub voltage: [usize; 2],
     pub throttle: usize,
     pub brake: usize,
@@ -287,7 +292,12 @@ impl PlantBuilder {
         let terminals = matches!(drive, Drive::Terminals(_));
         if terminals != (mode == DriveMode::Voltage) {
             return Err(PlantError::Assembly(format!(
-                "{name}: a machine fed at its terminals is commanded by voltages, a drive with a converter by torque or speed"
+                "{name}: a machine fed at its terminals is commanded by voltages, a drive with a converter by torque, speed or current"
+            )));
+        }
+        if mode == DriveMode::Current && drive.current_inputs().is_none() {
+            return Err(PlantError::Assembly(format!(
+                "{name}: this drive has no current loops to follow current references (an efficiency machine, or 000's Alltrax duty law): command it by torque"
             )));
         }
         if !terminals && self.bus.is_none() {

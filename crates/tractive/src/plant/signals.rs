@@ -6,8 +6,6 @@ use super::eval::Eval;
 use super::parts::{DriveMode, NodeKind, PlantBuilder, Store};
 use super::{Channel, Plant, PlantError};
 use crate::drive::Drive;
-use crate::drive::terminals::TerminalMachine;
-use crate::machines::dc::DcMachine;
 
 /// Where an output's value comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,36 +106,6 @@ pub(crate) struct Signals {
     pub ledger: Vec<(String, Channel, usize)>,
 }
 
-/// The winding currents' and voltages' names of a drive, `[first, second]` (`None`: unused).
-fn winding_names(d: &Drive) -> ([Option<&'static str>; 2], [Option<&'static str>; 2]) {
-    let dc = |m: &DcMachine| match m {
-        DcMachine::SeparatelyExcited(_) => (
-            [Some("armature_current_a"), Some("field_current_a")],
-            [Some("armature_voltage_v"), Some("field_voltage_v")],
-        ),
-        DcMachine::Shunt(_) => {
-            ([Some("armature_current_a"), Some("field_current_a")], [Some("voltage_v"), None])
-        }
-        DcMachine::Series(_) => ([Some("current_a"), None], [Some("voltage_v"), None]),
-        DcMachine::PermanentMagnet(_) => {
-            ([Some("armature_current_a"), None], [Some("armature_voltage_v"), None])
-        }
-    };
-    match d {
-        Drive::Map { .. } => ([None, None], [None, None]),
-        Drive::Dc { q, .. } => dc(&q.machine),
-        Drive::Terminals(t) => match t.as_ref() {
-            TerminalMachine::Dc(m) => dc(m.as_ref()),
-            TerminalMachine::Pmsm(_) => {
-                ([Some("d_current_a"), Some("q_current_a")], [Some("d_voltage_v"), Some("q_voltage_v")])
-            }
-        },
-        Drive::Pmsm { .. } => {
-            ([Some("d_current_a"), Some("q_current_a")], [Some("d_voltage_v"), Some("q_voltage_v")])
-        }
-    }
-}
-
 fn unit(name: &str) -> &'static str {
     for (suffix, unit) in [
         ("_radps2", "rad/s²"),
@@ -213,6 +181,13 @@ impl Signals {
             let i = &mut d.inputs;
             match &d.mode {
                 DriveMode::Torque => i.torque_ref = input(&mut s, &p, "torque_ref_nm", 0.0, false),
+                DriveMode::Current => {
+                    for (j, c) in d.drive.current_inputs().unwrap_or_default().iter().enumerate() {
+                        if let Some((name, default, nan)) = c {
+                            i.current_ref[j] = input(&mut s, &p, name, *default, *nan);
+                        }
+                    }
+                }
                 DriveMode::Speed { .. } => i.speed_ref = input(&mut s, &p, "speed_ref_radps", 0.0, false),
                 DriveMode::Voltage => {
                     if let Drive::Terminals(t) = &d.drive {
@@ -232,7 +207,7 @@ impl Signals {
                 i.bus_power_max = input(&mut s, &p, "bus_power_discharge_max_w", f64::NAN, true);
                 i.bus_power_min = input(&mut s, &p, "bus_power_charge_max_w", f64::NAN, true);
             }
-            let (currents, voltages) = winding_names(&d.drive);
+            let (currents, voltages) = d.drive.winding_names();
             states.push((d.offset, format!("{p}.{}", currents[0].unwrap_or("state_1"))));
             states.push((d.offset + 1, format!("{p}.{}", currents[1].unwrap_or("state_2"))));
             out(&p, "motor_speed_radps", Source::DriveSpeed(k));
@@ -253,8 +228,11 @@ impl Signals {
             if d.on_bus {
                 out(&p, "power_dc_w", Source::DriveDcPower(k));
                 out(&p, "power_converter_loss_w", Source::DriveConverterLoss(k));
-                out(&p, "duty_1", Source::DriveDuty(k, 0));
-                out(&p, "duty_2", Source::DriveDuty(k, 1));
+                for (j, name) in d.drive.duty_names().iter().enumerate() {
+                    if let Some(name) = name {
+                        out(&p, name, Source::DriveDuty(k, j));
+                    }
+                }
             }
         }
         if let Some(bus) = &b.bus {
