@@ -93,3 +93,70 @@ fn dynamic_rows_hold_the_end_state_and_the_step_record_means_its_own_step() {
         before = after;
     }
 }
+
+/// `Σ column·Δt` over a bench run's rows after the first, J.
+fn bench_integral(run: &tractive::bench::BenchRun, column: &str) -> f64 {
+    let col = |name: &str| &run.columns[run.names.iter().position(|n| n == name).unwrap()];
+    let (t, p) = (col("time_s"), col(column));
+    (1..t.len()).map(|k| p[k] * (t[k] - t[k - 1])).sum()
+}
+
+#[test]
+fn a_bench_records_its_powers_by_the_same_rule() {
+    use tractive::bench::{Bench, BenchOptions, Profile, run_bench};
+    use tractive::plant::Channel;
+    use tractive::sim::SignalKind;
+    let examples = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/bench");
+    let text = std::fs::read_to_string(examples.join("pm-dc-rig-motor.toml")).unwrap();
+    let at_terminals = Bench::from_toml_str(&text, "pm-dc", None).unwrap();
+    let controlled = Bench::from_toml_str(
+        &text.replace(
+            "[bench]\n",
+            "[motor_controller]\nmax_armature_current_a = 20.0\nmax_speed_rpm = 3000.0\n\n[bench]\nsupply_voltage_v = 24.0\n",
+        ),
+        "pm-dc + controller",
+        None,
+    )
+    .unwrap();
+    // A voltage step and reversal at the terminals; a torque step and reversal through the
+    // controller; recorded every 1.3 ms of a 0.1 ms step.
+    let cases = [
+        (at_terminals, "time_s,armature_voltage_v\n0,12\n0.3,-6\n0.6,-6\n", Channel::TerminalInput),
+        (controlled, "time_s,torque_ref_nm\n0,0.5\n0.3,-0.3\n0.6,-0.3\n", Channel::StoreDischarge),
+    ];
+    for (bench, csv, input) in cases {
+        let profile = Profile::from_csv_str(csv, "p.csv").unwrap();
+        let opts = BenchOptions { step_s: Some(1e-4), sample_s: Some(1.3e-3), ..BenchOptions::default() };
+        let run = run_bench(&bench, &profile, &opts).unwrap();
+        let e = |c: Channel| run.plant.channel_j(c);
+        let supplied = if input == Channel::TerminalInput {
+            e(Channel::TerminalInput)
+        } else {
+            e(Channel::StoreDischarge) - e(Channel::StoreRegen)
+        };
+        let electrical = supplied - e(Channel::ConverterLoss);
+        let magnetic = run.plant.drives_stored_energy_j();
+        let mut expected = vec![
+            ("power_electrical_w", electrical),
+            ("power_motor_loss_w", e(Channel::MotorLoss)),
+            ("power_shaft_w", electrical - e(Channel::MotorLoss) - magnetic),
+        ];
+        if input == Channel::StoreDischarge {
+            expected.push(("power_w", supplied));
+            expected.push(("power_dc_w", supplied));
+            expected.push(("power_converter_loss_w", e(Channel::ConverterLoss)));
+        }
+        let scale = e(Channel::MotorLoss).abs().max(electrical.abs());
+        for (column, want) in expected {
+            let k = run.names.iter().position(|n| n == column).unwrap();
+            assert_eq!(run.kinds[k], SignalKind::Mean, "{column}");
+            let got = bench_integral(&run, column);
+            eprintln!("{}: Σ {column}·Δt = {got:.9} J, ledger {want:.9} J", bench.name);
+            assert!((got - want).abs() <= 1e-9 * scale, "{}: {column}: {got} vs {want}", bench.name);
+        }
+        // States and flows are the row's instant.
+        let k = run.names.iter().position(|n| n == "armature_current_a").unwrap();
+        assert_eq!(run.kinds[k], SignalKind::State);
+        assert_eq!(*run.columns[k].last().unwrap(), run.plant.drive_currents_a(0)[0]);
+    }
+}

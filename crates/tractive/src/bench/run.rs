@@ -1,6 +1,8 @@
 //! Running a bench over a profile: the plant is assembled from what the profile drives (the
 //! machine's terminals, its controller's torque or current references, the load torque, or an
-//! imposed speed), stepped at a fixed step with the profile's rows held, and every step recorded.
+//! imposed speed), stepped at a fixed step with the profile's rows held, and every step recorded
+//! (or every `--sample`) by the recording rule: powers as the interval's means, the rest at the
+//! row's time (`docs/timeseries.md`).
 
 use serde::Serialize;
 
@@ -10,6 +12,7 @@ use crate::drive::Drive;
 use crate::mechanics::Shaft;
 use crate::params::ParamError;
 use crate::plant::{DriveMode, Initial, Plant, PlantAudit, PlantBuilder, PlantError, Solver, Store};
+use crate::sim::SignalKind;
 use crate::vehicle::Auxiliaries;
 
 /// The largest default step, s (the 0.1 ms: a replay compares sample for sample).
@@ -75,6 +78,8 @@ pub struct BenchRun {
     pub names: Vec<String>,
     /// Units, per column.
     pub units: Vec<&'static str>,
+    /// What each column's value at a row stands for (the recording rule, `docs/timeseries.md`).
+    pub kinds: Vec<SignalKind>,
     /// The columns.
     pub columns: Vec<Vec<f64>>,
     /// The figures.
@@ -242,6 +247,7 @@ pub fn run_bench(bench: &Bench, profile: &Profile, opts: &BenchOptions) -> Resul
     let outputs = plant.outputs().to_vec();
     let names: Vec<String> = outputs.iter().map(|o| o.column.clone()).collect();
     let units: Vec<&'static str> = outputs.iter().map(|o| o.unit).collect();
+    let kinds: Vec<SignalKind> = outputs.iter().map(|o| o.kind).collect();
     let rows = (steps / every + 2) as usize;
     let mut columns = vec![Vec::with_capacity(rows); names.len()];
     let mut row = vec![0.0; names.len()];
@@ -254,8 +260,11 @@ pub fn run_bench(bench: &Bench, profile: &Profile, opts: &BenchOptions) -> Resul
         Ok(())
     };
     apply(&mut plant, t0, &mut cursor)?;
-    let record = |plant: &Plant, row: &mut Vec<f64>, columns: &mut Vec<Vec<f64>>| {
-        plant.write_outputs(row);
+    // Rows by the recording rule: states and flows at the row's time, powers as the means since
+    // the previous row (`Plant::write_row`).
+    let mut mark = plant.row_mark();
+    let mut record = |plant: &Plant, row: &mut Vec<f64>, columns: &mut Vec<Vec<f64>>| {
+        plant.write_row(&mut mark, row);
         for (c, v) in columns.iter_mut().zip(row.iter()) {
             c.push(*v);
         }
@@ -303,5 +312,5 @@ pub fn run_bench(bench: &Bench, profile: &Profile, opts: &BenchOptions) -> Resul
         stored_delta_kwh: kwh(audit.stored_delta_j),
         audit_residual_fraction: audit.residual_fraction,
     };
-    Ok(BenchRun { names, units, columns, summary, plant })
+    Ok(BenchRun { names, units, kinds, columns, summary, plant })
 }

@@ -47,7 +47,7 @@ pub use parts::{
     BusPart, CouplingPart, DriveMode, DrivePart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeId, NodeKind,
     NodePart, PlantBuilder, STATE_CAPACITY, Store, VehicleBody,
 };
-pub use signals::OutputSignal;
+pub use signals::{OutputSignal, RowMark};
 
 use crate::battery::PackState;
 use crate::battery::dynamic::StoreState;

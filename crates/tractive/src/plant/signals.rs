@@ -1,11 +1,19 @@
 //! The plant's named inputs and outputs. Every name is `<part>.<signal>`; a bare `<signal>` names
 //! it too where no other part has a signal of that name (`armature_voltage_v` on a bench with one
 //! machine). Units are in the names, as in the files.
+//!
+//! A recording ([`Plant::write_row`]) follows the simulator's one recording rule
+//! (`docs/timeseries.md`, [`SignalKind`]): a row at `t_k` describes `(t_{k−1}, t_k]`; states at
+//! `t_k`; a power that one of the plant's energy channels integrates as the interval's mean
+//! `ΔE/Δt` (so `Σ P·Δt` over the rows is the ledger whatever the sampling); every other output
+//! at the instant `t_k`.
 
 use super::eval::Eval;
+use super::parts::MAX_DRIVES;
 use super::parts::{DriveMode, NodeKind, PlantBuilder, Store};
-use super::{Channel, Plant, PlantError};
+use super::{Channel, Plant, PlantError, State};
 use crate::drive::Drive;
+use crate::sim::SignalKind;
 
 /// Where an output's value comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,7 +56,79 @@ pub struct OutputSignal {
     pub column: String,
     /// Unit, as in the name's suffix.
     pub unit: &'static str,
+    /// What its value at a recorded row stands for ([`Plant::write_row`]).
+    pub kind: SignalKind,
     source: Source,
+    mean: Option<ChannelSum>,
+}
+
+/// A power as its energy channels count it: `Σ sign·E[slot]`, less the magnetic energy of drive
+/// `less_stored_of` (the shaft power of a drive: what its terminals took, less its losses and
+/// what its windings now hold), J.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ChannelSum {
+    terms: [(usize, f64); 5],
+    len: usize,
+    less_stored_of: Option<usize>,
+}
+
+impl ChannelSum {
+    fn of(terms: &[(usize, f64)], less_stored_of: Option<usize>) -> Self {
+        let mut t = [(0, 0.0); 5];
+        t[..terms.len()].copy_from_slice(terms);
+        Self { terms: t, len: terms.len(), less_stored_of }
+    }
+
+    fn with(self, more: (usize, f64), less_stored_of: Option<usize>) -> Self {
+        let mut c = Self { less_stored_of, ..self };
+        c.terms[c.len] = more;
+        c.len += 1;
+        c
+    }
+
+    /// The energy it counts, J, at state `x` with the drives' magnetic energies `stored_j`.
+    fn energy_j(&self, x: &State, stored_j: &[f64; MAX_DRIVES]) -> f64 {
+        let e: f64 = self.terms[..self.len].iter().map(|(k, sign)| sign * x[*k]).sum();
+        e - self.less_stored_of.map_or(0.0, |k| stored_j[k])
+    }
+}
+
+/// The plant at a recorded row: the interval means of the next row are taken from it
+/// ([`Plant::write_row`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowMark {
+    time_s: f64,
+    x: State,
+    stored_j: [f64; MAX_DRIVES],
+}
+
+impl Plant {
+    /// The mark of the present state (take it at the first row).
+    pub fn row_mark(&self) -> RowMark {
+        let mut stored_j = [0.0; MAX_DRIVES];
+        for (k, d) in self.parts.drives.iter().enumerate() {
+            stored_j[k] = d.drive.stored_energy_j(&[self.x[d.offset], self.x[d.offset + 1]]);
+        }
+        RowMark { time_s: self.time_s, x: self.x, stored_j }
+    }
+
+    /// Every output into `out` (length [`Self::outputs`]`.len()`) by the recording rule: the
+    /// powers an energy channel integrates ([`SignalKind::Mean`]) as their mean since `mark`
+    /// (0 when no time has passed: the first row), everything else at the present instant
+    /// (as [`Self::write_outputs`]); `mark` then moves here.
+    pub fn write_row(&self, mark: &mut RowMark, out: &mut [f64]) {
+        let ev = self.evaluate();
+        let now = self.row_mark();
+        let span = now.time_s - mark.time_s;
+        for (o, s) in out.iter_mut().zip(&self.signals.outputs) {
+            *o = match &s.mean {
+                None => s.value(&ev, self),
+                Some(_) if span <= 0.0 => 0.0,
+                Some(c) => (c.energy_j(&now.x, &now.stored_j) - c.energy_j(&mark.x, &mark.stored_j)) / span,
+            };
+        }
+        *mark = now;
+    }
 }
 
 impl OutputSignal {
@@ -104,6 +184,55 @@ pub(crate) struct Signals {
     pub outputs: Vec<OutputSignal>,
     pub state_names: Vec<String>,
     pub ledger: Vec<(String, Channel, usize)>,
+}
+
+/// The energy channels that integrate a power output, where some do: the bus's terminal power
+/// and auxiliaries; a drive's losses; its DC power and electrical power where it is the only
+/// drive on the bus (or is fed at its terminals); its shaft power as electrical power less
+/// losses less its windings' energy. `None`: no channel holds it (recorded at the instant).
+fn mean_of(b: &PlantBuilder, src: Source) -> Option<ChannelSum> {
+    // A store's channels: internal, internal discharge, loss, stored, discharge, regen, auxiliary.
+    let bus = b.bus.as_ref().map(|bus| bus.energy);
+    let alone = b.drives.iter().filter(|d| d.on_bus).count() == 1;
+    let drive = |k: usize| &b.drives[k];
+    let dc = |k: usize| {
+        let d = drive(k);
+        bus.filter(|_| d.on_bus && alone)
+            .map(|e| ChannelSum::of(&[(e + 4, 1.0), (e + 5, -1.0), (e + 6, -1.0)], None))
+    };
+    // A drive's channels: converter loss (or, at its terminals, the supplies' input), motor loss,
+    // motor regeneration.
+    let electrical = |k: usize| {
+        let d = drive(k);
+        if d.on_bus {
+            dc(k).map(|c| c.with((d.energy, -1.0), None))
+        } else {
+            Some(ChannelSum::of(&[(d.energy, 1.0)], None))
+        }
+    };
+    match src {
+        Source::BusPower => bus.map(|e| ChannelSum::of(&[(e + 4, 1.0), (e + 5, -1.0)], None)),
+        Source::Auxiliary => bus.map(|e| ChannelSum::of(&[(e + 6, 1.0)], None)),
+        Source::DriveMotorLoss(k) => Some(ChannelSum::of(&[(drive(k).energy + 1, 1.0)], None)),
+        Source::DriveConverterLoss(k) => {
+            drive(k).on_bus.then(|| ChannelSum::of(&[(drive(k).energy, 1.0)], None))
+        }
+        Source::DriveDcPower(k) => dc(k),
+        Source::DriveElectrical(k) => electrical(k),
+        Source::DriveShaftPower(k) => electrical(k).map(|c| c.with((drive(k).energy + 1, -1.0), Some(k))),
+        _ => None,
+    }
+}
+
+/// The kind of an output no energy channel integrates.
+fn kind_of(b: &PlantBuilder, src: Source) -> SignalKind {
+    use Source::*;
+    match src {
+        NodeSpeed(k) if matches!(b.nodes[k].kind, NodeKind::SpeedSource) => SignalKind::Held,
+        Time | Soc | NodeSpeed(_) | DriveSpeed(_) | DriveCurrent(..) | CouplingTwist(_) => SignalKind::State,
+        DriveDuty(..) => SignalKind::Held,
+        _ => SignalKind::Flow,
+    }
 }
 
 fn unit(name: &str) -> &'static str {
@@ -266,11 +395,16 @@ impl Signals {
         let count = |short: &str| outputs.iter().filter(|(_, s, _)| s == short).count();
         s.outputs = outputs
             .iter()
-            .map(|(full, short, src)| OutputSignal {
-                column: if count(short) == 1 { short.clone() } else { full.clone() },
-                unit: unit(short),
-                name: full.clone(),
-                source: *src,
+            .map(|(full, short, src)| {
+                let mean = mean_of(b, *src);
+                OutputSignal {
+                    column: if count(short) == 1 { short.clone() } else { full.clone() },
+                    unit: unit(short),
+                    name: full.clone(),
+                    kind: if mean.is_some() { SignalKind::Mean } else { kind_of(b, *src) },
+                    source: *src,
+                    mean,
+                }
             })
             .collect();
         states.sort_by_key(|(o, _)| *o);
