@@ -165,3 +165,46 @@ fn the_library_api_reproduces_the_cli_dynamic_run_bit_for_bit() {
         );
     }
 }
+
+#[test]
+fn bench_writes_the_html_report_and_the_plots_of_its_signals() {
+    let dir = tempfile::tempdir().unwrap();
+    let (report, plots) = (dir.path().join("bench.html"), dir.path().join("plots"));
+    let machine = path(&examples().join("pm-dc-rig-motor.toml"));
+    let input = path(&examples().join("voltage-step.csv"));
+    let o = tractive(&[
+        "bench",
+        "--machine",
+        &machine,
+        "--input",
+        &input,
+        "--sample",
+        "0.001",
+        "--report",
+        &path(&report),
+        "--plot",
+        &path(&plots),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("wrote report") && stdout.contains("plot files"), "{stdout}");
+    assert!(stdout.contains("peak armature current"), "windings by name: {stdout}");
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") || html.starts_with("<!doctype html>"), "an HTML file");
+    // The bench's signals, each plotted from its recorded column, and its summary keys.
+    for column in
+        ["speed_radps", "armature_current_a", "armature_voltage_v", "torque_nm", "power_electrical_w"]
+    {
+        assert!(html.contains(&format!("\"column\":\"{column}\"")), "{column} not plotted");
+    }
+    assert!(html.contains("armature_current_peak_a") && html.contains("audit_residual_fraction"));
+    for f in ["speed", "current", "voltage", "torque", "power"] {
+        for ext in ["svg", "png"] {
+            assert!(plots.join(format!("{f}.{ext}")).exists(), "{f}.{ext}");
+        }
+    }
+    // A report into a folder that does not exist: an output error before anything runs.
+    let o =
+        tractive(&["bench", "--machine", &machine, "--input", &input, "--report", "/nonexistent/x/r.html"]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+}

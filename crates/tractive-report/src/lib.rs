@@ -22,10 +22,13 @@
 //! PNG per figure, [`render_report`]/[`write_report`] the HTML report (sections: summary, energy
 //! flow, plots, cycle statistics, definitions, about). For `compare`, [`CompareView`] borrows
 //! both modes' runs: [`write_compare_plots`], [`render_compare_report`]/[`write_compare_report`]
-//! (`compare.rs`). A later command (`rig plan`, `validate`) builds its own [`Report`] from the
+//! (`compare.rs`). For `bench`, [`BenchView`] borrows a bench run: [`write_bench_plots`],
+//! [`render_bench_report`]/[`write_bench_report`] (`bench.rs`: one figure per unit of the
+//! bench's recorded columns). A later command (`rig plan`, `validate`) builds its own [`Report`] from the
 //! same blocks, reusing [`sections`] and [`run_figures::Columns`].
 #![deny(missing_docs)]
 
+pub mod bench;
 pub mod compare;
 pub mod decimate;
 pub mod energy;
@@ -38,6 +41,9 @@ pub mod tables;
 
 use std::path::{Path, PathBuf};
 
+pub use bench::{
+    BenchView, bench_figures, bench_report, render_bench_report, write_bench_plots, write_bench_report,
+};
 pub use compare::{
     CompareView, Differences, compare_figures, compare_report, render_compare_report, write_compare_plots,
     write_compare_report,

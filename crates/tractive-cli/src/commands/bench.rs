@@ -6,6 +6,7 @@ use clap::Args;
 use tractive::bench::{Bench, BenchOptions, Profile, run_bench};
 use tractive::output;
 
+use super::report_args::ReportArgs;
 use super::run::{Format, SolverArg, input};
 use crate::CliError;
 use crate::table::render;
@@ -17,7 +18,8 @@ pub struct BenchArgs {
     #[arg(long)]
     machine: PathBuf,
     /// Input profile CSV: `time_s` and the inputs by name (armature_voltage_v, field_voltage_v,
-    /// voltage_v, d_voltage_v, q_voltage_v, load_torque_nm, speed_radps, torque_ref_nm); each row
+    /// voltage_v, d_voltage_v, q_voltage_v, load_torque_nm, speed_radps, torque_ref_nm,
+    /// armature_current_ref_a, field_current_ref_a, d_current_ref_a, q_current_ref_a); each row
     /// holds until the next.
     #[arg(long)]
     input: PathBuf,
@@ -43,6 +45,9 @@ pub struct BenchArgs {
     /// Print summary.json to stdout instead of the table.
     #[arg(long)]
     json: bool,
+    /// `--plot DIR`, `--report FILE.html`: the bench's plots and HTML report.
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 /// Runs the command.
@@ -56,14 +61,19 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     {
         return Err(CliError::Input(format!("--out {}: exists and is not a folder", out.display())));
     }
+    a.report.check()?;
     let opts = BenchOptions { step_s: a.step, sample_s: a.sample, solver: a.solver.solver(a.rtol) };
     let r = run_bench(&bench, &profile, &opts).map_err(input)?;
     let json = serde_json::to_string_pretty(&r.summary).map_err(|e| CliError::Other(e.to_string()))?;
     if let Some(dir) = &a.out {
         write(dir, a.format, &r, &json)?;
     }
+    let notes = report(&a.report, &bench, &profile, &r)?;
     if a.json {
         println!("{json}");
+        for n in &notes {
+            eprintln!("{n}");
+        }
     } else {
         let s = &r.summary;
         let f = |x: f64, d: usize| format!("{x:.d$}");
@@ -97,8 +107,36 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         if let Some(dir) = &a.out {
             println!("\nwrote {}", dir.display());
         }
+        for n in &notes {
+            println!("{n}");
+        }
     }
     Ok(())
+}
+
+/// Writes the plots (`--plot`) and the HTML report (`--report`) of a bench run; one line per
+/// output for the user. A failure is an output problem (exit code 1).
+fn report(
+    args: &ReportArgs,
+    bench: &Bench,
+    profile: &Profile,
+    run: &tractive::bench::BenchRun,
+) -> Result<Vec<String>, CliError> {
+    let file =
+        Path::new(&profile.source).file_name().map_or(profile.source.clone(), |f| f.to_string_lossy().into());
+    let title = format!("{} on {file}", bench.name);
+    let view = tractive_report::BenchView { title: &title, run, bench: &bench.config, profile };
+    let fail = |e: tractive_report::ReportError| CliError::Other(e.to_string());
+    let mut notes = Vec::new();
+    if let Some(dir) = &args.plot {
+        let files = tractive_report::write_bench_plots(&view, dir).map_err(fail)?;
+        notes.push(format!("wrote {} plot files to {}", files.len(), dir.display()));
+    }
+    if let Some(path) = &args.report {
+        tractive_report::write_bench_report(&view, path).map_err(fail)?;
+        notes.push(format!("wrote report {}", path.display()));
+    }
+    Ok(notes)
 }
 
 /// Writes the run folder: into a fresh folder beside `dir` renamed into place when `dir` does not
@@ -125,12 +163,14 @@ fn write(dir: &Path, format: Format, r: &tractive::bench::BenchRun, json: &str) 
             output::write_atomically(&path, |w| output::csv::write_columns_csv(&cols, w)).map_err(other)?;
         }
         if format != Format::Csv {
+            // The description names the column's kind under the recording rule (docs/timeseries.md).
             let cols: Vec<(&str, &str, &str, &[f64])> = r
                 .names
                 .iter()
                 .zip(&r.units)
+                .zip(&r.kinds)
                 .zip(&r.columns)
-                .map(|((n, u), c)| (n.as_str(), *u, "", c.as_slice()))
+                .map(|(((n, u), k), c)| (n.as_str(), *u, k.name(), c.as_slice()))
                 .collect();
             output::parquet::write_columns_parquet_file(
                 &cols,
