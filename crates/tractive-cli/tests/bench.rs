@@ -67,6 +67,25 @@ fn the_000_table_2_example_runs_as_the_readme_shows() {
     assert!((rpm - 1717.0).abs() / 1717.0 < 0.10, "{rpm} rpm");
 }
 
+#[test]
+fn the_locked_rotor_current_step_runs_as_the_readme_shows() {
+    let machine = path(&examples().join("pm-dc-current-loop.toml"));
+    let input = path(&examples().join("locked-current-step.csv"));
+    let o = tractive(&["bench", "--machine", &machine, "--input", &input, "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The current loop's closed form (tests/bench.rs in the library derives it): the 5 A step,
+    // ramped over 1 ms, overshoots to the peak of I*·(Q(t) − Q(t − T_r))/T_r,
+    // Q(t) = t − (e^{−at} − e^{−bt})/(b − a), a = R/L, b = 2π·200 Hz.
+    let (a, b, t_r) = (0.46 / 3.1e-3, 2.0 * std::f64::consts::PI * 200.0, 1e-3);
+    let q = |t: f64| if t <= 0.0 { 0.0 } else { t - ((-a * t).exp() - (-b * t).exp()) / (b - a) };
+    let closed_peak =
+        (0..100_000).map(|k| 5.0 * (q(k as f64 * 1e-6) - q(k as f64 * 1e-6 - t_r)) / t_r).fold(0.0, f64::max);
+    let peak = v["armature_current_peak_a"].as_f64().unwrap();
+    assert!((peak - closed_peak).abs() < 0.01 * 5.0, "peak {peak} A vs closed form {closed_peak} A");
+    assert!(v["audit_residual_fraction"].as_f64().unwrap() < 1e-6);
+}
+
 /// Runs `bench` with `--out` into a fresh folder; checks exit 2, a clean message and no output.
 fn fails_cleanly(machine: &Path, input: &Path) -> String {
     let dir = tempfile::tempdir().unwrap();

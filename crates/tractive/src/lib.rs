@@ -10,7 +10,9 @@
 //! - [`machines`]: traction machines (envelope, constant efficiency, efficiency maps);
 //! - [`power`]: the converter between battery and machine;
 //! - [`battery`]: Rint and Shepherd cells in series/parallel packs;
-//! - [`control`]: regeneration policy, PI, drivers, the VCU, 000's Alltrax controller;
+//! - [`control`]: regeneration policy, PI, drivers, the VCU, `[motor_controller]` (validated against
+//!   the machine; the machines take only its limits), a PMSM's dq current loops, 000's Alltrax
+//!   controller;
 //! - [`drive`]: a machine with its converter and its own controller (DC choppers, FOC), or on
 //!   prescribed terminal voltages;
 //! - [`mechanics`]: shafts, load torques, compliant couplings;

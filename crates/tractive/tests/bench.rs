@@ -389,13 +389,9 @@ fn a_lossy_chopper_from_the_file_books_its_conduction_loss() {
 }
 
 /// 002's PM DC motor behind a current-controlled chopper on a 24 V supply (the default ideal
-/// two-quadrant chopper, 200 Hz current loop).
+/// two-quadrant chopper, 200 Hz current loop): `examples/bench/pm-dc-current-loop.toml`.
 fn current_controlled_pm_dc() -> Bench {
-    let text = std::fs::read_to_string(examples().join("pm-dc-rig-motor.toml")).unwrap().replace(
-        "[bench]\n",
-        "[motor_controller]\nmax_armature_current_a = 20.0\nmax_speed_rpm = 3000.0\n\n[bench]\nsupply_voltage_v = 24.0\n",
-    );
-    Bench::from_toml_str(&text, "pm-dc + controller", None).unwrap()
+    Bench::from_path(&examples().join("pm-dc-current-loop.toml")).unwrap()
 }
 
 #[test]

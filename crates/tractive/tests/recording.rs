@@ -160,3 +160,19 @@ fn a_bench_records_its_powers_by_the_same_rule() {
         assert_eq!(*run.columns[k].last().unwrap(), run.plant.drive_currents_a(0)[0]);
     }
 }
+
+#[test]
+fn docs_timeseries_states_every_run_column_with_its_kind() {
+    use tractive::sim::{DYNAMIC_SIGNALS, SIGNALS};
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/timeseries.md")).unwrap();
+    let section = &doc[doc.find("## `run` and `compare`").unwrap()..doc.find("## `bench`").unwrap()];
+    for s in SIGNALS.iter().chain(DYNAMIC_SIGNALS) {
+        let row = section
+            .lines()
+            .find(|l| l.split('|').nth(1).is_some_and(|c| c.contains(&format!("`{}`", s.name))))
+            .unwrap_or_else(|| panic!("docs/timeseries.md has no row for `{}`", s.name));
+        let kind = row.split('|').nth(3).unwrap().trim();
+        assert_eq!(kind, s.kind.name(), "`{}`: docs say {kind}, the recorder {}", s.name, s.kind.name());
+    }
+}
