@@ -176,7 +176,7 @@ pub enum Drive {
         /// Machine, controller limits and envelope.
         q: Box<crate::machines::DcQuasiStatic>,
         /// The controller's current loops, time ratings and duty law.
-        controller: Box<dc::DcController>,
+        controller: dc::DcController,
         /// The armature (or series-winding) chopper.
         armature_chopper: Chopper,
         /// The field chopper (separately excited machines).
@@ -367,11 +367,11 @@ pub fn drive_for(
             let field = c.field_chopper.unwrap_or(Chopper::ideal(Topology::OneQuadrant, 18_000.0));
             Drive::Dc {
                 q: q.clone(),
-                controller: Box::new(dc::DcController {
+                controller: dc::DcController {
                     current_loop_bandwidth_hz: c.current_loop_bandwidth_hz,
                     current_limit: c.current_limit,
                     alltrax: c.alltrax,
-                }),
+                },
                 ideal_choppers: armature.is_ideal() && field.is_ideal(),
                 armature_chopper: armature,
                 field_chopper: field,
@@ -516,7 +516,8 @@ impl Drive {
                 &dc::DcDrive { q, controller, armature_chopper, converter },
                 s,
                 x,
-                &DriveRequest { torque_nm: t, ..*req },
+                req,
+                t,
                 speed_radps,
                 bus_voltage_v,
                 dc_power_limits_w,

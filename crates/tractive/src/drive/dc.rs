@@ -244,13 +244,15 @@ fn current_references(
 }
 
 #[allow(clippy::too_many_arguments)]
-/// One control step (see the module header).
+/// One control step (see the module header): `req`'s pedals or current references, or the torque
+/// `torque_nm` (the request within the drive's envelope).
 #[inline]
 pub fn control(
     d: &DcDrive<'_>,
     s: &DriveControlState,
     x: &[f64; 2],
     req: &DriveRequest,
+    torque_nm: f64,
     speed_radps: f64,
     bus_voltage_v: f64,
     dc_power_limits_w: (f64, f64),
@@ -313,7 +315,7 @@ pub fn control(
             Some(c) => current_references(d, c, speed_radps, i_max, x),
             None => references(
                 d,
-                req.torque_nm,
+                torque_nm,
                 speed_radps,
                 v_ref,
                 i_max,
