@@ -67,6 +67,25 @@ fn the_000_table_2_example_runs_as_the_readme_shows() {
     assert!((rpm - 1717.0).abs() / 1717.0 < 0.10, "{rpm} rpm");
 }
 
+#[test]
+fn the_locked_rotor_current_step_runs_as_the_readme_shows() {
+    let machine = path(&examples().join("pm-dc-current-loop.toml"));
+    let input = path(&examples().join("locked-current-step.csv"));
+    let o = tractive(&["bench", "--machine", &machine, "--input", &input, "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The current loop's closed form (tests/bench.rs in the library derives it): the 5 A step,
+    // ramped over 1 ms, overshoots to the peak of I*·(Q(t) − Q(t − T_r))/T_r,
+    // Q(t) = t − (e^{−at} − e^{−bt})/(b − a), a = R/L, b = 2π·200 Hz.
+    let (a, b, t_r) = (0.46 / 3.1e-3, 2.0 * std::f64::consts::PI * 200.0, 1e-3);
+    let q = |t: f64| if t <= 0.0 { 0.0 } else { t - ((-a * t).exp() - (-b * t).exp()) / (b - a) };
+    let closed_peak =
+        (0..100_000).map(|k| 5.0 * (q(k as f64 * 1e-6) - q(k as f64 * 1e-6 - t_r)) / t_r).fold(0.0, f64::max);
+    let peak = v["armature_current_peak_a"].as_f64().unwrap();
+    assert!((peak - closed_peak).abs() < 0.01 * 5.0, "peak {peak} A vs closed form {closed_peak} A");
+    assert!(v["audit_residual_fraction"].as_f64().unwrap() < 1e-6);
+}
+
 /// Runs `bench` with `--out` into a fresh folder; checks exit 2, a clean message and no output.
 fn fails_cleanly(machine: &Path, input: &Path) -> String {
     let dir = tempfile::tempdir().unwrap();
@@ -164,4 +183,47 @@ fn the_library_api_reproduces_the_cli_dynamic_run_bit_for_bit() {
             "{vehicle}: series"
         );
     }
+}
+
+#[test]
+fn bench_writes_the_html_report_and_the_plots_of_its_signals() {
+    let dir = tempfile::tempdir().unwrap();
+    let (report, plots) = (dir.path().join("bench.html"), dir.path().join("plots"));
+    let machine = path(&examples().join("pm-dc-rig-motor.toml"));
+    let input = path(&examples().join("voltage-step.csv"));
+    let o = tractive(&[
+        "bench",
+        "--machine",
+        &machine,
+        "--input",
+        &input,
+        "--sample",
+        "0.001",
+        "--report",
+        &path(&report),
+        "--plot",
+        &path(&plots),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("wrote report") && stdout.contains("plot files"), "{stdout}");
+    assert!(stdout.contains("peak armature current"), "windings by name: {stdout}");
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") || html.starts_with("<!doctype html>"), "an HTML file");
+    // The bench's signals, each plotted from its recorded column, and its summary keys.
+    for column in
+        ["speed_radps", "armature_current_a", "armature_voltage_v", "torque_nm", "power_electrical_w"]
+    {
+        assert!(html.contains(&format!("\"column\":\"{column}\"")), "{column} not plotted");
+    }
+    assert!(html.contains("armature_current_peak_a") && html.contains("audit_residual_fraction"));
+    for f in ["speed", "current", "voltage", "torque", "power"] {
+        for ext in ["svg", "png"] {
+            assert!(plots.join(format!("{f}.{ext}")).exists(), "{f}.{ext}");
+        }
+    }
+    // A report into a folder that does not exist: an output error before anything runs.
+    let o =
+        tractive(&["bench", "--machine", &machine, "--input", &input, "--report", "/nonexistent/x/r.html"]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
 }

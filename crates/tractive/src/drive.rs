@@ -24,11 +24,12 @@ pub mod pmsm;
 pub mod terminals;
 
 use crate::control::pi::PiState;
+use crate::control::{CurrentController, CurrentControllerState, MotorController};
 use crate::machines::dc::DcMachine;
-use crate::machines::pmsm::{CurrentController, CurrentControllerState};
 use crate::machines::{LossModel, Machine};
 use crate::numeric::bisect::{bisect, bisect_to_width};
 use crate::numeric::interp::lerp;
+use crate::params::ParamError;
 use crate::power::current_limit::CurrentLimitState;
 use crate::power::{Chopper, ChopperModel, Converter, Topology};
 use crate::sim::step::Limits;
@@ -44,7 +45,15 @@ pub struct DriveRequest {
     pub brake: f64,
     /// Prescribed terminal voltages, V ([`Drive::Terminals`] only).
     pub voltage_v: [f64; 2],
+    /// Current references the current loops follow instead of the torque request, A
+    /// ([`Drive::current_inputs`]: DC armature and field — the field NaN for its rated current —,
+    /// PMSM d and q); `None`: torque control.
+    pub current_ref_a: Option<[f64; 2]>,
 }
+
+/// A current-reference input a drive takes: its name, default value and whether NaN ("not set")
+/// is allowed.
+pub type CurrentInput = (&'static str, f64, bool);
 
 /// Commands the drive's controller holds over one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -166,6 +175,8 @@ pub enum Drive {
     Dc {
         /// Machine, controller limits and envelope.
         q: Box<crate::machines::DcQuasiStatic>,
+        /// The controller's current loops, time ratings and duty law.
+        controller: dc::DcController,
         /// The armature (or series-winding) chopper.
         armature_chopper: Chopper,
         /// The field chopper (separately excited machines).
@@ -329,22 +340,38 @@ pub(crate) fn dq_state(s: &DriveControlState) -> CurrentControllerState {
     CurrentControllerState { d: PiState { integral: s.integral[0] }, q: PiState { integral: s.integral[1] } }
 }
 
-/// Builds the drive of a vehicle's machine.
-pub fn drive_for(machine: &Machine, converter: Converter) -> Drive {
-    match &machine.losses {
+/// Builds the drive of a machine with its controller (`[motor_controller]`: a physical machine
+/// needs it, an efficiency machine takes none) and its converter.
+pub fn drive_for(
+    machine: &Machine,
+    controller: Option<&MotorController>,
+    converter: Converter,
+) -> Result<Drive, ParamError> {
+    let needs = |c: Option<&MotorController>| {
+        c.cloned().ok_or_else(|| {
+            ParamError::invalid("motor_controller", "a physical machine's drive needs its [motor_controller]")
+        })
+    };
+    Ok(match &machine.losses {
         LossModel::Dc(q) => {
+            let c = needs(controller)?;
             // A series motor cannot reverse its current; 000's Alltrax motors only (regeneration
             // is not modelled: the friction brakes take the braking). `[motor_controller]`'s
             // choppers where given (validated against the machine), else ideal averaged ones at
             // 18 kHz (000's Alltrax DC-X).
-            let one_quadrant = matches!(q.machine, DcMachine::Series(_)) || q.alltrax.is_some();
-            let armature = q.controller.armature_chopper.unwrap_or(Chopper::ideal(
+            let one_quadrant = matches!(q.machine, DcMachine::Series(_)) || c.alltrax.is_some();
+            let armature = c.armature_chopper.unwrap_or(Chopper::ideal(
                 if one_quadrant { Topology::OneQuadrant } else { Topology::TwoQuadrant },
                 18_000.0,
             ));
-            let field = q.controller.field_chopper.unwrap_or(Chopper::ideal(Topology::OneQuadrant, 18_000.0));
+            let field = c.field_chopper.unwrap_or(Chopper::ideal(Topology::OneQuadrant, 18_000.0));
             Drive::Dc {
                 q: q.clone(),
+                controller: dc::DcController {
+                    current_loop_bandwidth_hz: c.current_loop_bandwidth_hz,
+                    current_limit: c.current_limit,
+                    alltrax: c.alltrax,
+                },
                 ideal_choppers: armature.is_ideal() && field.is_ideal(),
                 armature_chopper: armature,
                 field_chopper: field,
@@ -352,13 +379,93 @@ pub fn drive_for(machine: &Machine, converter: Converter) -> Drive {
             }
         }
         LossModel::Pmsm(q) => {
-            Drive::Pmsm { current_controller: q.current_controller, q: q.clone(), converter }
+            let c = needs(controller)?;
+            Drive::Pmsm {
+                current_controller: CurrentController::new(&q.machine, c.current_loop_bandwidth_hz)?,
+                q: q.clone(),
+                converter,
+            }
         }
-        _ => Drive::Map { machine: Box::new(machine.clone()), converter },
-    }
+        _ => {
+            if controller.is_some() {
+                return Err(ParamError::invalid(
+                    "motor_controller",
+                    "only physical machine models (DC machines, PMSM) take a [motor_controller]",
+                ));
+            }
+            Drive::Map { machine: Box::new(machine.clone()), converter }
+        }
+    })
 }
 
 impl Drive {
+    /// The names of the winding currents and voltages, `([first, second], [first, second])`
+    /// (`None`: not modelled): DC `armature`/`field` (a series machine's one `current_a`, a shunt
+    /// machine's one supply `voltage_v`), PMSM `d`/`q`.
+    pub fn winding_names(&self) -> ([Option<&'static str>; 2], [Option<&'static str>; 2]) {
+        let dc = |m: &DcMachine| match m {
+            DcMachine::SeparatelyExcited(_) => (
+                [Some("armature_current_a"), Some("field_current_a")],
+                [Some("armature_voltage_v"), Some("field_voltage_v")],
+            ),
+            DcMachine::Shunt(_) => {
+                ([Some("armature_current_a"), Some("field_current_a")], [Some("voltage_v"), None])
+            }
+            DcMachine::Series(_) => ([Some("current_a"), None], [Some("voltage_v"), None]),
+            DcMachine::PermanentMagnet(_) => {
+                ([Some("armature_current_a"), None], [Some("armature_voltage_v"), None])
+            }
+        };
+        let dq = ([Some("d_current_a"), Some("q_current_a")], [Some("d_voltage_v"), Some("q_voltage_v")]);
+        match self {
+            Drive::Map { .. } => ([None, None], [None, None]),
+            Drive::Dc { q, .. } => dc(&q.machine),
+            Drive::Terminals(t) => match t.as_ref() {
+                terminals::TerminalMachine::Dc(m) => dc(m.as_ref()),
+                terminals::TerminalMachine::Pmsm(_) => dq,
+            },
+            Drive::Pmsm { .. } => dq,
+        }
+    }
+
+    /// The names of the converter's duty outputs (`None`: unused): a DC drive's choppers
+    /// (`armature_duty`, `field_duty`; a series or shunt machine's one `duty`), a PMSM
+    /// inverter's modulation `d_modulation`, `q_modulation` (`v/V_max`, `V_max = V_dc/√3`).
+    pub fn duty_names(&self) -> [Option<&'static str>; 2] {
+        match self {
+            Drive::Dc { q, .. } => match q.machine {
+                DcMachine::SeparatelyExcited(_) => [Some("armature_duty"), Some("field_duty")],
+                DcMachine::PermanentMagnet(_) => [Some("armature_duty"), None],
+                DcMachine::Series(_) | DcMachine::Shunt(_) => [Some("duty"), None],
+            },
+            Drive::Pmsm { .. } => [Some("d_modulation"), Some("q_modulation")],
+            Drive::Map { .. } | Drive::Terminals(_) => [None, None],
+        }
+    }
+
+    /// The current references the drive's loops can follow instead of a torque request
+    /// ([`DriveRequest::current_ref_a`]), `None` where it has no current loops (an efficiency
+    /// machine, a machine at its terminals, 000's Alltrax duty law): a DC machine's armature
+    /// current (the series winding's for a series machine) and a separately excited machine's
+    /// field current (default NaN: the controller's rated field current,
+    /// `motor_controller.max_field_current_a`); a PMSM's d- and q-axis currents (d default 0).
+    pub fn current_inputs(&self) -> Option<[Option<CurrentInput>; 2]> {
+        match self {
+            Drive::Dc { q, controller, .. } if controller.alltrax.is_none() => Some([
+                Some(("armature_current_ref_a", 0.0, false)),
+                matches!(q.machine, DcMachine::SeparatelyExcited(_)).then_some((
+                    "field_current_ref_a",
+                    f64::NAN,
+                    true,
+                )),
+            ]),
+            Drive::Pmsm { .. } => {
+                Some([Some(("d_current_ref_a", 0.0, false)), Some(("q_current_ref_a", 0.0, false))])
+            }
+            _ => None,
+        }
+    }
+
     /// The motoring and generating torque limits at shaft speed ω (rad/s ≥ 0), N·m:
     /// `(max ≥ 0, min ≤ 0)` — the quasi-static envelope (the references then meet the actual bus
     /// voltage); a pedal-driven DC controller offers no generating torque.
@@ -368,9 +475,9 @@ impl Drive {
             Drive::Map { machine, .. } => {
                 (machine.max_motoring_torque_nm(speed_radps), -machine.max_regen_torque_nm(speed_radps))
             }
-            Drive::Dc { q, .. } => (
+            Drive::Dc { q, controller, .. } => (
                 q.max_motoring_torque_nm(speed_radps),
-                if q.alltrax.is_some() { 0.0 } else { -q.max_regen_torque_nm(speed_radps) },
+                if controller.alltrax.is_some() { 0.0 } else { -q.max_regen_torque_nm(speed_radps) },
             ),
             Drive::Pmsm { q, .. } => {
                 (q.max_motoring_torque_nm(speed_radps), -q.max_regen_torque_nm(speed_radps))
@@ -405,11 +512,12 @@ impl Drive {
                 let f = largest_fraction(|f| within_bus_limits(p_dc(f * t), dc_power_limits_w), 50);
                 (*s, DriveCommand { torque_nm: f * t, bus_voltage_v, ..DriveCommand::default() })
             }
-            Drive::Dc { q, armature_chopper, converter, .. } => dc::control(
-                &dc::DcDrive { q, armature_chopper, converter },
+            Drive::Dc { q, controller, armature_chopper, converter, .. } => dc::control(
+                &dc::DcDrive { q, controller, armature_chopper, converter },
                 s,
                 x,
-                &DriveRequest { torque_nm: t, ..*req },
+                req,
+                t,
                 speed_radps,
                 bus_voltage_v,
                 dc_power_limits_w,
@@ -420,6 +528,7 @@ impl Drive {
                 s,
                 x,
                 t,
+                req.current_ref_a,
                 speed_radps,
                 bus_voltage_v,
                 dc_power_limits_w,
@@ -457,7 +566,7 @@ impl Drive {
         bus: impl FnOnce(BusDemand) -> BusState,
     ) -> (DriveEval, BusState) {
         match self {
-            Drive::Dc { q, armature_chopper, field_chopper, converter, ideal_choppers } => {
+            Drive::Dc { q, armature_chopper, field_chopper, converter, ideal_choppers, .. } => {
                 dc::evaluate_on_bus(
                     &q.machine,
                     armature_chopper,
@@ -529,8 +638,8 @@ impl Drive {
     pub fn recommended_dt_s(&self) -> f64 {
         match self {
             Drive::Map { .. } => 0.01,
-            Drive::Dc { q, armature_chopper, field_chopper, .. } => {
-                let mut dt = dc::recommended_dt_s(q);
+            Drive::Dc { q, controller, armature_chopper, field_chopper, .. } => {
+                let mut dt = dc::recommended_dt_s(q, controller);
                 for c in [armature_chopper, field_chopper] {
                     if c.model == ChopperModel::Switched {
                         dt = dt.min(c.period_s() / SWITCHED_STEPS_PER_PERIOD);
@@ -538,7 +647,7 @@ impl Drive {
                 }
                 dt
             }
-            Drive::Pmsm { q, .. } => pmsm::recommended_dt_s(q),
+            Drive::Pmsm { q, current_controller, .. } => pmsm::recommended_dt_s(q, current_controller),
             Drive::Terminals(m) => m.recommended_dt_s(),
         }
     }

@@ -6,6 +6,7 @@ use clap::Args;
 use tractive::bench::{Bench, BenchOptions, Profile, run_bench};
 use tractive::output;
 
+use super::report_args::ReportArgs;
 use super::run::{Format, SolverArg, input};
 use crate::CliError;
 use crate::outputs::{Outputs, RUN_FOLDER, Spec};
@@ -19,7 +20,8 @@ pub struct BenchArgs {
     #[arg(long)]
     machine: PathBuf,
     /// Input profile CSV: `time_s` and the inputs by name (armature_voltage_v, field_voltage_v,
-    /// voltage_v, d_voltage_v, q_voltage_v, load_torque_nm, speed_radps, torque_ref_nm); each row
+    /// voltage_v, d_voltage_v, q_voltage_v, load_torque_nm, speed_radps, torque_ref_nm,
+    /// armature_current_ref_a, field_current_ref_a, d_current_ref_a, q_current_ref_a); each row
     /// holds until the next.
     #[arg(long)]
     input: PathBuf,
@@ -45,6 +47,9 @@ pub struct BenchArgs {
     /// Print summary.json to stdout instead of the table.
     #[arg(long)]
     json: bool,
+    /// `--plot DIR`, `--report FILE.html`: the bench's plots and HTML report.
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 /// Runs the command.
@@ -52,7 +57,8 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     // Everything is read and checked before anything runs or is written.
     let bench = Bench::from_path(&a.machine).map_err(input)?;
     let profile = Profile::from_path(&a.input).map_err(input)?;
-    let specs: Vec<Spec> = a.out.iter().map(|d| Spec::folder("--out", d, &RUN_FOLDER)).collect();
+    let mut specs: Vec<Spec> = a.out.iter().map(|d| Spec::folder("--out", d, &RUN_FOLDER)).collect();
+    let report_slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;
     let opts = BenchOptions { step_s: a.step, sample_s: a.sample, solver: a.solver.solver(a.rtol)? };
     let r = run_bench(&bench, &profile, &opts).map_err(input)?;
@@ -60,9 +66,13 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     if a.out.is_some() {
         write(&outs.path(0)?, a.format, &r, &json)?;
     }
+    let notes = a.report.emit_bench(&bench, &profile, &r, &mut outs, &report_slots)?;
     outs.commit()?;
     if a.json {
         outln!("{json}")?;
+        for n in &notes {
+            crate::print::note(n);
+        }
     } else {
         let s = &r.summary;
         let f = |x: f64, d: usize| format!("{x:.d$}");
@@ -72,10 +82,17 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             vec!["steps".into(), s.steps.to_string(), "".into()],
             vec!["final speed".into(), f(s.speed_final_radps, 3), "rad/s".into()],
             vec!["peak speed".into(), f(s.speed_peak_radps, 3), "rad/s".into()],
-            vec!["peak winding current 1".into(), f(s.current_1_peak_a, 3), "A".into()],
-            vec!["peak winding current 2".into(), f(s.current_2_peak_a, 3), "A".into()],
-            vec!["electrical input".into(), format!("{:.4e}", s.electrical_input_kwh * 1000.0), "Wh".into()],
         ];
+        for (key, peak) in &s.current_peaks_a {
+            // `armature_current_peak_a` → "peak armature current".
+            let winding = key.trim_end_matches("_peak_a").replace('_', " ");
+            rows.push(vec![format!("peak {winding}"), f(*peak, 3), "A".into()]);
+        }
+        rows.push(vec![
+            "electrical input".into(),
+            format!("{:.4e}", s.electrical_input_kwh * 1000.0),
+            "Wh".into(),
+        ]);
         for (k, v) in &s.energy_kwh {
             rows.push(vec![k.clone(), format!("{:.4e}", v * 1000.0), "Wh".into()]);
         }
@@ -88,6 +105,9 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         out!("{}", render(&["quantity", "value", "unit"], &rows))?;
         if let Some(dir) = &a.out {
             outln!("\nwrote {}", dir.display())?;
+        }
+        for n in &notes {
+            outln!("{n}")?;
         }
     }
     Ok(())
@@ -103,12 +123,14 @@ fn write(dir: &Path, format: Format, r: &tractive::bench::BenchRun, json: &str) 
         output::write_atomically(&path, |w| output::csv::write_columns_csv(&cols, w)).map_err(other)?;
     }
     if format != Format::Csv {
+        // The description names the column's kind under the recording rule (docs/timeseries.md).
         let cols: Vec<(&str, &str, &str, &[f64])> = r
             .names
             .iter()
             .zip(&r.units)
+            .zip(&r.kinds)
             .zip(&r.columns)
-            .map(|((n, u), c)| (n.as_str(), *u, "", c.as_slice()))
+            .map(|(((n, u), k), c)| (n.as_str(), *u, k.name(), c.as_slice()))
             .collect();
         output::parquet::write_columns_parquet_file(&cols, Some(json), &dir.join("timeseries.parquet"))
             .map_err(other)?;

@@ -114,6 +114,32 @@ impl ReportArgs {
         )
     }
 
+    /// Writes the plots and the report a finished `bench` asked for; returns one line per output
+    /// for the user.
+    pub fn emit_bench(
+        &self,
+        bench: &tractive::bench::Bench,
+        profile: &tractive::bench::Profile,
+        run: &tractive::bench::BenchRun,
+        outs: &mut Outputs,
+        slots: &ReportSlots,
+    ) -> Result<Vec<String>, CliError> {
+        if !self.wants_series() {
+            return Ok(Vec::new());
+        }
+        let file = Path::new(&profile.source)
+            .file_name()
+            .map_or(profile.source.clone(), |f| f.to_string_lossy().into());
+        let title = format!("{} on {file}", bench.name);
+        let view = tractive_report::BenchView { title: &title, run, bench: &bench.config, profile };
+        self.write(
+            outs,
+            slots,
+            |dir| tractive_report::write_bench_plots(&view, dir),
+            |path| tractive_report::write_bench_report(&view, path),
+        )
+    }
+
     /// Writes the plots for `--plot` and the report for `--report` into their staging; they
     /// appear when the command commits its outputs.
     fn write(

@@ -1,7 +1,7 @@
 //! The DC drive of the dynamic mode: a DC machine ([`crate::machines::dc`]) fed by averaged
 //! choppers (001 eq. 1–2: `V = D·V_bus`, `I_bus = D·I`; two-quadrant for the armature so
 //! regeneration flows back, one quadrant for a field, a series motor and 000's Alltrax), under
-//! one of two controls:
+//! one of three controls:
 //!
 //! - **torque control** (001): every [`REFERENCE_PERIOD_S`](super::REFERENCE_PERIOD_S) the torque
 //!   request becomes current references from the machine's steady state at the filtered bus
@@ -18,6 +18,12 @@
 //!   torque request is not used. The armature chopper is
 //!   one-quadrant: at zero throttle the current freewheels to zero (000's regeneration path is not
 //!   modelled; the VCU gives the braking to the friction brakes).
+//!
+//! - **current control** (a bench's `armature_current_ref_a`, and `field_current_ref_a` for a
+//!   separately excited machine — default its rated field current): the same current loops follow
+//!   the commanded currents, clamped to the controller's current limits, with the steady-state
+//!   winding voltages at those currents as feed-forward (the references are sampled and ramped as
+//!   in torque control); the bus power limits are not applied.
 //!
 //! Time-rated current limit (`[motor_controller.current_limit]`, [`crate::power::current_limit`]):
 //! the thermal state advances every control step with the measured armature current, and the
@@ -41,13 +47,14 @@ use super::{
     BusDemand, BusState, DriveCommand, DriveControlState, DriveEval, DriveRequest, feasible_fraction,
     filter_bus_voltage, ramped, reference_due, set_references, through,
 };
-use crate::control::alltrax::{DutyLimits, WindingPrediction, limit_duties};
+use crate::control::alltrax::{Alltrax, DutyLimits, WindingPrediction, limit_duties};
 use crate::machines::DcQuasiStatic;
 use crate::machines::dc::DcOperatingPoint;
 use crate::machines::dc::{
     DcInputs, DcMachine, DcOutputs, PermanentMagnetState, SeparatelyExcitedInputs, SeparatelyExcitedState,
     SeriesState,
 };
+use crate::power::current_limit::CurrentLimit;
 use crate::power::{Chopper, Converter, Topology};
 use crate::sim::step::Limits;
 
@@ -55,10 +62,23 @@ use crate::sim::step::Limits;
 /// then step by the resolution each millisecond and the duties wiggle — `tests/drives.rs`.)
 const BACK_OFF_STEPS: usize = 16;
 
+/// What a DC drive's controller adds to the machine's limits (from `[motor_controller]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DcController {
+    /// Bandwidth of the PI current loops, Hz.
+    pub current_loop_bandwidth_hz: f64,
+    /// The time-rated current limit, if any.
+    pub current_limit: Option<CurrentLimit>,
+    /// 000's empirical duty law instead of torque control, if chosen.
+    pub alltrax: Option<Box<Alltrax>>,
+}
+
 /// The parts of a DC drive its controller reads.
 pub struct DcDrive<'a> {
-    /// Machine, limits, envelope, optional Alltrax model.
+    /// Machine, limits, envelope.
     pub q: &'a DcQuasiStatic,
+    /// Current loops, time ratings, duty law.
+    pub controller: &'a DcController,
     /// The armature chopper.
     pub armature_chopper: &'a Chopper,
     /// `[converter]`.
@@ -127,9 +147,9 @@ fn has_field_supply(m: &DcMachine) -> bool {
 
 /// The armature current the controller allows now, A.
 #[inline]
-pub fn allowed_armature_current_a(q: &DcQuasiStatic, s: &DriveControlState) -> f64 {
-    let max = q.controller.max_armature_current_a;
-    q.controller.current_limit.map_or(max, |l| l.allowed_current_a(&s.current_limit).min(max))
+pub fn allowed_armature_current_a(d: &DcDrive<'_>, s: &DriveControlState) -> f64 {
+    let max = d.q.controller.max_armature_current_a;
+    d.controller.current_limit.map_or(max, |l| l.allowed_current_a(&s.current_limit).min(max))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -192,14 +212,47 @@ fn references(
     }
 }
 
+/// Current references `(i_ref, v_ff, torque)` for commanded currents `c` (A: armature, field —
+/// NaN for the rated field) at ω: the armature clamped to `±i_max` (a one-quadrant chopper: to
+/// `[0, i_max]`), a separately excited machine's field to `[0, max_field_current_a]` (other
+/// machines have no field loop: their field current is the measured one); the feed-forward is
+/// the winding voltages that hold those currents at ω (the windings' equations are affine in
+/// their voltages: two evaluations give it exactly); the torque, the shaft torque there. The bus
+/// power limits are not applied: a current-commanded drive obeys its current limits only.
+fn current_references(
+    d: &DcDrive<'_>,
+    c: [f64; 2],
+    w: f64,
+    i_max: f64,
+    x: &[f64; 2],
+) -> ([f64; 2], [f64; 2], f64) {
+    let m = &d.q.machine;
+    let lo = if d.armature_chopper.topology == Topology::OneQuadrant { 0.0 } else { -i_max };
+    let armature = c[0].clamp(lo, i_max);
+    let field_loop = has_field_supply(m);
+    let field = if field_loop {
+        let max = d.q.controller.max_field_current_a;
+        if c[1].is_nan() { max } else { c[1].clamp(0.0, max) }
+    } else {
+        x[1]
+    };
+    let i = [armature, field];
+    let (d0, o) = dc_eval(m, &i, [0.0, 0.0], w);
+    let (d1, _) = dc_eval(m, &i, [1.0, 1.0], w);
+    let hold = |k: usize| -d0[k] / (d1[k] - d0[k]);
+    (i, [hold(0), if field_loop { hold(1) } else { 0.0 }], o.shaft_torque_nm)
+}
+
 #[allow(clippy::too_many_arguments)]
-/// One control step (see the module header).
+/// One control step (see the module header): `req`'s pedals or current references, or the torque
+/// `torque_nm` (the request within the drive's envelope).
 #[inline]
 pub fn control(
     d: &DcDrive<'_>,
     s: &DriveControlState,
     x: &[f64; 2],
     req: &DriveRequest,
+    torque_nm: f64,
     speed_radps: f64,
     bus_voltage_v: f64,
     dc_power_limits_w: (f64, f64),
@@ -209,13 +262,13 @@ pub fn control(
     let v_bus = bus_voltage_v.max(1e-3);
     let mut next = *s;
     filter_bus_voltage(&mut next, v_bus, dt_s);
-    if let Some(l) = &q.controller.current_limit {
+    if let Some(l) = &d.controller.current_limit {
         next.current_limit = l.update(&s.current_limit, x[0], dt_s).0;
     }
-    let i_max = allowed_armature_current_a(q, &next);
+    let i_max = allowed_armature_current_a(d, &next);
     let base = DriveCommand { bus_voltage_v: v_bus, ..DriveCommand::default() };
 
-    if let Some(a) = &q.alltrax {
+    if let Some(a) = &d.controller.alltrax {
         // The controller measures the conducting currents; its duty law's duties are lowered to
         // the field, armature and battery limits by the current-limit loop
         // (`control::alltrax::limit_duties`).
@@ -258,23 +311,26 @@ pub fn control(
     next.since_reference_s = since;
     if due {
         let v_ref = next.bus_voltage_filtered_v;
-        let (i_ref, v_ff, t) = references(
-            d,
-            req.torque_nm,
-            speed_radps,
-            v_ref,
-            i_max,
-            x,
-            dc_power_limits_w,
-            s.reference_torque_nm,
-        );
+        let (i_ref, v_ff, t) = match req.current_ref_a {
+            Some(c) => current_references(d, c, speed_radps, i_max, x),
+            None => references(
+                d,
+                torque_nm,
+                speed_radps,
+                v_ref,
+                i_max,
+                x,
+                dc_power_limits_w,
+                s.reference_torque_nm,
+            ),
+        };
         set_references(&mut next, i_ref, v_ff, t);
     }
     let (i_ref, v_ff) = ramped(&next);
     // The thermal limit moves between references too.
     let i_ref = [i_ref[0].clamp(-i_max, i_max), i_ref[1]];
     let (r, l) = dc_circuits(&q.machine, x);
-    let wc = 2.0 * std::f64::consts::PI * q.controller.current_loop_bandwidth_hz;
+    let wc = 2.0 * std::f64::consts::PI * d.controller.current_loop_bandwidth_hz;
     let loops = if has_field_supply(&q.machine) { 2 } else { 1 };
     let mut duty = [0.0; 2];
     for k in 0..loops {
@@ -381,9 +437,9 @@ pub fn stored_energy_j(m: &DcMachine, armature_chopper: &Chopper, x: &[f64; 2]) 
 
 /// A fifth of the fastest winding time constant, and `ω_c·Δt ≤ 0.2` for the discrete current
 /// loops to behave like their continuous design, s.
-pub fn recommended_dt_s(q: &DcQuasiStatic) -> f64 {
+pub fn recommended_dt_s(q: &DcQuasiStatic, c: &DcController) -> f64 {
     let (r, l) = dc_circuits(&q.machine, &[q.controller.max_armature_current_a, 0.0]);
     let tau = (l[0] / r[0]).min(if has_field_supply(&q.machine) { l[1] / r[1] } else { f64::INFINITY });
-    let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * q.controller.current_loop_bandwidth_hz);
+    let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * c.current_loop_bandwidth_hz);
     (tau / 5.0).min(loop_dt).clamp(1e-6, 0.01)
 }

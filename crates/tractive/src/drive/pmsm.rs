@@ -5,7 +5,7 @@
 //! every 1 ms:  T* → (i_d*, i_q*) = operating_point_for_torque(T*, ω, V_f)   MTPA / field weakening at the
 //!              filtered bus voltage V_f, backed off to the largest feasible T* with P_dc within the
 //!              battery's limits (foc.rs, quasi_static.rs)
-//! every step:  (v_d*, v_q*) = PI_dq(i* − i) + decoupling(i*),  |v*| ≤ V_bus/√3      current_control.rs gains
+//! every step:  (v_d*, v_q*) = PI_dq(i* − i) + decoupling(i*),  |v*| ≤ V_bus/√3      control/dq_current.rs gains
 //!              held over the step (the inverter applies the reference: averaged, no ripple)
 //! plant:       L_d·di_d/dt = v_d − R·i_d + ω_e·L_q·i_q,  L_q·di_q/dt = v_q − R·i_q − ω_e·(L_d·i_d + ψ)
 //! bus:         P_dc = [1.5·(v_d·i_d + v_q·i_q) + P_inv(i, V_cmd)] through [converter]   (a power demand)
@@ -27,9 +27,9 @@ use super::{
     DriveCommand, DriveControlState, DriveEval, dq_state, feasible_fraction, filter_bus_voltage, ramped,
     reference_due, set_references,
 };
-use crate::control::Pi;
+use crate::control::{CurrentController, CurrentControllerState, Pi};
 use crate::machines::PmsmQuasiStatic;
-use crate::machines::pmsm::{CurrentController, CurrentControllerState, Pmsm, PmsmInputs, PmsmState};
+use crate::machines::pmsm::{Pmsm, PmsmInputs, PmsmState};
 use crate::power::Converter;
 use crate::power::inverter::linear_modulation_limit_v;
 
@@ -77,6 +77,19 @@ fn references(
     }
 }
 
+/// Commanded dq currents `c` (A, peak phase) as references `(i_d*, i_q*, T)`: scaled down
+/// together to the current limit `|i| ≤ I_max` where they exceed it; `T` the shaft torque they
+/// give at ω. No MTPA, no field weakening, no bus power limit: the bench asks for these currents.
+fn current_references(d: &PmsmDrive<'_>, c: [f64; 2], w: f64) -> (f64, f64, f64) {
+    let m = &d.q.machine;
+    let norm = c[0].hypot(c[1]);
+    let k = if norm > m.max_current_a { m.max_current_a / norm } else { 1.0 };
+    let (id, iq) = (k * c[0], k * c[1]);
+    let st = PmsmState { d_current_a: id, q_current_a: iq };
+    let o = m.outputs(&st, &PmsmInputs { d_voltage_v: 0.0, q_voltage_v: 0.0, speed_radps: w });
+    (id, iq, o.shaft_torque_nm)
+}
+
 #[allow(clippy::too_many_arguments)]
 /// The dq PI loops of [`CurrentController`] — its gains (`k_p = 2π·f_c·L`, `k_i = 2π·f_c·R_s`), its
 /// d-axis-priority voltage limit `|v| ≤ V_bus/√3` and its conditional-integration anti-windup —
@@ -120,6 +133,7 @@ pub fn control(
     s: &DriveControlState,
     x: &[f64; 2],
     torque_nm: f64,
+    current_ref_a: Option<[f64; 2]>,
     speed_radps: f64,
     bus_voltage_v: f64,
     dc_power_limits_w: (f64, f64),
@@ -131,8 +145,13 @@ pub fn control(
     let (due, since) = reference_due(s, dt_s);
     next.since_reference_s = since;
     if due {
-        let v_ref = REFERENCE_VOLTAGE_FRACTION * next.bus_voltage_filtered_v;
-        let (id, iq, t) = references(d, torque_nm, speed_radps, v_ref, dc_power_limits_w);
+        let (id, iq, t) = match current_ref_a {
+            Some(c) => current_references(d, c, speed_radps),
+            None => {
+                let v_ref = REFERENCE_VOLTAGE_FRACTION * next.bus_voltage_filtered_v;
+                references(d, torque_nm, speed_radps, v_ref, dc_power_limits_w)
+            }
+        };
         set_references(&mut next, [id, iq], [0.0; 2], t);
     }
     let (i_ref, _) = ramped(&next);
@@ -204,10 +223,10 @@ pub fn stored_energy_j(m: &Pmsm, x: &[f64; 2]) -> f64 {
 }
 
 /// `min(τ/5, 0.2/ω_c, 1.5/ω_e,max)`, s (see the module header).
-pub fn recommended_dt_s(q: &PmsmQuasiStatic) -> f64 {
+pub fn recommended_dt_s(q: &PmsmQuasiStatic, c: &CurrentController) -> f64 {
     let m = &q.machine;
     let tau = m.d_inductance_h.min(m.q_inductance_h) / m.stator_resistance_ohm;
-    let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * q.current_loop_bandwidth_hz);
+    let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * c.bandwidth_hz);
     let we_max = m.electrical_speed_radps(m.max_speed_radps);
     (tau / 5.0).min(loop_dt).min(1.5 / we_max.max(1e-9)).clamp(1e-7, 0.01)
 }
