@@ -56,6 +56,12 @@ pub enum Channel {
     SourceWork,
     /// A compliant coupling's damping loss.
     CouplingLoss,
+    /// A gear or chain stage's loss (a geared drive's fourth channel).
+    GearLoss,
+    /// A wheel-on-roller contact's tyre rolling resistance.
+    ContactRolling,
+    /// A wheel-on-roller contact's slip loss `F·(v_w − v_r)`.
+    SlipLoss,
 }
 
 /// How a channel enters the audit.
@@ -80,7 +86,7 @@ impl Channel {
         match self {
             StoreInternal | TerminalInput | SourceWork => Role::Input,
             StoreLoss | Auxiliary | ConverterLoss | MotorLoss | DrivelineLoss | FrictionBrake | Rolling
-            | Aero | ShaftFriction | CouplingLoss => Role::Loss,
+            | Aero | ShaftFriction | CouplingLoss | GearLoss | ContactRolling | SlipLoss => Role::Loss,
             Grade | LoadWork => Role::Output,
             StoreStored => Role::Stored,
             StoreInternalDischarge
@@ -118,6 +124,9 @@ impl Channel {
             LoadWork => "load_work",
             SourceWork => "source_work",
             CouplingLoss => "damping_loss",
+            GearLoss => "gear_loss",
+            ContactRolling => "rolling",
+            SlipLoss => "slip_loss",
         }
     }
 }

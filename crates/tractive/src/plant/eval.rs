@@ -10,6 +10,11 @@
 //!
 //! Shaft (002 eq. 13): `J·dω/dt = Σ T_drive − T_bearing − T_load ∓ T_coupling`. A speed source
 //! takes whatever torque holds its speed: `T_s = −Σ T` on it, its work `T_s·ω` enters the plant.
+//! A drive through a gear stage puts `T·n·η_m` (motoring) or `T·n/η_g` (generating) on its node
+//! ([`crate::mechanics::Gear`]). A wheel on a roller without slip ([`NodeKind::Wheel`]) has no
+//! state: the torques on it reach the roller times `r_r/r_w`, and the contact's rolling resistance
+//! acts on the roller; with a slip law the traction force `F(s)` acts on both nodes
+//! ([`crate::mechanics::contact`]).
 //!
 //! DC bus: at a fixed state a Thevenin source `V = a − b·I`; a pack's `a`, `b` are sampled at the
 //! step's start and held over it ([`Held::pack`]), a dynamic store's come from its states. A power
@@ -18,8 +23,8 @@
 //! `V = ((a − b·I_dc) + √((a − b·I_dc)² − 4b·P))/2`.
 
 use super::parts::{
-    BusPart, DrivePart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, NodePart, STATE_CAPACITY, Store,
-    VehicleBody,
+    BusPart, DrivePart, MAX_CONTACTS, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeKind, NodePart,
+    STATE_CAPACITY, Store, VehicleBody,
 };
 use super::{Parts, StoreSample};
 use crate::battery::dynamic::StoreState;
@@ -106,6 +111,20 @@ pub struct Eval {
     pub shaft: [ShaftEval; MAX_NODES],
     /// Torque each coupling passes from `a` to `b`, N·m.
     pub coupling_torque_nm: [f64; MAX_COUPLINGS],
+    /// Each wheel-on-roller contact.
+    pub contact: [ContactEval; MAX_CONTACTS],
+}
+
+/// A wheel-on-roller contact at an instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactEval {
+    /// Traction force the wheel puts on the roller, N (without slip: the torque on the wheel over
+    /// `r_w`, less the rolling resistance).
+    pub force_n: f64,
+    /// Slip `s` (0 without a slip law).
+    pub slip: f64,
+    /// Rolling resistance at the contact, N.
+    pub rolling_n: f64,
 }
 
 /// The store's Thevenin source `(a, b)` at the present states.
@@ -267,6 +286,19 @@ fn driveline(veh: &VehicleBody, t: f64, w: f64, v: f64) -> (f64, f64) {
     (f, t * w - f * v)
 }
 
+/// A drive's shaft torque `t` on its (shaft or wheel) node turning at `w_node`: through its gear
+/// stage, whose loss goes to the drive's fourth channel, or directly times its `gear` (1).
+#[inline(always)]
+fn node_torque(d: &DrivePart, t: f64, w_node: f64, dx: &mut State) -> f64 {
+    match &d.transmission {
+        Some(g) => {
+            dx[d.energy + 3] = g.loss_w(t, w_node);
+            g.node_torque_nm(t, w_node)
+        }
+        None => t * d.gear,
+    }
+}
+
 /// A vehicle node's balance for powertrain force `f_pt` (N) and driveline loss (W).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -345,7 +377,7 @@ fn shaft_balance<const KEEP: bool>(
             }
             dx[at.energy] = -torque * w;
         }
-        NodeKind::Vehicle(_) => {}
+        NodeKind::Vehicle(_) | NodeKind::Wheel { .. } => {}
     }
 }
 
@@ -356,6 +388,8 @@ fn node_speed(n: &NodePart, at: At, k: usize, x: &State, h: &Held) -> f64 {
         NodeKind::Vehicle(_) => x[at.state].max(0.0),
         NodeKind::Shaft { .. } => x[at.state],
         NodeKind::SpeedSource => h.node_input[k],
+        // Set from its roller's speed once the rollers' are known (the general schedule).
+        NodeKind::Wheel { .. } => 0.0,
     }
 }
 
@@ -470,7 +504,10 @@ fn rhs_single<const KEEP: bool>(
             let (f_pt, p_driveline) = driveline(veh, de.shaft_torque_nm, w, v);
             vehicle_balance::<KEEP>(l.node, veh, 0, v, f_pt, p_driveline, h, dx, ev);
         }
-        _ => shaft_balance::<KEEP>(n, l.node, 0, v, de.shaft_torque_nm * d.gear, h, dx, ev),
+        _ => {
+            let t = node_torque(d, de.shaft_torque_nm, v, dx);
+            shaft_balance::<KEEP>(n, l.node, 0, v, t, h, dx, ev)
+        }
     }
 }
 
@@ -509,6 +546,11 @@ fn rhs_vehicle<const KEEP: bool>(
 fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
     for (k, n) in p.nodes.iter().enumerate() {
         ev.node_speed[k] = node_speed(n, n.at(), k, x, h);
+    }
+    for (k, n) in p.nodes.iter().enumerate() {
+        if let NodeKind::Wheel { roller, ratio } = n.kind {
+            ev.node_speed[k] = ev.node_speed[roller] * ratio;
+        }
     }
     for (k, d) in p.drives.iter().enumerate() {
         ev.shaft_speed_radps[k] = ev.node_speed[d.node] * d.gear / d.radius;
@@ -559,21 +601,54 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
         dx[c.energy] = c.coupling.loss_w(wa, wb);
     }
 
-    // Each node's balance.
-    for (k, n) in p.nodes.iter().enumerate() {
-        let mut torque = 0.0;
-        for (c, cp) in p.couplings.iter().enumerate() {
-            if cp.a == k {
-                torque -= ev.coupling_torque_nm[c];
-            } else if cp.b == k {
-                torque += ev.coupling_torque_nm[c];
+    // The torques on each node: couplings, contacts, drives; a wheel without slip passes its
+    // own to its roller.
+    let mut torque = [0.0; MAX_NODES];
+    for (c, cp) in p.couplings.iter().enumerate() {
+        torque[cp.a] -= ev.coupling_torque_nm[c];
+        torque[cp.b] += ev.coupling_torque_nm[c];
+    }
+    for (j, d) in p.drives.iter().enumerate() {
+        if !matches!(p.nodes[d.node].kind, NodeKind::Vehicle(_)) {
+            torque[d.node] += node_torque(d, ev.drive[j].shaft_torque_nm, ev.node_speed[d.node], dx);
+        }
+    }
+    for (c, cp) in p.contacts.iter().enumerate() {
+        let k = &cp.contact;
+        let (r_w, r_r) = (k.wheel_radius_m, k.roller_radius_m);
+        let (v_w, v_r) = (ev.node_speed[cp.wheel] * r_w, ev.node_speed[cp.roller] * r_r);
+        match &k.slip {
+            Some(law) => {
+                let (f, f_rr) = (law.force_n(v_w, v_r), k.rolling_force_n(v_w));
+                torque[cp.wheel] -= (f + f_rr) * r_w;
+                torque[cp.roller] += f * r_r;
+                ev.contact[c] = ContactEval { force_n: f, slip: law.slip(v_w, v_r), rolling_n: f_rr };
+                dx[cp.energy] = f_rr * v_w;
+                dx[cp.energy + 1] = f * (v_w - v_r);
+            }
+            None => {
+                let f_rr = k.rolling_force_n(v_r);
+                torque[cp.roller] -= f_rr * r_r;
+                // The traction force follows from the roller's acceleration (below).
+                ev.contact[c] = ContactEval { force_n: 0.0, slip: 0.0, rolling_n: f_rr };
+                dx[cp.energy] = f_rr * v_r;
+                dx[cp.energy + 1] = 0.0;
             }
         }
+    }
+    for (k, n) in p.nodes.iter().enumerate() {
+        if let NodeKind::Wheel { roller, ratio } = n.kind {
+            torque[roller] += torque[k] * ratio;
+        }
+    }
+
+    // Each node's balance.
+    for (k, n) in p.nodes.iter().enumerate() {
         let v = ev.node_speed[k];
         match &n.kind {
             NodeKind::Vehicle(veh) => {
                 // A coupling's torque acts at the wheel.
-                let (mut f_pt, mut p_driveline) = (torque / veh.body.wheel_radius_m, 0.0);
+                let (mut f_pt, mut p_driveline) = (torque[k] / veh.body.wheel_radius_m, 0.0);
                 for (j, _) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
                     let (f, loss) = driveline(veh, ev.drive[j].shaft_torque_nm, ev.shaft_speed_radps[j], v);
                     f_pt += f;
@@ -581,12 +656,21 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
                 }
                 vehicle_balance::<true>(n.at(), veh, k, v, f_pt, p_driveline, h, dx, ev);
             }
-            _ => {
-                for (j, d) in p.drives.iter().enumerate().filter(|(_, d)| d.node == k) {
-                    torque += ev.drive[j].shaft_torque_nm * d.gear;
-                }
-                shaft_balance::<true>(n, n.at(), k, v, torque, h, dx, ev);
-            }
+            _ => shaft_balance::<true>(n, n.at(), k, v, torque[k], h, dx, ev),
+        }
+    }
+    for (k, n) in p.nodes.iter().enumerate() {
+        if let NodeKind::Wheel { roller, ratio } = n.kind {
+            ev.node_acceleration[k] = ev.node_acceleration[roller] * ratio;
+        }
+    }
+    // Without slip, the wheel pushes the roller with what its torque leaves after accelerating
+    // its own inertia: `F = (T_w − J_w·α_w)/r_w`.
+    for (c, cp) in p.contacts.iter().enumerate() {
+        let k = &cp.contact;
+        if k.slip.is_none() {
+            let t_w = torque[cp.wheel] - k.wheel_inertia_kgm2 * ev.node_acceleration[cp.wheel];
+            ev.contact[c].force_n = t_w / k.wheel_radius_m;
         }
     }
 }

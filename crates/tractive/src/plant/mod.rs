@@ -42,10 +42,10 @@ mod signals;
 use thiserror::Error;
 
 pub use energy::{Channel, LedgerEntry, PlantAudit, Role};
-pub use eval::{BusEval, Eval, Held, Schedule, ShaftEval, State, VehicleEval};
+pub use eval::{BusEval, ContactEval, Eval, Held, Schedule, ShaftEval, State, VehicleEval};
 pub use parts::{
-    BusPart, CouplingPart, DriveMode, DrivePart, MAX_COUPLINGS, MAX_DRIVES, MAX_NODES, NodeId, NodeKind,
-    NodePart, PlantBuilder, STATE_CAPACITY, Store, VehicleBody,
+    BusPart, ContactPart, CouplingPart, DriveMode, DrivePart, MAX_CONTACTS, MAX_COUPLINGS, MAX_DRIVES,
+    MAX_NODES, NodeId, NodeKind, NodePart, PlantBuilder, STATE_CAPACITY, Store, VehicleBody,
 };
 pub use signals::OutputSignal;
 
@@ -151,6 +151,8 @@ pub struct Parts {
     pub nodes: Vec<NodePart>,
     /// The compliant couplings.
     pub couplings: Vec<CouplingPart>,
+    /// The wheel-on-roller contacts.
+    pub contacts: Vec<ContactPart>,
     /// How the right-hand side walks the parts.
     pub(crate) schedule: eval::Schedule,
     /// Physical states (the integrator's inner stages form only these).
@@ -166,7 +168,7 @@ pub struct Parts {
 /// general walk.
 fn schedule(b: &PlantBuilder, n_physical: usize, n_total: usize) -> eval::Schedule {
     use eval::{At, Schedule, SingleLayout};
-    if !(b.nodes.len() == 1 && b.drives.len() <= 1 && b.couplings.is_empty()) {
+    if !(b.nodes.len() == 1 && b.drives.len() <= 1 && b.couplings.is_empty() && b.contacts.is_empty()) {
         return Schedule::General;
     }
     let at = |state, energy| At { state, energy };
@@ -244,7 +246,8 @@ impl PlantBuilder {
             o
         };
         for node in &mut self.nodes {
-            node.offset = take(usize::from(!matches!(node.kind, NodeKind::SpeedSource)));
+            node.offset =
+                take(usize::from(!matches!(node.kind, NodeKind::SpeedSource | NodeKind::Wheel { .. })));
         }
         for d in &mut self.drives {
             d.offset = take(2);
@@ -279,7 +282,9 @@ impl PlantBuilder {
         }
         for d in &mut self.drives {
             let first = if d.on_bus { ConverterLoss } else { TerminalInput };
-            channels(&d.name, &[first, MotorLoss, MotorRegen], &mut d.energy);
+            let list = [first, MotorLoss, MotorRegen, GearLoss];
+            let n = if d.transmission.is_some() { 4 } else { 3 };
+            channels(&d.name, &list[..n], &mut d.energy);
         }
         for node in &mut self.nodes {
             let list: &[Channel] = match node.kind {
@@ -288,11 +293,15 @@ impl PlantBuilder {
                 }
                 NodeKind::Shaft { .. } => &[ShaftFriction, LoadWork],
                 NodeKind::SpeedSource => &[SourceWork],
+                NodeKind::Wheel { .. } => &[],
             };
             channels(&node.name, list, &mut node.energy);
         }
         for c in &mut self.couplings {
             channels(&c.name, &[CouplingLoss], &mut c.energy);
+        }
+        for c in &mut self.contacts {
+            channels(&c.name, &[ContactRolling, SlipLoss], &mut c.energy);
         }
         let n_total = n.get();
         if n_total > STATE_CAPACITY {
@@ -311,6 +320,7 @@ impl PlantBuilder {
             drives: self.drives,
             nodes: self.nodes,
             couplings: self.couplings,
+            contacts: self.contacts,
         };
 
         let mut x = [0.0; STATE_CAPACITY];
@@ -380,10 +390,13 @@ impl Plant {
     /// a vehicle, rad/s for a shaft.
     pub fn set_initial_motion(&mut self, time_s: f64, node: usize, speed: f64) {
         self.time_s = time_s;
-        if let Some(n) = self.parts.nodes.get(node)
-            && !matches!(n.kind, NodeKind::SpeedSource)
-        {
-            self.x[n.offset] = speed;
+        match self.parts.nodes.get(node).map(|n| &n.kind) {
+            Some(NodeKind::SpeedSource) | None => {}
+            Some(NodeKind::Wheel { roller, ratio }) => {
+                let (roller, ratio) = (*roller, *ratio);
+                self.x[self.parts.nodes[roller].offset] = speed / ratio;
+            }
+            Some(_) => self.x[self.parts.nodes[node].offset] = speed,
         }
         self.initial_stored_j = self.stored_energy_j();
     }
@@ -420,6 +433,7 @@ impl Plant {
         let n = &self.parts.nodes[node];
         match n.kind {
             NodeKind::SpeedSource => self.inputs[n.inputs[0]],
+            NodeKind::Wheel { roller, ratio } => self.node_speed(roller) * ratio,
             _ => self.x[n.offset],
         }
     }
@@ -728,7 +742,7 @@ impl Plant {
     }
 
     /// The energy stored in the parts' states now, J: kinetic (vehicle, shafts), magnetic
-    /// (windings), spring (couplings). A store's capacitances are in its ledger channel.
+    /// (windings), spring (couplings); a wheel on a roller without slip is in the roller's. A store's capacitances are in its ledger channel.
     pub fn stored_energy_j(&self) -> f64 {
         let mut e = 0.0;
         for n in &self.parts.nodes {
@@ -738,7 +752,8 @@ impl Plant {
                     0.5 * v.body.equivalent_mass_kg * s * s
                 }
                 NodeKind::Shaft { shaft, .. } => shaft.kinetic_energy_j(self.x[n.offset]),
-                NodeKind::SpeedSource => 0.0,
+                // A wheel without slip: its inertia is in its roller's.
+                NodeKind::SpeedSource | NodeKind::Wheel { .. } => 0.0,
             };
         }
         e + self.drives_stored_energy_j()

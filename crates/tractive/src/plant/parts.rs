@@ -11,11 +11,17 @@
 //! | [`NodeKind::Vehicle`]: body, road load, brakes, driveline | speed, m/s | longitudinal force ↔ speed; the drives' shafts through the gear `ω = N·v/r` |
 //! | [`NodeKind::Shaft`]: inertia, bearing friction, load torque | speed, rad/s | mechanical torque ↔ speed |
 //! | [`NodeKind::SpeedSource`]: a dynamometer in speed mode | none (speed is an input) | mechanical: imposes speed, returns the torque it takes |
+//! | [`NodeKind::Wheel`]: a wheel on a roller without slip | none (turns at `ω_r·r_r/r_w`) | mechanical: its torque reaches the roller as `T·r_r/r_w` |
 //! | [`CouplingPart`]: compliant shaft between two nodes | twist, rad | mechanical on both sides |
+//! | a drive's [`Gear`] (gear or chain stage, [`PlantBuilder::drive_geared`]) | none | drive shaft ↔ node: `T·n·η_m` motoring, `T·n/η_g` generating; its loss channel |
+//! | [`ContactPart`]: a wheel on a roller ([`PlantBuilder::wheel_on_roller`]) | none | tyre rolling resistance; with a slip law, the traction force between the wheel and roller nodes |
 //!
 //! Rigid connections merge inertias: a drive on a node adds its rotor to the node's inertia
 //! (the vehicle's equivalent mass already holds the rotor reflected through the gear,
-//! [`crate::vehicle::Body`]); a compliant coupling keeps two nodes apart and adds a twist state.
+//! [`crate::vehicle::Body`]); a wheel on a roller without slip is merged into the roller (its
+//! inertia joins the roller's as `J_w·(r_r/r_w)²`, [`crate::mechanics::contact`]); a compliant
+//! coupling keeps two nodes apart and adds a twist state, a slipping contact keeps the wheel a node
+//! of its own.
 
 use super::PlantError;
 use super::eval::At;
@@ -23,7 +29,7 @@ use crate::battery::Pack;
 use crate::battery::dynamic::DynamicPack;
 use crate::control::{Pi, PiState};
 use crate::drive::{Drive, DriveCommand, DriveControlState};
-use crate::mechanics::{CompliantCoupling, LoadTorque, Shaft};
+use crate::mechanics::{CompliantCoupling, Gear, LoadTorque, Shaft, WheelOnRoller};
 use crate::vehicle::{Auxiliaries, Body, Driveline, RoadLoad};
 
 /// The most drives, nodes and couplings a plant holds (fixed so an evaluation is a plain `Copy`
@@ -33,6 +39,8 @@ pub const MAX_DRIVES: usize = 2;
 pub const MAX_NODES: usize = 3;
 /// See [`MAX_DRIVES`].
 pub const MAX_COUPLINGS: usize = 2;
+/// See [`MAX_DRIVES`].
+pub const MAX_CONTACTS: usize = 1;
 /// The most states (physical and integrated energies) a plant holds.
 pub const STATE_CAPACITY: usize = 40;
 
@@ -109,8 +117,12 @@ pub struct DrivePart {
     pub mode: DriveMode,
     /// The node that turns its shaft.
     pub(crate) node: usize,
-    /// `ω_shaft = node speed · gear / radius` (a vehicle: N and r_w; a shaft: 1 and 1).
+    /// `ω_shaft = node speed · gear / radius` (a vehicle: N and r_w; a shaft: 1 and 1, or the
+    /// transmission's ratio).
     pub(crate) gear: f64,
+    /// A gear or chain stage between the drive and a shaft or wheel node (its loss is the drive's
+    /// fourth channel).
+    pub(crate) transmission: Option<Gear>,
     pub(crate) radius: f64,
     /// On the plant's DC bus (else fed at its terminals).
     pub(crate) on_bus: bool,
@@ -174,6 +186,15 @@ pub enum NodeKind {
     },
     /// A speed source: the speed is the input `speed_radps`.
     SpeedSource,
+    /// A wheel standing on the roller node `roller` without slip: no state, it turns at
+    /// `ω_roller·ratio` (`ratio = r_r/r_w`); its inertia is in the roller's, and the torques on it
+    /// reach the roller times `ratio`.
+    Wheel {
+        /// The roller's node index.
+        roller: usize,
+        /// `r_r/r_w`.
+        ratio: f64,
+    },
 }
 
 /// A mechanical node in a plant.
@@ -202,6 +223,22 @@ pub struct CouplingPart {
     pub(crate) energy: usize,
 }
 
+/// A wheel on a roller: the tyre's rolling resistance and, with a slip law, the traction force
+/// between the wheel node and the roller node ([`crate::mechanics::contact`]).
+#[derive(Debug, Clone)]
+pub struct ContactPart {
+    /// Part name.
+    pub name: String,
+    /// The contact.
+    pub contact: WheelOnRoller,
+    /// The wheel's node (a [`NodeKind::Wheel`] without slip, a shaft with).
+    pub(crate) wheel: usize,
+    /// The roller's node.
+    pub(crate) roller: usize,
+    /// Its two channels (rolling, slip).
+    pub(crate) energy: usize,
+}
+
 /// A handle to a node while a plant is being built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NodeId(pub(crate) usize);
@@ -213,6 +250,7 @@ pub struct PlantBuilder {
     pub(crate) drives: Vec<DrivePart>,
     pub(crate) nodes: Vec<NodePart>,
     pub(crate) couplings: Vec<CouplingPart>,
+    pub(crate) contacts: Vec<ContactPart>,
 }
 
 impl PlantBuilder {
@@ -281,6 +319,39 @@ impl PlantBuilder {
         node: NodeId,
         mode: DriveMode,
     ) -> Result<(), PlantError> {
+        self.add_drive(name, drive, node, mode, None)
+    }
+
+    /// A drive turning a shaft or wheel node through a gear or chain stage ([`Gear`]: the drive
+    /// turns at `n·ω`, its torque reaches the node as `T·n·η_m` motoring, `T·n/η_g` generating;
+    /// the loss is the drive's channel `gear_loss`). A vehicle node has its own driveline.
+    pub fn drive_geared(
+        &mut self,
+        name: &str,
+        drive: Drive,
+        node: NodeId,
+        mode: DriveMode,
+        gear: Gear,
+    ) -> Result<(), PlantError> {
+        if matches!(self.nodes.get(node.0).map(|n| &n.kind), Some(NodeKind::Vehicle(_))) {
+            return Err(PlantError::Assembly(format!(
+                "{name}: a vehicle node turns its drive through its own driveline; a gear stage joins a drive to a shaft or wheel"
+            )));
+        }
+        self.add_drive(name, drive, node, mode, Some(gear))
+    }
+
+    fn add_drive(
+        &mut self,
+        name: &str,
+        drive: Drive,
+        node: NodeId,
+        mode: DriveMode,
+        transmission: Option<Gear>,
+    ) -> Result<(), PlantError> {
+        if node.0 >= self.nodes.len() {
+            return Err(PlantError::Assembly(format!("{name}: no such node")));
+        }
         if self.drives.len() == MAX_DRIVES {
             return Err(PlantError::Assembly(format!("at most {MAX_DRIVES} drives")));
         }
@@ -295,8 +366,9 @@ impl PlantBuilder {
                 "{name}: a drive with a converter needs a DC bus (add it first)"
             )));
         }
-        let (gear, radius) = match &self.nodes[node.0].kind {
-            NodeKind::Vehicle(v) => (v.driveline.gear_ratio, v.body.wheel_radius_m),
+        let (gear, radius) = match (&self.nodes[node.0].kind, transmission) {
+            (NodeKind::Vehicle(v), _) => (v.driveline.gear_ratio, v.body.wheel_radius_m),
+            (_, Some(g)) => (g.ratio, 1.0),
             _ => (1.0, 1.0),
         };
         self.drives.push(DrivePart {
@@ -305,6 +377,7 @@ impl PlantBuilder {
             mode,
             node: node.0,
             gear,
+            transmission,
             radius,
             on_bus: !terminals,
             offset: 0,
@@ -341,5 +414,46 @@ impl PlantBuilder {
             energy: 0,
         });
         Ok(())
+    }
+
+    /// A wheel standing on the shaft node `roller`; returns the wheel's node, for the vehicle's
+    /// drive ([`Self::drive_geared`] with its final drive). Without a slip law the wheel is merged
+    /// into the roller: a stateless [`NodeKind::Wheel`] turning at `ω_r·r_r/r_w`, its inertia added
+    /// to the roller's as `J_w·(r_r/r_w)²`. With one, the wheel is a shaft of inertia `J_w` and the
+    /// contact's traction force joins the two.
+    pub fn wheel_on_roller(
+        &mut self,
+        name: &str,
+        contact: WheelOnRoller,
+        roller: NodeId,
+    ) -> Result<NodeId, PlantError> {
+        if self.contacts.len() == MAX_CONTACTS {
+            return Err(PlantError::Assembly(format!("at most {MAX_CONTACTS} wheel-on-roller contact")));
+        }
+        if self.nodes.len() == MAX_NODES {
+            return Err(PlantError::Assembly(format!("at most {MAX_NODES} mechanical nodes")));
+        }
+        let Some(NodePart { kind: NodeKind::Shaft { shaft, .. }, .. }) = self.nodes.get_mut(roller.0) else {
+            return Err(PlantError::Assembly(format!("{name}: the roller must be a shaft node")));
+        };
+        let wheel = match contact.slip {
+            None => {
+                let k = contact.ratio();
+                shaft.inertia_kgm2 += contact.wheel_inertia_kgm2 * k * k;
+                self.node(name, NodeKind::Wheel { roller: roller.0, ratio: k })?
+            }
+            Some(_) => {
+                let field = format!("{name}.wheel_inertia_kgm2");
+                self.shaft(name, Shaft::new(&field, contact.wheel_inertia_kgm2, None)?, None)?
+            }
+        };
+        self.contacts.push(ContactPart {
+            name: format!("{name}_contact"),
+            contact,
+            wheel: wheel.0,
+            roller: roller.0,
+            energy: 0,
+        });
+        Ok(wheel)
     }
 }

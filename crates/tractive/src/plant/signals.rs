@@ -39,6 +39,9 @@ enum Source {
     VehicleForce(u8),
     CouplingTorque(usize),
     CouplingTwist(usize),
+    ContactForce(usize),
+    ContactSlip(usize),
+    ContactRolling(usize),
 }
 
 /// One named output.
@@ -95,6 +98,9 @@ impl OutputSignal {
             }
             CouplingTorque(k) => ev.coupling_torque_nm[k],
             CouplingTwist(k) => p.x[p.parts.couplings[k].offset],
+            ContactForce(k) => ev.contact[k].force_n,
+            ContactSlip(k) => ev.contact[k].slip,
+            ContactRolling(k) => ev.contact[k].rolling_n,
         }
     }
 }
@@ -206,6 +212,10 @@ impl Signals {
                     out(&p, "speed_radps", Source::NodeSpeed(k));
                     out(&p, "source_torque_nm", Source::NodeSourceTorque(k));
                 }
+                NodeKind::Wheel { .. } => {
+                    out(&p, "speed_radps", Source::NodeSpeed(k));
+                    out(&p, "acceleration_radps2", Source::NodeAcceleration(k));
+                }
             }
         }
         for (k, d) in b.drives.iter_mut().enumerate() {
@@ -275,6 +285,11 @@ impl Signals {
             states.push((c.offset, format!("{}.twist_rad", c.name)));
             out(&c.name, "torque_nm", Source::CouplingTorque(k));
             out(&c.name, "twist_rad", Source::CouplingTwist(k));
+        }
+        for (k, c) in b.contacts.iter().enumerate() {
+            out(&c.name, "force_n", Source::ContactForce(k));
+            out(&c.name, "slip", Source::ContactSlip(k));
+            out(&c.name, "rolling_force_n", Source::ContactRolling(k));
         }
         // Names must be unique.
         let mut seen = std::collections::HashSet::new();
