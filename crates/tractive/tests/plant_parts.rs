@@ -115,9 +115,9 @@ fn a_wheel_on_a_roller_without_slip_is_one_inertia_with_the_wheel_reflected() {
     let o = |n: &str| p.output(n).unwrap();
     let w_r = o("roller.speed_radps");
     assert!((w_r - (10.0 + 0.5 * alpha)).abs() < 1e-9 * w_r, "{w_r} vs {}", 10.0 + 0.5 * alpha);
-    assert!((o("wheel.speed_radps") - w_r * k).abs() < 1e-12 * w_r);
+    assert!((o("wheel_contact.wheel_speed_radps") - w_r * k).abs() < 1e-12 * w_r);
     assert!((o("bldc.motor_speed_radps") - 10.0 * w_r * k).abs() < 1e-9 * w_r);
-    assert!((o("wheel.acceleration_radps2") - alpha * k).abs() < 1e-9 * alpha);
+    assert!((o("roller.acceleration_radps2") - alpha).abs() < 1e-9 * alpha);
     // The wheel pushes the roller with what its torque leaves after its own inertia.
     let f = (t * 10.0 * 0.95 - j_w * alpha * k) / R_W;
     assert!((o("wheel_contact.force_n") - f).abs() < 1e-9 * f, "{} vs {f}", o("wheel_contact.force_n"));

@@ -11,10 +11,10 @@
 //! Shaft (002 eq. 13): `J·dω/dt = Σ T_drive − T_bearing − T_load ∓ T_coupling`. A speed source
 //! takes whatever torque holds its speed: `T_s = −Σ T` on it, its work `T_s·ω` enters the plant.
 //! A drive through a gear stage puts `T·n·η_m` (motoring) or `T·n/η_g` (generating) on its node
-//! ([`crate::mechanics::Gear`]). A wheel on a roller without slip ([`NodeKind::Wheel`]) has no
-//! state: the torques on it reach the roller times `r_r/r_w`, and the contact's rolling resistance
-//! acts on the roller; with a slip law the traction force `F(s)` acts on both nodes
-//! ([`crate::mechanics::contact`]).
+//! ([`crate::mechanics::Gear`]). A wheel on a roller without slip is merged into the roller (a
+//! drive on it turns the roller through its gear times `r_r/r_w`), and the contact's rolling
+//! resistance acts on the roller; with a slip law the traction force `F(s)` acts on the wheel and
+//! roller nodes ([`crate::mechanics::contact`]).
 //!
 //! DC bus: at a fixed state a Thevenin source `V = a − b·I`; a pack's `a`, `b` are sampled at the
 //! step's start and held over it ([`Held::pack`]), a dynamic store's come from its states. A power
@@ -125,6 +125,8 @@ pub struct ContactEval {
     pub slip: f64,
     /// Rolling resistance at the contact, N.
     pub rolling_n: f64,
+    /// The wheel's speed, rad/s.
+    pub wheel_speed_radps: f64,
 }
 
 /// The store's Thevenin source `(a, b)` at the present states.
@@ -377,7 +379,7 @@ fn shaft_balance<const KEEP: bool>(
             }
             dx[at.energy] = -torque * w;
         }
-        NodeKind::Vehicle(_) | NodeKind::Wheel { .. } => {}
+        NodeKind::Vehicle(_) => {}
     }
 }
 
@@ -388,8 +390,6 @@ fn node_speed(n: &NodePart, at: At, k: usize, x: &State, h: &Held) -> f64 {
         NodeKind::Vehicle(_) => x[at.state].max(0.0),
         NodeKind::Shaft { .. } => x[at.state],
         NodeKind::SpeedSource => h.node_input[k],
-        // Set from its roller's speed once the rollers' are known (the general schedule).
-        NodeKind::Wheel { .. } => 0.0,
     }
 }
 
@@ -547,11 +547,6 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
     for (k, n) in p.nodes.iter().enumerate() {
         ev.node_speed[k] = node_speed(n, n.at(), k, x, h);
     }
-    for (k, n) in p.nodes.iter().enumerate() {
-        if let NodeKind::Wheel { roller, ratio } = n.kind {
-            ev.node_speed[k] = ev.node_speed[roller] * ratio;
-        }
-    }
     for (k, d) in p.drives.iter().enumerate() {
         ev.shaft_speed_radps[k] = ev.node_speed[d.node] * d.gear / d.radius;
     }
@@ -601,44 +596,54 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
         dx[c.energy] = c.coupling.loss_w(wa, wb);
     }
 
-    // The torques on each node: couplings, contacts, drives; a wheel without slip passes its
-    // own to its roller.
+    // The torques on each node: couplings, drives, contacts; the torque at each merged wheel.
     let mut torque = [0.0; MAX_NODES];
+    let mut wheel_torque = [0.0; MAX_CONTACTS];
     for (c, cp) in p.couplings.iter().enumerate() {
         torque[cp.a] -= ev.coupling_torque_nm[c];
         torque[cp.b] += ev.coupling_torque_nm[c];
     }
     for (j, d) in p.drives.iter().enumerate() {
         if !matches!(p.nodes[d.node].kind, NodeKind::Vehicle(_)) {
-            torque[d.node] += node_torque(d, ev.drive[j].shaft_torque_nm, ev.node_speed[d.node], dx);
+            let t = node_torque(d, ev.drive[j].shaft_torque_nm, ev.node_speed[d.node], dx);
+            torque[d.node] += t;
+            if let Some(c) = d.via_contact {
+                wheel_torque[c] += t / p.contacts[c].contact.ratio();
+            }
         }
     }
     for (c, cp) in p.contacts.iter().enumerate() {
         let k = &cp.contact;
         let (r_w, r_r) = (k.wheel_radius_m, k.roller_radius_m);
-        let (v_w, v_r) = (ev.node_speed[cp.wheel] * r_w, ev.node_speed[cp.roller] * r_r);
-        match &k.slip {
-            Some(law) => {
+        let v_r = ev.node_speed[cp.roller] * r_r;
+        match (&k.slip, cp.wheel) {
+            (Some(law), Some(wheel)) => {
+                let v_w = ev.node_speed[wheel] * r_w;
                 let (f, f_rr) = (law.force_n(v_w, v_r), k.rolling_force_n(v_w));
-                torque[cp.wheel] -= (f + f_rr) * r_w;
+                torque[wheel] -= (f + f_rr) * r_w;
                 torque[cp.roller] += f * r_r;
-                ev.contact[c] = ContactEval { force_n: f, slip: law.slip(v_w, v_r), rolling_n: f_rr };
+                ev.contact[c] = ContactEval {
+                    force_n: f,
+                    slip: law.slip(v_w, v_r),
+                    rolling_n: f_rr,
+                    wheel_speed_radps: ev.node_speed[wheel],
+                };
                 dx[cp.energy] = f_rr * v_w;
                 dx[cp.energy + 1] = f * (v_w - v_r);
             }
-            None => {
+            _ => {
                 let f_rr = k.rolling_force_n(v_r);
                 torque[cp.roller] -= f_rr * r_r;
                 // The traction force follows from the roller's acceleration (below).
-                ev.contact[c] = ContactEval { force_n: 0.0, slip: 0.0, rolling_n: f_rr };
+                ev.contact[c] = ContactEval {
+                    force_n: 0.0,
+                    slip: 0.0,
+                    rolling_n: f_rr,
+                    wheel_speed_radps: ev.node_speed[cp.roller] * k.ratio(),
+                };
                 dx[cp.energy] = f_rr * v_r;
                 dx[cp.energy + 1] = 0.0;
             }
-        }
-    }
-    for (k, n) in p.nodes.iter().enumerate() {
-        if let NodeKind::Wheel { roller, ratio } = n.kind {
-            torque[roller] += torque[k] * ratio;
         }
     }
 
@@ -659,18 +664,13 @@ fn rhs_general(p: &Parts, h: &Held, x: &State, dx: &mut State, ev: &mut Eval) {
             _ => shaft_balance::<true>(n, n.at(), k, v, torque[k], h, dx, ev),
         }
     }
-    for (k, n) in p.nodes.iter().enumerate() {
-        if let NodeKind::Wheel { roller, ratio } = n.kind {
-            ev.node_acceleration[k] = ev.node_acceleration[roller] * ratio;
-        }
-    }
     // Without slip, the wheel pushes the roller with what its torque leaves after accelerating
-    // its own inertia: `F = (T_w − J_w·α_w)/r_w`.
+    // its own inertia: `F = (T_w − J_w·α_w)/r_w`, `α_w = α_r·r_r/r_w`.
     for (c, cp) in p.contacts.iter().enumerate() {
         let k = &cp.contact;
-        if k.slip.is_none() {
-            let t_w = torque[cp.wheel] - k.wheel_inertia_kgm2 * ev.node_acceleration[cp.wheel];
-            ev.contact[c].force_n = t_w / k.wheel_radius_m;
+        if cp.wheel.is_none() {
+            let alpha_w = ev.node_acceleration[cp.roller] * k.ratio();
+            ev.contact[c].force_n = (wheel_torque[c] - k.wheel_inertia_kgm2 * alpha_w) / k.wheel_radius_m;
         }
     }
 }

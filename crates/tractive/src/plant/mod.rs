@@ -246,8 +246,7 @@ impl PlantBuilder {
             o
         };
         for node in &mut self.nodes {
-            node.offset =
-                take(usize::from(!matches!(node.kind, NodeKind::SpeedSource | NodeKind::Wheel { .. })));
+            node.offset = take(usize::from(!matches!(node.kind, NodeKind::SpeedSource)));
         }
         for d in &mut self.drives {
             d.offset = take(2);
@@ -293,7 +292,6 @@ impl PlantBuilder {
                 }
                 NodeKind::Shaft { .. } => &[ShaftFriction, LoadWork],
                 NodeKind::SpeedSource => &[SourceWork],
-                NodeKind::Wheel { .. } => &[],
             };
             channels(&node.name, list, &mut node.energy);
         }
@@ -390,13 +388,10 @@ impl Plant {
     /// a vehicle, rad/s for a shaft.
     pub fn set_initial_motion(&mut self, time_s: f64, node: usize, speed: f64) {
         self.time_s = time_s;
-        match self.parts.nodes.get(node).map(|n| &n.kind) {
-            Some(NodeKind::SpeedSource) | None => {}
-            Some(NodeKind::Wheel { roller, ratio }) => {
-                let (roller, ratio) = (*roller, *ratio);
-                self.x[self.parts.nodes[roller].offset] = speed / ratio;
-            }
-            Some(_) => self.x[self.parts.nodes[node].offset] = speed,
+        if let Some(n) = self.parts.nodes.get(node)
+            && !matches!(n.kind, NodeKind::SpeedSource)
+        {
+            self.x[n.offset] = speed;
         }
         self.initial_stored_j = self.stored_energy_j();
     }
@@ -433,7 +428,6 @@ impl Plant {
         let n = &self.parts.nodes[node];
         match n.kind {
             NodeKind::SpeedSource => self.inputs[n.inputs[0]],
-            NodeKind::Wheel { roller, ratio } => self.node_speed(roller) * ratio,
             _ => self.x[n.offset],
         }
     }
@@ -752,8 +746,7 @@ impl Plant {
                     0.5 * v.body.equivalent_mass_kg * s * s
                 }
                 NodeKind::Shaft { shaft, .. } => shaft.kinetic_energy_j(self.x[n.offset]),
-                // A wheel without slip: its inertia is in its roller's.
-                NodeKind::SpeedSource | NodeKind::Wheel { .. } => 0.0,
+                NodeKind::SpeedSource => 0.0,
             };
         }
         e + self.drives_stored_energy_j()

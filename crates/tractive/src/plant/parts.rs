@@ -11,7 +11,6 @@
 //! | [`NodeKind::Vehicle`]: body, road load, brakes, driveline | speed, m/s | longitudinal force ↔ speed; the drives' shafts through the gear `ω = N·v/r` |
 //! | [`NodeKind::Shaft`]: inertia, bearing friction, load torque | speed, rad/s | mechanical torque ↔ speed |
 //! | [`NodeKind::SpeedSource`]: a dynamometer in speed mode | none (speed is an input) | mechanical: imposes speed, returns the torque it takes |
-//! | [`NodeKind::Wheel`]: a wheel on a roller without slip | none (turns at `ω_r·r_r/r_w`) | mechanical: its torque reaches the roller as `T·r_r/r_w` |
 //! | [`CouplingPart`]: compliant shaft between two nodes | twist, rad | mechanical on both sides |
 //! | a drive's [`Gear`] (gear or chain stage, [`PlantBuilder::drive_geared`]) | none | drive shaft ↔ node: `T·n·η_m` motoring, `T·n/η_g` generating; its loss channel |
 //! | [`ContactPart`]: a wheel on a roller ([`PlantBuilder::wheel_on_roller`]) | none | tyre rolling resistance; with a slip law, the traction force between the wheel and roller nodes |
@@ -19,7 +18,8 @@
 //! Rigid connections merge inertias: a drive on a node adds its rotor to the node's inertia
 //! (the vehicle's equivalent mass already holds the rotor reflected through the gear,
 //! [`crate::vehicle::Body`]); a wheel on a roller without slip is merged into the roller (its
-//! inertia joins the roller's as `J_w·(r_r/r_w)²`, [`crate::mechanics::contact`]); a compliant
+//! inertia joins the roller's as `J_w·(r_r/r_w)²`, a drive on it turns the roller through its gear
+//! times `r_r/r_w`, [`crate::mechanics::contact`]); a compliant
 //! coupling keeps two nodes apart and adds a twist state, a slipping contact keeps the wheel a node
 //! of its own.
 
@@ -120,9 +120,12 @@ pub struct DrivePart {
     /// `ω_shaft = node speed · gear / radius` (a vehicle: N and r_w; a shaft: 1 and 1, or the
     /// transmission's ratio).
     pub(crate) gear: f64,
-    /// A gear or chain stage between the drive and a shaft or wheel node (its loss is the drive's
-    /// fourth channel).
+    /// A gear or chain stage between the drive and a shaft node (its loss is the drive's fourth
+    /// channel); on a wheel merged into a roller, its ratio includes `r_r/r_w`.
     pub(crate) transmission: Option<Gear>,
+    /// The wheel-on-roller contact whose merged wheel it turns (its torque at the wheel is the
+    /// node torque over `r_r/r_w`).
+    pub(crate) via_contact: Option<usize>,
     pub(crate) radius: f64,
     /// On the plant's DC bus (else fed at its terminals).
     pub(crate) on_bus: bool,
@@ -186,15 +189,6 @@ pub enum NodeKind {
     },
     /// A speed source: the speed is the input `speed_radps`.
     SpeedSource,
-    /// A wheel standing on the roller node `roller` without slip: no state, it turns at
-    /// `ω_roller·ratio` (`ratio = r_r/r_w`); its inertia is in the roller's, and the torques on it
-    /// reach the roller times `ratio`.
-    Wheel {
-        /// The roller's node index.
-        roller: usize,
-        /// `r_r/r_w`.
-        ratio: f64,
-    },
 }
 
 /// A mechanical node in a plant.
@@ -231,17 +225,19 @@ pub struct ContactPart {
     pub name: String,
     /// The contact.
     pub contact: WheelOnRoller,
-    /// The wheel's node (a [`NodeKind::Wheel`] without slip, a shaft with).
-    pub(crate) wheel: usize,
+    /// The wheel's node with slip (a shaft); `None` without: the wheel is merged into the roller.
+    pub(crate) wheel: Option<usize>,
     /// The roller's node.
     pub(crate) roller: usize,
     /// Its two channels (rolling, slip).
     pub(crate) energy: usize,
 }
 
-/// A handle to a node while a plant is being built.
+/// A handle to a node while a plant is being built: the node, and — for a wheel merged into its
+/// roller ([`PlantBuilder::wheel_on_roller`] without slip) — the contact it stands on, whose
+/// `r_r/r_w` a drive on it turns through.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct NodeId(pub(crate) usize);
+pub struct NodeId(pub(crate) usize, pub(crate) Option<usize>);
 
 /// Assembles a plant: add the parts, connect them, then [`Self::build`].
 #[derive(Debug, Clone, Default)]
@@ -288,7 +284,7 @@ impl PlantBuilder {
             return Err(PlantError::Assembly("a plant holds one vehicle".into()));
         }
         self.nodes.push(NodePart { name: name.into(), kind, offset: 0, energy: 0, inputs: [0; 2] });
-        Ok(NodeId(self.nodes.len() - 1))
+        Ok(NodeId(self.nodes.len() - 1, None))
     }
 
     /// A vehicle body on the road.
@@ -366,6 +362,20 @@ impl PlantBuilder {
                 "{name}: a drive with a converter needs a DC bus (add it first)"
             )));
         }
+        // A wheel merged into its roller: the drive turns the roller through its gear and the
+        // contact's r_r/r_w.
+        let transmission = match node.1 {
+            Some(c) => {
+                let k = self.contacts[c].contact.ratio();
+                let g = transmission.unwrap_or(Gear {
+                    ratio: 1.0,
+                    efficiency_motoring: 1.0,
+                    efficiency_generating: 1.0,
+                });
+                Some(Gear { ratio: g.ratio * k, ..g })
+            }
+            None => transmission,
+        };
         let (gear, radius) = match (&self.nodes[node.0].kind, transmission) {
             (NodeKind::Vehicle(v), _) => (v.driveline.gear_ratio, v.body.wheel_radius_m),
             (_, Some(g)) => (g.ratio, 1.0),
@@ -378,6 +388,7 @@ impl PlantBuilder {
             node: node.0,
             gear,
             transmission,
+            via_contact: node.1,
             radius,
             on_bus: !terminals,
             offset: 0,
@@ -416,11 +427,12 @@ impl PlantBuilder {
         Ok(())
     }
 
-    /// A wheel standing on the shaft node `roller`; returns the wheel's node, for the vehicle's
-    /// drive ([`Self::drive_geared`] with its final drive). Without a slip law the wheel is merged
-    /// into the roller: a stateless [`NodeKind::Wheel`] turning at `ω_r·r_r/r_w`, its inertia added
-    /// to the roller's as `J_w·(r_r/r_w)²`. With one, the wheel is a shaft of inertia `J_w` and the
-    /// contact's traction force joins the two.
+    /// A wheel standing on the shaft node `roller`; returns the node to put the vehicle's drive on
+    /// ([`Self::drive_geared`] with its final drive). Without a slip law the wheel is merged into
+    /// the roller: its inertia joins the roller's as `J_w·(r_r/r_w)²`, and a drive on the returned
+    /// node turns the roller through its gear times `r_r/r_w` (no node, no state of its own). With
+    /// one, the wheel is a shaft of inertia `J_w` and the contact's traction force joins the two.
+    /// The contact is the part `<name>_contact`.
     pub fn wheel_on_roller(
         &mut self,
         name: &str,
@@ -430,17 +442,18 @@ impl PlantBuilder {
         if self.contacts.len() == MAX_CONTACTS {
             return Err(PlantError::Assembly(format!("at most {MAX_CONTACTS} wheel-on-roller contact")));
         }
-        if self.nodes.len() == MAX_NODES {
-            return Err(PlantError::Assembly(format!("at most {MAX_NODES} mechanical nodes")));
-        }
-        let Some(NodePart { kind: NodeKind::Shaft { shaft, .. }, .. }) = self.nodes.get_mut(roller.0) else {
+        let is_shaft = matches!(self.nodes.get(roller.0).map(|n| &n.kind), Some(NodeKind::Shaft { .. }));
+        if !is_shaft || roller.1.is_some() {
             return Err(PlantError::Assembly(format!("{name}: the roller must be a shaft node")));
-        };
+        }
+        let c = self.contacts.len();
         let wheel = match contact.slip {
             None => {
-                let k = contact.ratio();
-                shaft.inertia_kgm2 += contact.wheel_inertia_kgm2 * k * k;
-                self.node(name, NodeKind::Wheel { roller: roller.0, ratio: k })?
+                if let NodeKind::Shaft { shaft, .. } = &mut self.nodes[roller.0].kind {
+                    let k = contact.ratio();
+                    shaft.inertia_kgm2 += contact.wheel_inertia_kgm2 * k * k;
+                }
+                NodeId(roller.0, Some(c))
             }
             Some(_) => {
                 let field = format!("{name}.wheel_inertia_kgm2");
@@ -450,7 +463,7 @@ impl PlantBuilder {
         self.contacts.push(ContactPart {
             name: format!("{name}_contact"),
             contact,
-            wheel: wheel.0,
+            wheel: contact.slip.map(|_| wheel.0),
             roller: roller.0,
             energy: 0,
         });

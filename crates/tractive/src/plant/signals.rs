@@ -42,6 +42,7 @@ enum Source {
     ContactForce(usize),
     ContactSlip(usize),
     ContactRolling(usize),
+    ContactWheelSpeed(usize),
 }
 
 /// One named output.
@@ -101,6 +102,7 @@ impl OutputSignal {
             ContactForce(k) => ev.contact[k].force_n,
             ContactSlip(k) => ev.contact[k].slip,
             ContactRolling(k) => ev.contact[k].rolling_n,
+            ContactWheelSpeed(k) => ev.contact[k].wheel_speed_radps,
         }
     }
 }
@@ -212,10 +214,6 @@ impl Signals {
                     out(&p, "speed_radps", Source::NodeSpeed(k));
                     out(&p, "source_torque_nm", Source::NodeSourceTorque(k));
                 }
-                NodeKind::Wheel { .. } => {
-                    out(&p, "speed_radps", Source::NodeSpeed(k));
-                    out(&p, "acceleration_radps2", Source::NodeAcceleration(k));
-                }
             }
         }
         for (k, d) in b.drives.iter_mut().enumerate() {
@@ -290,6 +288,7 @@ impl Signals {
             out(&c.name, "force_n", Source::ContactForce(k));
             out(&c.name, "slip", Source::ContactSlip(k));
             out(&c.name, "rolling_force_n", Source::ContactRolling(k));
+            out(&c.name, "wheel_speed_radps", Source::ContactWheelSpeed(k));
         }
         // Names must be unique.
         let mut seen = std::collections::HashSet::new();
