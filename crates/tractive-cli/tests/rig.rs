@@ -211,3 +211,74 @@ fn bad_input_exits_2_naming_what_and_where_and_writes_nothing() {
         &["--margin", "allowed: [0, 10]"],
     );
 }
+
+fn simulate(extra: &[&str]) -> Output {
+    let mut args = vec!["rig", "simulate", "--vehicle", "elba", "--rig", "elba-rig"];
+    args.extend_from_slice(extra);
+    tractive(&args)
+}
+
+/// A short cycle (a 20 s ramp to 3 m/s and 10 s at it) so the debug binary runs it in seconds.
+fn short_cycle(dir: &Path) -> String {
+    let path = dir.join("ramp.csv");
+    std::fs::write(&path, "time_s,speed_mps\n0,0\n20,3\n30,3\n").unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn simulate_prints_the_json_keys_and_writes_its_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let cycle = short_cycle(dir.path());
+    let out = dir.path().join("sim");
+    let out_s = out.to_string_lossy().into_owned();
+    let v = json(&simulate(&["--cycle", &cycle, "--mass", "100", "--json", "--out", &out_s]));
+    for k in ["energy_rig_kwh", "energy_road_kwh", "energy_difference_fraction", "saturated_time_fraction"] {
+        assert!(v[k].is_number(), "{k}: {v}");
+    }
+    assert!(v["causes"]["sampling_kwh"].is_number(), "{v}");
+    assert!(v["energy_road_kwh"].as_f64().unwrap() > 0.0);
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["summary.json", "timeseries.csv"]);
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for c in ["time_s", "road_speed_mps", "rig_speed_mps", "current_ref_a", "saturated", "energy_rig_j"] {
+        assert!(header.split(',').any(|h| h == c), "{c}: {header}");
+    }
+    // One row every 0.1 s over 30 s.
+    assert_eq!(csv.lines().count(), 1 + 300);
+    // The tables name the causes.
+    let o = simulate(&["--cycle", &cycle, "--mass", "100", "--no-causes"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("rig vs road"));
+}
+
+#[test]
+fn simulate_refuses_bad_input_with_exit_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let cycle = short_cycle(dir.path());
+    let out = dir.path().join("never");
+    let out_s = out.to_string_lossy().into_owned();
+    let text = tractive::presets::rig_toml("elba-rig").unwrap();
+    let bad = dir.path().join("bad-rig.toml");
+    std::fs::write(&bad, text.replace("current_limit_a = 15.0", "current_limit_a = -15.0")).unwrap();
+    let bad_s = bad.to_string_lossy().into_owned();
+    let base = ["rig", "simulate", "--vehicle", "elba", "--cycle", cycle.as_str(), "--out", out_s.as_str()];
+    let with = |extra: &[&'static str]| -> Vec<String> {
+        base.iter().map(|s| s.to_string()).chain(extra.iter().map(|s| s.to_string())).collect()
+    };
+    let run = |args: Vec<String>, wants: &[&str]| {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&a, &out, wants);
+    };
+    let mut a = with(&[]);
+    a.extend(["--rig".to_string(), bad_s.clone()]);
+    run(a, &["bad-rig.toml:", "driver.current_limit_a"]);
+    run(with(&["--rig", "elba-rig", "--mass", "40"]), &["mass", "rotating parts"]);
+    run(with(&["--rig", "elba-rig", "--current-limit", "0"]), &["--current-limit"]);
+    run(with(&["--rig", "elba-rig", "--friction-error", "-1"]), &["--friction-error"]);
+    run(with(&["--rig", "no-such-rig"]), &["elba-rig"]);
+}

@@ -1,11 +1,13 @@
-//! `tractive rig plan`: a vehicle's drive cycle on a roller rig, planned offline (issue 9, 002).
+//! `tractive rig plan`: a vehicle's drive cycle on a roller rig, planned offline; `tractive rig
+//! simulate`: the vehicle standing on the rig in closed loop beside the same cycle on the road
+//! (issue 9, 002).
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use tractive::cycle::DriveCycle;
 use tractive::output;
-use tractive::rig::{Plan, PlanOptions, Rig, plan};
+use tractive::rig::{Plan, PlanOptions, Rig, SimulateOptions, Simulation, plan, simulate};
 use tractive::vehicle::Vehicle;
 
 use super::run::input;
@@ -24,6 +26,45 @@ enum RigAction {
     /// From the cycle alone: the force, torque and current the rig motor needs, by cause; time and
     /// energy beyond the driver limit, the motor's rating and its overload; driver ratings.
     Plan(PlanArgs),
+    /// The vehicle on the rig in closed loop (its own drive in speed mode on the wheel, the rig
+    /// motor's current-controlled driver fed by the emulation controller through the sampled,
+    /// filtered sensor) beside the same cycle on the road: battery energy rig vs road, by cause.
+    Simulate(SimulateArgs),
+}
+
+/// Arguments of `tractive rig simulate`.
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// Vehicle preset name (see `tractive vehicles`) or vehicle TOML file.
+    #[arg(long)]
+    vehicle: String,
+    /// Rig preset name (see `tractive rigs`) or rig TOML file (docs/rig-file.md).
+    #[arg(long)]
+    rig: String,
+    /// Built-in cycle name (see `tractive cycles`) or cycle CSV file.
+    #[arg(long)]
+    cycle: String,
+    /// Multiply the cycle's speeds by this factor, > 0 (002 §5.2: 1/3).
+    #[arg(long, allow_negative_numbers = true)]
+    speed_scale: Option<f64>,
+    /// Equivalent mass to emulate and to drive on the road, kg (default: the vehicle's m_e).
+    #[arg(long, allow_negative_numbers = true)]
+    mass: Option<f64>,
+    /// The driver's current limit, A (default: the rig file's; e.g. a recommended driver).
+    #[arg(long, allow_negative_numbers = true)]
+    current_limit: Option<f64>,
+    /// The real rig's friction is (1 + f) times the rig file's, which the controller compensates, 0–10.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    friction_error: f64,
+    /// Skip the runs that split the difference by cause (one rig run instead of five).
+    #[arg(long)]
+    no_causes: bool,
+    /// Print summary.json to stdout instead of the tables.
+    #[arg(long)]
+    json: bool,
+    /// Folder for timeseries.csv and summary.json (created if missing).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// Arguments of `tractive rig plan`.
@@ -59,6 +100,7 @@ pub struct PlanArgs {
 pub fn run(a: RigArgs) -> Result<(), CliError> {
     match a.action {
         RigAction::Plan(p) => run_plan(p),
+        RigAction::Simulate(s) => run_simulate(s),
     }
 }
 
@@ -88,7 +130,9 @@ fn run_plan(a: PlanArgs) -> Result<(), CliError> {
     let p = plan(&vehicle, &rig, &cycle, &opts).map_err(input)?;
     let json = serde_json::to_string_pretty(&p.summary).map_err(|e| CliError::Other(e.to_string()))?;
     if let Some(dir) = &a.out {
-        write(dir, &p, &json)?;
+        let cols: Vec<(&str, &[f64])> =
+            p.series.names.iter().zip(&p.series.columns).map(|(n, c)| (*n, c.as_slice())).collect();
+        write(dir, &cols, &json)?;
     }
     if a.json {
         println!("{json}");
@@ -223,7 +267,7 @@ fn print_tables(p: &Plan, rig: &Rig) {
 
 /// Writes the plan folder: a fresh folder beside `dir` renamed into place when `dir` does not
 /// exist yet (it appears whole or not at all), else file by file, each atomically.
-fn write(dir: &Path, p: &Plan, json: &str) -> Result<(), CliError> {
+fn write(dir: &Path, cols: &[(&str, &[f64])], json: &str) -> Result<(), CliError> {
     let other = |e: output::WriteError| CliError::Other(e.to_string());
     let io = |p: &Path, e: std::io::Error| CliError::Other(format!("{}: {e}", p.display()));
     let fresh = !dir.exists();
@@ -238,12 +282,8 @@ fn write(dir: &Path, p: &Plan, json: &str) -> Result<(), CliError> {
         dir.to_path_buf()
     };
     let result = (|| {
-        let cols: Vec<(&str, &[f64])> =
-            p.series.names.iter().zip(&p.series.columns).map(|(n, c)| (*n, c.as_slice())).collect();
-        output::write_atomically(&target.join("timeseries.csv"), |w| {
-            output::csv::write_columns_csv(&cols, w)
-        })
-        .map_err(other)?;
+        output::write_atomically(&target.join("timeseries.csv"), |w| output::csv::write_columns_csv(cols, w))
+            .map_err(other)?;
         output::write_atomically(&target.join("summary.json"), |w| {
             use std::io::Write;
             writeln!(w, "{json}").map_err(|e| e.to_string())
@@ -258,5 +298,117 @@ fn write(dir: &Path, p: &Plan, json: &str) -> Result<(), CliError> {
             Err(e)
         }
         (Err(e), false) => Err(e),
+    }
+}
+
+fn run_simulate(a: SimulateArgs) -> Result<(), CliError> {
+    // Everything is read and checked, and the simulation run, before anything is written.
+    let vehicle = Vehicle::load(&a.vehicle).map_err(input)?;
+    let rig = Rig::load(&a.rig).map_err(input)?;
+    let mut cycle = DriveCycle::load(&a.cycle).map_err(input)?;
+    if let Some(k) = a.speed_scale {
+        cycle = cycle.scaled(k).map_err(|e| CliError::Input(format!("--speed-scale: {e}")))?;
+    }
+    if let Some(m) = a.mass {
+        tractive::params::within("mass", m, 1e-3, 1e5).map_err(flag("mass"))?;
+    }
+    if let Some(i) = a.current_limit {
+        tractive::params::within("current_limit", i, 1e-3, 1e5).map_err(flag("current-limit"))?;
+    }
+    tractive::params::within("friction_error", a.friction_error, 0.0, 10.0)
+        .map_err(flag("friction-error"))?;
+    if let Some(out) = &a.out
+        && out.exists()
+        && !out.is_dir()
+    {
+        return Err(CliError::Input(format!("--out {}: exists and is not a folder", out.display())));
+    }
+    let opts = SimulateOptions {
+        emulated_mass_kg: a.mass,
+        current_limit_a: a.current_limit,
+        friction_error: a.friction_error,
+        causes: !a.no_causes,
+        record: a.out.is_some(),
+    };
+    let s = simulate(&vehicle, &rig, &cycle, &opts).map_err(|e| match e {
+        tractive::plant::PlantError::Param(p) => CliError::Input(p.to_string()),
+        other => CliError::Other(other.to_string()),
+    })?;
+    let json = serde_json::to_string_pretty(&s.summary).map_err(|e| CliError::Other(e.to_string()))?;
+    if let Some(dir) = &a.out {
+        let cols: Vec<(&str, &[f64])> =
+            s.names.iter().zip(&s.columns).map(|(n, c)| (*n, c.as_slice())).collect();
+        write(dir, &cols, &json)?;
+    }
+    if a.json {
+        println!("{json}");
+    } else {
+        print_simulation(&s);
+        if let Some(dir) = &a.out {
+            println!("\nwrote {}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+fn print_simulation(s: &Simulation) {
+    let s = &s.summary;
+    let f = |x: f64, d: usize| format!("{x:.d$}");
+    let pct = |x: f64| format!("{:+.2}", 100.0 * x);
+    let wh = |kwh: f64| format!("{:.2}", 1000.0 * kwh);
+    println!("{} on {}, {} ({:.0} s)", s.vehicle, s.rig, s.cycle, s.duration_s);
+    println!(
+        "emulated equivalent mass {:.1} kg = the vehicle's rotating parts the rig turns ({:.1} kg) + the controller's {:.1} kg (of which the rig's own {:.2} kg); driver ±{:.1} A, speed sampled every {:.3} s",
+        s.emulated_mass_kg,
+        s.vehicle_rotating_mass_kg,
+        s.controller_mass_kg,
+        s.rig_equivalent_mass_kg,
+        s.current_limit_a,
+        s.sample_period_s
+    );
+    let rows = vec![
+        vec!["battery energy Wh".into(), wh(s.energy_road_kwh), wh(s.energy_rig_kwh)],
+        vec!["distance m".into(), f(s.distance_road_m, 1), f(s.distance_rig_m, 1)],
+        vec!["speed error RMS m/s".into(), f(s.speed_error_rms_road_mps, 4), f(s.speed_error_rms_rig_mps, 4)],
+        vec![
+            "energy audit residual".into(),
+            format!("{:.1e}", s.audit_residual_road),
+            format!("{:.1e}", s.audit_residual_rig),
+        ],
+    ];
+    println!();
+    print!("{}", render(&["", "road", "rig"], &rows));
+    println!("rig vs road: {} % of the road's battery energy", pct(s.energy_difference_fraction));
+    if s.speed_error_rms_road_mps > 0.5 {
+        println!(
+            "warning: the vehicle does not follow the cycle on the road (speed error RMS {:.2} m/s): beyond its power or speed, the comparison means little",
+            s.speed_error_rms_road_mps
+        );
+    }
+    println!(
+        "driver limit: clamped {:.2} % of the time ({} samples), peak demand {:.1} A, up to {:.1} N not applied; beyond the driver's speed limit {:.2} % of the time",
+        100.0 * s.saturated_time_fraction,
+        s.saturated_samples,
+        s.peak_current_demand_a,
+        s.peak_force_shortfall_n,
+        100.0 * s.over_speed_time_fraction
+    );
+    if let Some(c) = &s.causes {
+        let road = s.energy_road_kwh.abs().max(1e-300);
+        let row = |name: &str, kwh: f64| vec![name.to_owned(), wh(kwh), pct(kwh / road)];
+        let rows = vec![
+            row("driver saturation", c.saturation_kwh),
+            row("sampling and FIR delay", c.sampling_kwh),
+            row("friction-model error", c.friction_model_kwh),
+            row("remainder (current response, speed loop)", c.remainder_kwh),
+            row("total", s.energy_rig_kwh - s.energy_road_kwh),
+        ];
+        println!();
+        print!("{}", render(&["rig − road by cause", "Wh", "% of road"], &rows));
+        println!(
+            "a controller emulating m_e whole (002's δ·m, the vehicle's rotating parts counted twice) would add {} Wh ({} %)",
+            wh(c.inertia_mismatch_kwh),
+            pct(c.inertia_mismatch_kwh / road)
+        );
     }
 }

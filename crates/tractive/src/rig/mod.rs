@@ -13,8 +13,10 @@ pub mod config;
 pub mod controller;
 pub mod plan;
 pub mod sensor;
+pub mod simulate;
 
 pub use config::{Rig, RigConfig};
 pub use controller::{Emulation, EmulationInputs, ForceSplit, RigCommand, Saturation};
 pub use plan::{Plan, PlanOptions, PlanSummary, REFERENCE_002, plan};
 pub use sensor::{EstimatorState, SpeedEstimate, SpeedEstimator};
+pub use simulate::{Causes, SimulateOptions, SimulateSummary, Simulation, simulate};
