@@ -282,3 +282,42 @@ fn simulate_refuses_bad_input_with_exit_2_and_writes_nothing() {
     run(with(&["--rig", "elba-rig", "--friction-error", "-1"]), &["--friction-error"]);
     run(with(&["--rig", "no-such-rig"]), &["elba-rig"]);
 }
+
+#[test]
+fn plan_and_simulate_write_their_plots_and_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let cycle = short_cycle(dir.path());
+    let (plots, report) = (dir.path().join("plan-plots"), dir.path().join("plan.html"));
+    let o = plan(&[
+        "--speed-scale",
+        "0.5",
+        "--plot",
+        &plots.to_string_lossy(),
+        "--report",
+        &report.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["rig_force_by_cause.svg", "rig_force_by_cause.png", "rig_current.svg", "rig_current.png"] {
+        assert!(plots.join(f).is_file(), "{f}");
+    }
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.contains("Force the rig motor must resist, by cause") && html.contains("driver limit"));
+    let (plots, report) = (dir.path().join("sim-plots"), dir.path().join("sim.html"));
+    let o = simulate(&[
+        "--cycle",
+        &cycle,
+        "--mass",
+        "100",
+        "--no-causes",
+        "--plot",
+        &plots.to_string_lossy(),
+        "--report",
+        &report.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["rig_speed", "rig_energy", "rig_current", "rig_force"] {
+        assert!(plots.join(format!("{f}.svg")).is_file() && plots.join(format!("{f}.png")).is_file(), "{f}");
+    }
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.contains("Vehicle battery energy: road and rig") && html.contains("rig − road %"));
+}

@@ -4,6 +4,7 @@ pub mod compare;
 pub mod cycles;
 pub mod report_args;
 pub mod rig;
+pub mod rig_report;
 pub mod rigs;
 pub mod run;
 pub mod vehicles;

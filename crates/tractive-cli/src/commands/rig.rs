@@ -10,6 +10,8 @@ use tractive::output;
 use tractive::rig::{Plan, PlanOptions, Rig, SimulateOptions, Simulation, plan, simulate};
 use tractive::vehicle::Vehicle;
 
+use super::report_args::ReportArgs;
+use super::rig_report;
 use super::run::input;
 use crate::CliError;
 use crate::table::render;
@@ -65,6 +67,8 @@ pub struct SimulateArgs {
     /// Folder for timeseries.csv and summary.json (created if missing).
     #[arg(long)]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 /// Arguments of `tractive rig plan`.
@@ -94,6 +98,8 @@ pub struct PlanArgs {
     /// Folder for timeseries.csv and summary.json (created if missing).
     #[arg(long)]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 /// Runs the command.
@@ -126,6 +132,7 @@ fn run_plan(a: PlanArgs) -> Result<(), CliError> {
     {
         return Err(CliError::Input(format!("--out {}: exists and is not a folder", out.display())));
     }
+    a.report.check()?;
     let opts = PlanOptions { emulated_mass_kg: a.mass, margin: a.margin, ..PlanOptions::default() };
     let p = plan(&vehicle, &rig, &cycle, &opts).map_err(input)?;
     let json = serde_json::to_string_pretty(&p.summary).map_err(|e| CliError::Other(e.to_string()))?;
@@ -134,12 +141,32 @@ fn run_plan(a: PlanArgs) -> Result<(), CliError> {
             p.series.names.iter().zip(&p.series.columns).map(|(n, c)| (*n, c.as_slice())).collect();
         write(dir, &cols, &json)?;
     }
+    let s = &p.summary;
+    let rows = vec![
+        ("peak force N".to_owned(), format!("{:.2}", s.peak_force_n)),
+        ("peak current A".to_owned(), format!("{:.2}", s.peak_current_a)),
+        ("RMS current A".to_owned(), format!("{:.2}", s.rms_current_a)),
+        ("time at the driver limit %".to_owned(), format!("{:.2}", 100.0 * s.saturated_time_fraction)),
+        (
+            "recommended continuous / peak A".to_owned(),
+            format!("{:.0} / {:.0}", s.recommended_continuous_a, s.recommended_peak_a),
+        ),
+    ];
+    let title = format!("{} on {}: plan, {}", s.vehicle, s.rig, s.cycle);
+    let lines = if a.report.wants_series() {
+        rig_report::emit(&a.report, &title, rows, rig_report::plan_figures(&p, &rig)?)?
+    } else {
+        Vec::new()
+    };
     if a.json {
         println!("{json}");
     } else {
         print_tables(&p, &rig);
         if let Some(dir) = &a.out {
             println!("\nwrote {}", dir.display());
+        }
+        for l in lines {
+            println!("{l}");
         }
     }
     Ok(())
@@ -323,12 +350,13 @@ fn run_simulate(a: SimulateArgs) -> Result<(), CliError> {
     {
         return Err(CliError::Input(format!("--out {}: exists and is not a folder", out.display())));
     }
+    a.report.check()?;
     let opts = SimulateOptions {
         emulated_mass_kg: a.mass,
         current_limit_a: a.current_limit,
         friction_error: a.friction_error,
         causes: !a.no_causes,
-        record: a.out.is_some(),
+        record: a.out.is_some() || a.report.wants_series(),
     };
     let s = simulate(&vehicle, &rig, &cycle, &opts).map_err(|e| match e {
         tractive::plant::PlantError::Param(p) => CliError::Input(p.to_string()),
@@ -340,12 +368,32 @@ fn run_simulate(a: SimulateArgs) -> Result<(), CliError> {
             s.names.iter().zip(&s.columns).map(|(n, c)| (*n, c.as_slice())).collect();
         write(dir, &cols, &json)?;
     }
+    let m = &s.summary;
+    let rows = vec![
+        (
+            "battery energy road / rig Wh".to_owned(),
+            format!("{:.3} / {:.3}", 1e3 * m.energy_road_kwh, 1e3 * m.energy_rig_kwh),
+        ),
+        ("rig − road %".to_owned(), format!("{:+.2}", 100.0 * m.energy_difference_fraction)),
+        ("time at the driver limit %".to_owned(), format!("{:.2}", 100.0 * m.saturated_time_fraction)),
+        ("driver limit A".to_owned(), format!("{:.1}", m.current_limit_a)),
+        ("emulated equivalent mass kg".to_owned(), format!("{:.1}", m.emulated_mass_kg)),
+    ];
+    let title = format!("{} on {}: rig vs road, {}", m.vehicle, m.rig, m.cycle);
+    let lines = if a.report.wants_series() {
+        rig_report::emit(&a.report, &title, rows, rig_report::simulation_figures(&s)?)?
+    } else {
+        Vec::new()
+    };
     if a.json {
         println!("{json}");
     } else {
         print_simulation(&s);
         if let Some(dir) = &a.out {
             println!("\nwrote {}", dir.display());
+        }
+        for l in lines {
+            println!("{l}");
         }
     }
     Ok(())
