@@ -429,7 +429,7 @@ fn print_simulation(s: &Simulation) {
     println!("rig vs road: {} % of the road's battery energy", pct(s.energy_difference_fraction));
     if s.speed_error_rms_road_mps > 0.5 {
         println!(
-            "warning: the vehicle does not follow the cycle on the road (speed error RMS {:.2} m/s): beyond its power or speed, the comparison means little",
+            "warning: the vehicle does not follow the cycle on the road (speed error RMS {:.2} m/s): beyond its power or speed; with its speed loop saturated the rig's inertia emulation is not stable (docs/rig-file.md), so the comparison means nothing",
             s.speed_error_rms_road_mps
         );
     }

@@ -31,8 +31,11 @@
 //! saturation (the driver unlimited), sampling and filter delay (ideal sensing: the true speed and
 //! acceleration every millisecond), friction-model error (`friction_error`: the real rig's friction
 //! `(1 + f)·` the rig file's, which the controller keeps compensating), and what remains (the current
-//! response, the speed loop's different plant). The battery energy is the store's internal energy
-//! given ([`store_energy_j`]: `∫a·I dt` less the change of its capacitive energy).
+//! response, the speed loop's different plant). Validity: emulating more inertia than the rig has
+//! from measured acceleration is stable only with the vehicle's speed loop in control (the roller
+//! alone, `m_phys·a(t) = F − m_emul·a(t − d)`, diverges for `m_emul > m_phys`); where the vehicle
+//! cannot follow the cycle the run is flagged but means nothing. The battery energy is the store's
+//! energy given ([`store_energy_j`]: `∫a·I dt` less the change of its capacitive energy).
 
 use serde::Serialize;
 
