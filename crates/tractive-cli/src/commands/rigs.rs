@@ -6,6 +6,7 @@ use tractive::rig::Rig;
 
 use crate::CliError;
 use crate::table::render;
+use crate::{out, outln};
 
 /// Arguments of `tractive rigs`.
 #[derive(Args)]
@@ -40,7 +41,7 @@ pub fn run(args: RigsArgs) -> Result<(), CliError> {
                     p.description.to_owned(),
                 ]);
             }
-            print!(
+            out!(
                 "{}",
                 render(
                     &[
@@ -54,13 +55,13 @@ pub fn run(args: RigsArgs) -> Result<(), CliError> {
                     ],
                     &rows
                 )
-            );
-            println!("\n`tractive rigs show NAME` prints one as a rig file (docs/rig-file.md).");
+            )?;
+            outln!("\n`tractive rigs show NAME` prints one as a rig file (docs/rig-file.md).")?;
             Ok(())
         }
         Some(Action::Show { name }) => match tractive::presets::rig_toml(&name) {
             Some(t) => {
-                print!("{t}");
+                out!("{t}")?;
                 Ok(())
             }
             None => Err(CliError::Input(format!(

@@ -45,6 +45,10 @@ enum Source {
     VehicleForce(u8),
     CouplingTorque(usize),
     CouplingTwist(usize),
+    ContactForce(usize),
+    ContactSlip(usize),
+    ContactRolling(usize),
+    ContactWheelSpeed(usize),
 }
 
 /// One named output.
@@ -173,6 +177,10 @@ impl OutputSignal {
             }
             CouplingTorque(k) => ev.coupling_torque_nm[k],
             CouplingTwist(k) => p.x[p.parts.couplings[k].offset],
+            ContactForce(k) => ev.contact[k].force_n,
+            ContactSlip(k) => ev.contact[k].slip,
+            ContactRolling(k) => ev.contact[k].rolling_n,
+            ContactWheelSpeed(k) => ev.contact[k].wheel_speed_radps,
         }
     }
 }
@@ -382,6 +390,12 @@ impl Signals {
             states.push((c.offset, format!("{}.twist_rad", c.name)));
             out(&c.name, "torque_nm", Source::CouplingTorque(k));
             out(&c.name, "twist_rad", Source::CouplingTwist(k));
+        }
+        for (k, c) in b.contacts.iter().enumerate() {
+            out(&c.name, "force_n", Source::ContactForce(k));
+            out(&c.name, "slip", Source::ContactSlip(k));
+            out(&c.name, "rolling_force_n", Source::ContactRolling(k));
+            out(&c.name, "wheel_speed_radps", Source::ContactWheelSpeed(k));
         }
         // Names must be unique.
         let mut seen = std::collections::HashSet::new();
