@@ -107,3 +107,41 @@ fn udds_third_with_230_kg_saturates_the_15_a_driver_and_quantifies_the_error() {
     assert_eq!(s36.saturated_samples, 0);
     assert!((s36.energy_rig_kwh - c.energy_unlimited_kwh).abs() < 1e-12, "36 A is as good as unlimited here");
 }
+
+/// The rig file with a `[contact.slip]` table appended (the preset's `[contact]` is its last).
+fn elba_rig_with_slip(slip: &str) -> Result<Rig, tractive::error::LoadError> {
+    let base = tractive::presets::rig_toml("elba-rig").unwrap();
+    Rig::from_toml_str(&format!("{base}\n[contact.slip]\n{slip}\n"), "slip.toml")
+}
+
+#[test]
+fn a_slipping_tyre_costs_the_battery_its_slip_loss_and_the_ledger_still_closes() {
+    // 0 → 4 m/s in 20 s, 60 s at 4 m/s. With the slip law F = F_n·clamp(k·s, −μ, μ) the tyre
+    // turns faster than the roller by s = F/(F_n·k) of its speed; the traction loss F·Δv comes out
+    // of the battery, so the rig run costs more than without slip — by a fraction of the order of
+    // s (ELBA: F ≈ 10 N against F_n = m·g/4 ≈ 440 N, k = 15 → s ≈ 0.2 %), never less.
+    let v = Vehicle::load("elba").unwrap();
+    let cycle = DriveCycle::flat("steady", vec![0.0, 20.0, 80.0], vec![0.0, 4.0, 4.0]).unwrap();
+    let o = SimulateOptions { causes: false, ..SimulateOptions::default() };
+    let rigid = simulate(&v, &Rig::load("elba-rig").unwrap(), &cycle, &o).unwrap();
+    let slipping = elba_rig_with_slip("slip_stiffness = 15.0\nadhesion_coefficient = 0.8").unwrap();
+    assert!(slipping.slip.is_some());
+    let s = simulate(&v, &slipping, &cycle, &o).unwrap();
+    assert!(s.summary.audit_residual_rig < 1e-6, "{:?}", s.summary);
+    let extra = s.summary.energy_rig_kwh / rigid.summary.energy_rig_kwh - 1.0;
+    assert!(extra > 0.0 && extra < 0.02, "slip costs {extra}");
+    // A softer tyre slips more and costs more.
+    let soft = elba_rig_with_slip("slip_stiffness = 5.0\nadhesion_coefficient = 0.8").unwrap();
+    let s_soft = simulate(&v, &soft, &cycle, &o).unwrap();
+    assert!(s_soft.summary.energy_rig_kwh > s.summary.energy_rig_kwh, "{:?}", s_soft.summary);
+}
+
+#[test]
+fn a_bad_slip_law_is_refused_by_its_key() {
+    let e = elba_rig_with_slip("slip_stiffness = 15.0\nadhesion_coefficient = 0.0").unwrap_err().to_string();
+    assert!(e.contains("contact.slip.adhesion_coefficient"), "{e}");
+    let e = elba_rig_with_slip("slip_stiffness = 15.0\nadhesion_coefficient = 0.8\ngrip = 1")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("grip"), "{e}");
+}

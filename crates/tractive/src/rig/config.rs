@@ -152,7 +152,32 @@ pub struct ContactConfig {
     pub vehicle_wheels: u32,
     /// Of those, the wheels on the rollers, 1 … `vehicle_wheels` (ELBA: 1, the driven rear wheel).
     pub wheels_on_rollers: u32,
+    /// `[contact.slip]`: the tyre slips on the roller by this law (absent: no slip).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<SlipConfig>,
 }
+
+/// `[contact.slip]`: traction `F = F_n·clamp(k·s, −μ, μ)` with the slip
+/// `s = (v_w − v_r)/max(|v_w|, |v_r|, v_0)` (`mechanics::contact`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlipConfig {
+    /// `k`, traction coefficient per unit slip (a tyre's longitudinal stiffness over its load;
+    /// typically 10–30).
+    pub slip_stiffness: f64,
+    /// `μ`, the adhesion limit (dry rubber on steel ≈ 0.5–0.8).
+    pub adhesion_coefficient: f64,
+    /// `F_n`, the wheel load on the roller, N (default: the vehicle's test weight shared over its
+    /// wheels, `m·g·wheels_on_rollers/vehicle_wheels`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal_force_n: Option<f64>,
+    /// `v_0`, the speed below which the slip is taken against `v_0`, m/s (default 0.5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_floor_mps: Option<f64>,
+}
+
+/// The default `v_0` of a slipping contact, m/s.
+pub const SLIP_SPEED_FLOOR_MPS: f64 = 0.5;
 
 /// A validated two-point linear map `current = c_low + (s − s_low)·(c_high − c_low)/(s_high − s_low)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -246,6 +271,9 @@ pub struct Rig {
     pub vehicle_wheels: u32,
     /// Its wheels on the rollers.
     pub wheels_on_rollers: u32,
+    /// The tyre's slip law on the roller, validated (`None`: no slip); `normal_force_n` `None`
+    /// takes the vehicle's share of weight.
+    pub slip: Option<SlipConfig>,
     /// The file as written.
     pub config: RigConfig,
 }
@@ -352,6 +380,16 @@ impl Rig {
                 allowed: format!("[1, {}] (contact.vehicle_wheels)", k.vehicle_wheels),
             });
         }
+        if let Some(s) = &k.slip {
+            // The law's own checks, with a placeholder load where the vehicle's share applies.
+            crate::mechanics::SlipLaw::new(
+                "contact.slip",
+                s.normal_force_n.unwrap_or(1.0),
+                s.slip_stiffness,
+                s.adhesion_coefficient,
+                s.speed_floor_mps.unwrap_or(SLIP_SPEED_FLOOR_MPS),
+            )?;
+        }
         Ok(Self {
             name: c.name.clone(),
             motor,
@@ -366,6 +404,7 @@ impl Rig {
             fir_taps: taps.clone(),
             vehicle_wheels: k.vehicle_wheels,
             wheels_on_rollers: k.wheels_on_rollers,
+            slip: k.slip,
             config: c.clone(),
         })
     }

@@ -49,7 +49,7 @@ use crate::drive::drive_for;
 use crate::drive::terminals::TerminalMachine;
 use crate::machines::MotorConfig;
 use crate::machines::dc::{DcMachine, Friction, FrictionConfig};
-use crate::mechanics::{Gear, Shaft, WheelOnRoller};
+use crate::mechanics::{Gear, Shaft, SlipLaw, WheelOnRoller};
 use crate::params::{self, ParamError};
 use crate::plant::{Channel, DriveMode, Initial, Plant, PlantBuilder, PlantError, Store, VehicleBody};
 use crate::units;
@@ -290,13 +290,26 @@ pub fn rig_plant(vehicle: &Vehicle, rig: &Rig, friction_error: f64) -> Result<Pl
     let r_w = vehicle.body.wheel_radius_m;
     let share = f64::from(rig.wheels_on_rollers) / f64::from(rig.vehicle_wheels);
     let (f0, f1, _) = vehicle.road_load.coast_down_coefficients();
+    let slip = match &rig.slip {
+        Some(c) => Some(SlipLaw::new(
+            "contact.slip",
+            c.normal_force_n.unwrap_or(
+                vehicle.body.mass_kg * vehicle.environment.gravity_mps2 * f64::from(rig.wheels_on_rollers)
+                    / f64::from(rig.vehicle_wheels),
+            ),
+            c.slip_stiffness,
+            c.adhesion_coefficient,
+            c.speed_floor_mps.unwrap_or(super::config::SLIP_SPEED_FLOOR_MPS),
+        )?),
+        None => None,
+    };
     let contact = WheelOnRoller::new(
         "contact",
         r_w,
         rig.roller_radius_m,
         rotating_mass_kg(vehicle) * r_w * r_w,
         [share * f0, share * f1],
-        None,
+        slip,
     )?;
     let wheel = b.wheel_on_roller("wheel", contact, roller)?;
     let dl = vehicle.driveline;
