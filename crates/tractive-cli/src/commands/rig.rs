@@ -36,9 +36,9 @@ enum RigAction {
     Simulate(SimulateArgs),
 }
 
-/// Arguments of `tractive rig simulate`.
+/// The vehicle, the rig and the cycle both rig commands take.
 #[derive(Args)]
-pub struct SimulateArgs {
+pub struct Case {
     /// Vehicle preset name (see `tractive vehicles`) or vehicle TOML file.
     #[arg(long)]
     vehicle: String,
@@ -51,6 +51,26 @@ pub struct SimulateArgs {
     /// Multiply the cycle's speeds by this factor, > 0 (002 §5.2: 1/3).
     #[arg(long, allow_negative_numbers = true)]
     speed_scale: Option<f64>,
+}
+
+impl Case {
+    /// Loads the three (the cycle scaled by `--speed-scale`).
+    fn load(&self) -> Result<(Vehicle, Rig, DriveCycle), CliError> {
+        let vehicle = Vehicle::load(&self.vehicle).map_err(input)?;
+        let rig = Rig::load(&self.rig).map_err(input)?;
+        let mut cycle = DriveCycle::load(&self.cycle).map_err(input)?;
+        if let Some(k) = self.speed_scale {
+            cycle = cycle.scaled(k).map_err(|e| CliError::Input(format!("--speed-scale: {e}")))?;
+        }
+        Ok((vehicle, rig, cycle))
+    }
+}
+
+/// Arguments of `tractive rig simulate`.
+#[derive(Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    case: Case,
     /// Equivalent mass to emulate and to drive on the road, kg (default: the vehicle's m_e).
     #[arg(long, allow_negative_numbers = true)]
     mass: Option<f64>,
@@ -76,18 +96,8 @@ pub struct SimulateArgs {
 /// Arguments of `tractive rig plan`.
 #[derive(Args)]
 pub struct PlanArgs {
-    /// Vehicle preset name (see `tractive vehicles`) or vehicle TOML file.
-    #[arg(long)]
-    vehicle: String,
-    /// Rig preset name (see `tractive rigs`) or rig TOML file (docs/rig-file.md).
-    #[arg(long)]
-    rig: String,
-    /// Built-in cycle name (see `tractive cycles`) or cycle CSV file.
-    #[arg(long)]
-    cycle: String,
-    /// Multiply the cycle's speeds by this factor, > 0 (002 §5.2: 1/3).
-    #[arg(long, allow_negative_numbers = true)]
-    speed_scale: Option<f64>,
+    #[command(flatten)]
+    case: Case,
     /// Equivalent mass to emulate, kg (default: the vehicle's m_e; 002 §5.2: 100 kg).
     #[arg(long, allow_negative_numbers = true)]
     mass: Option<f64>,
@@ -118,12 +128,7 @@ fn flag(name: &'static str) -> impl Fn(tractive::params::ParamError) -> CliError
 
 fn run_plan(a: PlanArgs) -> Result<(), CliError> {
     // Everything is read and checked, and the plan made, before anything is written.
-    let vehicle = Vehicle::load(&a.vehicle).map_err(input)?;
-    let rig = Rig::load(&a.rig).map_err(input)?;
-    let mut cycle = DriveCycle::load(&a.cycle).map_err(input)?;
-    if let Some(k) = a.speed_scale {
-        cycle = cycle.scaled(k).map_err(|e| CliError::Input(format!("--speed-scale: {e}")))?;
-    }
+    let (vehicle, rig, cycle) = a.case.load()?;
     if let Some(m) = a.mass {
         tractive::params::within("mass", m, 1e-3, 1e5).map_err(flag("mass"))?;
     }
@@ -315,12 +320,7 @@ fn write(dir: &Path, cols: &[(&str, &[f64])], json: &str) -> Result<(), CliError
 
 fn run_simulate(a: SimulateArgs) -> Result<(), CliError> {
     // Everything is read and checked, and the simulation run, before anything is written.
-    let vehicle = Vehicle::load(&a.vehicle).map_err(input)?;
-    let rig = Rig::load(&a.rig).map_err(input)?;
-    let mut cycle = DriveCycle::load(&a.cycle).map_err(input)?;
-    if let Some(k) = a.speed_scale {
-        cycle = cycle.scaled(k).map_err(|e| CliError::Input(format!("--speed-scale: {e}")))?;
-    }
+    let (vehicle, rig, cycle) = a.case.load()?;
     if let Some(m) = a.mass {
         tractive::params::within("mass", m, 1e-3, 1e5).map_err(flag("mass"))?;
     }

@@ -381,7 +381,9 @@ impl Rig {
             });
         }
         if let Some(s) = &k.slip {
-            // The law's own checks, with a placeholder load where the vehicle's share applies.
+            // The law's own checks. A load the file gives is checked here; the vehicle's share,
+            // used when it gives none, only exists with the vehicle (checked where the plant is
+            // built), so a unit load stands in for it.
             crate::mechanics::SlipLaw::new(
                 "contact.slip",
                 s.normal_force_n.unwrap_or(1.0),
