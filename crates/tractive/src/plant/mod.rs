@@ -671,11 +671,11 @@ impl Plant {
         self.held.auxiliary_w = aux;
         for (k, n) in self.parts.nodes.iter().enumerate() {
             match n.kind {
-                NodeKind::Vehicle(_) => {
+                NodeKind::Vehicle(ref vb) => {
                     let g = self.inputs[n.inputs[0]];
                     if g != self.held.grade_rad {
                         self.held.grade_rad = g;
-                        self.held.grade_sin_cos = crate::vehicle::road_load::grade_sin_cos(g);
+                        self.held.grade_sin_cos = vb.road_load.grade_factors(g);
                     }
                     self.held.friction_brake_torque_nm = self.inputs[n.inputs[1]];
                 }

@@ -114,7 +114,7 @@ signals! {
     "battery_voltage_v", "V", Flow, "battery terminal voltage", |r| r.battery_voltage_v;
     "battery_ocv_v", "V", Flow, "battery open-circuit voltage", |r| r.battery_ocv_v;
     "soc", "1", State, "state of charge", |r| r.soc;
-    "limits", "bits", Held, "active limits: 1 motor torque/power, 2 motor speed, 4 battery, 8 friction brakes, 16 regen inhibited, 32 breakaway", |r| f64::from(r.limits.bits());
+    "limits", "bits", Held, "active limits: 1 motor torque/power, 2 motor speed, 4 battery, 8 friction brakes, 16 regen inhibited, 32 breakaway, 64 adhesion", |r| f64::from(r.limits.bits());
 }
 
 signals! {

@@ -9,6 +9,9 @@
 //! 3. traction (`F ≥ 0`): motor torque `T_m = F·r_w/(N·η_mot)`, checked against the envelope;
 //!    braking (`F < 0`): the machine takes what the envelope, the battery's charge limit and the
 //!    regen policy allow, `T_m = η_regen·F_regen·r_w/N`, and the friction brakes the rest;
+//!    with `[adhesion]`, the powertrain's wheel force is held within `±F_adh` (`vehicle/adhesion.rs`):
+//!    a traction demand above it is short (bisection, below), a regen force above it goes to the
+//!    friction brakes;
 //! 4. `P_e` from the machine model, `P_dc` through the converter, `P_batt = P_dc + P_aux`;
 //! 5. the battery's current from `P_batt` (exact solve), and SOC by coulomb counting.
 //!
@@ -41,10 +44,17 @@ impl Limits {
     pub const REGEN_INHIBITED: Limits = Limits(16);
     /// Not enough force to break away from standstill.
     pub const BREAKAWAY: Limits = Limits(32);
+    /// The driven wheels' adhesion limit (`[adhesion]`, `vehicle/adhesion.rs`).
+    pub const ADHESION: Limits = Limits(64);
 
     /// The raw bits.
     pub fn bits(self) -> u8 {
         self.0
+    }
+
+    /// The limits of raw bits (as the `limits` column records them).
+    pub fn from_bits(bits: u8) -> Limits {
+        Limits(bits)
     }
 
     /// Whether every bit of `other` is set.
@@ -197,7 +207,16 @@ pub(crate) fn evaluate(
         let f_total = f_inertia + forces.total_n();
         let w_m = n * v / r;
         let machine = &veh.machine;
+        // The adhesion limit at the wheels, N (infinite when not modelled).
+        let f_adhesion = match &veh.adhesion {
+            Some(adh) => adh.max_force_n(veh.road_load.grade_factors(grade_rad).1),
+            None => f64::INFINITY,
+        };
         let (t_m, f_brake) = if f_total >= 0.0 {
+            if f_total > f_adhesion * (1.0 + 1e-12) {
+                rec.limits |= Limits::ADHESION;
+                short_traction = true;
+            }
             let t_m = f_total * r / (n * veh.driveline.efficiency_motoring);
             if w_m > machine.max_speed_radps() * (1.0 + 1e-12) {
                 rec.limits |= Limits::MOTOR_SPEED;
@@ -209,7 +228,12 @@ pub(crate) fn evaluate(
             }
             (t_m, 0.0)
         } else {
-            let t_needed = f_total * r * veh.driveline.efficiency_regen / n;
+            let mut t_needed = f_total * r * veh.driveline.efficiency_regen / n;
+            if -f_total > f_adhesion {
+                // The driven wheels pass at most F_adh; the friction brakes take the rest.
+                rec.limits |= Limits::ADHESION;
+                t_needed = -f_adhesion * r * veh.driveline.efficiency_regen / n;
+            }
             let mut t_m = 0.0;
             if !veh.regen.allows(v, battery.soc) {
                 rec.limits |= Limits::REGEN_INHIBITED;
@@ -298,10 +322,13 @@ pub(crate) fn solve_step(
 ) {
     // Breakaway from standstill: static friction and grade must be overcome first (000).
     if v0 <= 0.0 && v_target > 0.0 {
-        let f_max = standstill_traction_n(veh, battery, p_aux);
+        let (f_max, adhesion_bound) = standstill_traction_n(veh, battery, p_aux, grade_rad);
         if f_max < veh.road_load.breakaway_force_n(grade_rad) {
             evaluate(veh, battery, 0.0, 0.0, grade_rad, dt, p_aux, out);
             out.rec.limits |= Limits::BREAKAWAY;
+            if adhesion_bound {
+                out.rec.limits |= Limits::ADHESION;
+            }
             return;
         }
     }
@@ -346,10 +373,17 @@ pub(crate) fn solve_step(
     out.rec.limits |= probe.rec.limits;
 }
 
-/// The most tractive force the powertrain can give at standstill, N.
-fn standstill_traction_n(veh: &Vehicle, battery: &PackState, p_aux: f64) -> f64 {
+/// The most tractive force the powertrain can give at standstill on grade `grade_rad`, N, and
+/// whether the adhesion limit is what bounds it.
+fn standstill_traction_n(veh: &Vehicle, battery: &PackState, p_aux: f64, grade_rad: f64) -> (f64, bool) {
     let t = veh.machine.max_motoring_torque_nm(0.0);
-    let f = t * veh.driveline.gear_ratio * veh.driveline.efficiency_motoring / veh.body.wheel_radius_m;
+    let mut f = t * veh.driveline.gear_ratio * veh.driveline.efficiency_motoring / veh.body.wheel_radius_m;
+    let mut adhesion_bound = false;
+    if let Some(adh) = &veh.adhesion {
+        let f_adh = adh.max_force_n(veh.road_load.grade_factors(grade_rad).1);
+        adhesion_bound = f_adh < f;
+        f = f.min(f_adh);
+    }
     // At standstill no power flows to the wheels; the battery only has to carry the auxiliaries.
-    if p_aux > veh.battery.max_discharge_power_w(battery) { 0.0 } else { f }
+    if p_aux > veh.battery.max_discharge_power_w(battery) { (0.0, false) } else { (f, adhesion_bound) }
 }

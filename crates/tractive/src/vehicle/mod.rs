@@ -4,6 +4,7 @@
 //! A file is parsed by serde (unknown keys are errors), then validated into parameters; every
 //! error names the file, the line and the dotted key.
 
+pub mod adhesion;
 pub mod auxiliary;
 pub mod body;
 pub mod brakes;
@@ -24,12 +25,13 @@ use crate::error::{LoadError, load_toml};
 use crate::machines::{Machine, MotorConfig};
 use crate::params::ParamError;
 use crate::power::{Converter, ConverterConfig};
+pub use adhesion::{Adhesion, AdhesionConfig};
 pub use auxiliary::{Auxiliaries, AuxiliaryConfig};
 pub use body::{Body, BodyConfig, RotatingInertiaConfig};
 pub use brakes::{Brakes, BrakesConfig};
 pub use driveline::{Driveline, DrivelineConfig};
-pub use environment::{Environment, EnvironmentConfig};
-pub use road_load::{RoadForces, RoadLoad, RoadLoadConfig, RollingConfig};
+pub use environment::{AirConfig, Environment, EnvironmentConfig};
+pub use road_load::{GradeForce, RoadForces, RoadLoad, RoadLoadConfig, RollingConfig};
 
 /// A vehicle file, as written.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -47,6 +49,9 @@ pub struct VehicleConfig {
     /// `[environment]`.
     #[serde(default)]
     pub environment: EnvironmentConfig,
+    /// `[adhesion]`: the tyres' traction limit (default: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adhesion: Option<AdhesionConfig>,
     /// `[driveline]`.
     pub driveline: DrivelineConfig,
     /// `[brakes]`.
@@ -84,6 +89,8 @@ pub struct Vehicle {
     pub environment: Environment,
     /// Road load.
     pub road_load: RoadLoad,
+    /// The driven wheels' adhesion limit, if modelled.
+    pub adhesion: Option<Adhesion>,
     /// Gear and its efficiencies.
     pub driveline: Driveline,
     /// Friction brakes.
@@ -125,11 +132,14 @@ impl Vehicle {
         let body = Body::from_config(&c.body, driveline.gear_ratio, machine.rotor_inertia_kgm2)?;
         let road_load = RoadLoad::from_config(&c.road_load, body.mass_kg, &environment)?;
         let brakes = Brakes::from_config(&c.brakes, body.equivalent_mass_kg)?;
+        let adhesion =
+            c.adhesion.as_ref().map(|a| Adhesion::from_config(a, body.mass_kg, environment.gravity_mps2)).transpose()?;
         let vehicle = Self {
             name: c.name.clone(),
             body,
             environment,
             road_load,
+            adhesion,
             driveline,
             brakes,
             machine,

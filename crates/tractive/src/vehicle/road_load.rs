@@ -3,7 +3,10 @@
 //! Physical form (002 eq. 1–3, 003 eq. 9–11, 004 eq. 4):
 //! - rolling `F_R = C_rr(v)·m·g·cos θ`, with `C_rr` constant or `C_rr = a + b·v` (004 eq. 4);
 //! - drag `F_D = ½·ρ·C_d·A·(v + v_w)·|v + v_w|` with head wind `v_w`;
-//! - grade `F_G = m·g·sin θ`, θ positive uphill.
+//! - grade `F_G = m·g·sin θ`, θ positive uphill (`grade_force = "exact"`, the default), or
+//!   FASTSim's small-angle form `F_G = m·g·G` with `G = tan θ` the grade as a fraction, and
+//!   `cos θ ≈ 1` in the rolling term (`grade_force = "small_angle"`, [`GradeForce`]): at 10 %
+//!   the grade force is 0.5 % higher than the exact one (`1/cos(atan 0.1) = 1.005`), at 30 % 4.4 %.
 //!
 //! Coast-down form, as test labs publish it: `F = f0 + f1·v + f2·v²` on the flat without wind.
 //! Here `f0` is scaled by `cos θ` (it is mostly rolling resistance) and `f2·v²` becomes
@@ -33,6 +36,9 @@ pub enum RoadLoadConfig {
         static_friction_coefficient: Option<f64>,
         /// Rolling-resistance law.
         rolling: RollingConfig,
+        /// The grade-force form (default exact).
+        #[serde(default, skip_serializing_if = "GradeForce::is_exact")]
+        grade_force: GradeForce,
     },
     /// `F = f0 + f1·v + f2·v²` from a coast-down test.
     CoastDown {
@@ -42,7 +48,38 @@ pub enum RoadLoadConfig {
         f1_n_per_mps: f64,
         /// Quadratic term, N/(m/s)².
         f2_n_per_mps2: f64,
+        /// The grade-force form (default exact).
+        #[serde(default, skip_serializing_if = "GradeForce::is_exact")]
+        grade_force: GradeForce,
     },
+}
+
+/// How the grade enters the road load (`road_load.grade_force`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GradeForce {
+    /// `F_G = m·g·sin θ`, rolling `·cos θ` (θ = atan G).
+    #[default]
+    Exact,
+    /// FASTSim's form: `F_G = m·g·G` with `G = tan θ`, rolling `·1`.
+    SmallAngle,
+}
+
+impl GradeForce {
+    /// Whether this is the default form (for serialising presets unchanged).
+    pub fn is_exact(&self) -> bool {
+        *self == Self::Exact
+    }
+
+    /// The `(sin θ, cos θ)` factors the road load uses for a grade θ (rad) in this form.
+    #[inline]
+    pub fn factors(self, grade_rad: f64) -> (f64, f64) {
+        match self {
+            Self::Exact => grade_sin_cos(grade_rad),
+            Self::SmallAngle if grade_rad == 0.0 => (0.0, 1.0),
+            Self::SmallAngle => (grade_rad.tan(), 1.0),
+        }
+    }
 }
 
 /// `[road_load.rolling]`.
@@ -104,6 +141,8 @@ pub struct RoadLoad {
     breakaway_n: f64,
     /// Head wind, m/s.
     wind_mps: f64,
+    /// The grade-force form.
+    grade_force: GradeForce,
 }
 
 impl RoadLoad {
@@ -116,6 +155,7 @@ impl RoadLoad {
                 frontal_area_m2,
                 static_friction_coefficient,
                 rolling,
+                ..
             } => {
                 let cd = params::non_negative("road_load.drag_coefficient", *drag_coefficient)?;
                 let a = params::non_negative("road_load.frontal_area_m2", *frontal_area_m2)?;
@@ -134,7 +174,7 @@ impl RoadLoad {
                 };
                 (c0 * weight_n, c1 * weight_n, 0.5 * env.air_density_kg_m3 * cd * a, mu_s * weight_n)
             }
-            RoadLoadConfig::CoastDown { f0_n, f1_n_per_mps, f2_n_per_mps2 } => (
+            RoadLoadConfig::CoastDown { f0_n, f1_n_per_mps, f2_n_per_mps2, .. } => (
                 params::non_negative("road_load.f0_n", *f0_n)?,
                 params::non_negative("road_load.f1_n_per_mps", *f1_n_per_mps)?,
                 params::non_negative("road_load.f2_n_per_mps2", *f2_n_per_mps2)?,
@@ -148,13 +188,25 @@ impl RoadLoad {
             weight_n,
             breakaway_n: breakaway,
             wind_mps: env.wind_speed_mps,
+            grade_force: match c {
+                RoadLoadConfig::Physical { grade_force, .. } | RoadLoadConfig::CoastDown { grade_force, .. } => {
+                    *grade_force
+                }
+            },
         })
+    }
+
+    /// The `(sin θ, cos θ)` factors of grade θ (rad) in this road load's grade-force form
+    /// ([`GradeForce::factors`]), for [`Self::forces_on`] and [`Self::breakaway_force_on`].
+    #[inline]
+    pub fn grade_factors(&self, grade_rad: f64) -> (f64, f64) {
+        self.grade_force.factors(grade_rad)
     }
 
     /// The road-load forces at speed `v` (m/s, ≥ 0) on grade `θ` (rad).
     #[inline]
     pub fn forces(&self, speed_mps: f64, grade_rad: f64) -> RoadForces {
-        self.forces_on(speed_mps, grade_sin_cos(grade_rad))
+        self.forces_on(speed_mps, self.grade_factors(grade_rad))
     }
 
     /// As [`Self::forces`], with the grade given as `(sin θ, cos θ)` (held over a step, so the
@@ -179,7 +231,7 @@ impl RoadLoad {
     /// flat or downhill.
     #[inline]
     pub fn breakaway_force_n(&self, grade_rad: f64) -> f64 {
-        self.breakaway_force_on(grade_sin_cos(grade_rad))
+        self.breakaway_force_on(self.grade_factors(grade_rad))
     }
 
     /// As [`Self::breakaway_force_n`], with the grade given as `(sin θ, cos θ)`.
@@ -214,6 +266,7 @@ mod tests {
             frontal_area_m2: 0.7,
             static_friction_coefficient: Some(0.025),
             rolling,
+            grade_force: GradeForce::Exact,
         }
     }
 
@@ -246,8 +299,39 @@ mod tests {
 
     #[test]
     fn coast_down_form_is_f0_f1_f2() {
-        let cfg = RoadLoadConfig::CoastDown { f0_n: 100.0, f1_n_per_mps: 2.0, f2_n_per_mps2: 0.4 };
+        let cfg = RoadLoadConfig::CoastDown {
+            f0_n: 100.0,
+            f1_n_per_mps: 2.0,
+            f2_n_per_mps2: 0.4,
+            grade_force: GradeForce::Exact,
+        };
         let f = RoadLoad::from_config(&cfg, 1500.0, &env(0.0)).unwrap().forces(20.0, 0.0);
         assert!((f.total_n() - (100.0 + 40.0 + 160.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn small_angle_grade_is_m_g_grade() {
+        let cfg = RoadLoadConfig::CoastDown {
+            f0_n: 100.0,
+            f1_n_per_mps: 0.0,
+            f2_n_per_mps2: 0.0,
+            grade_force: GradeForce::SmallAngle,
+        };
+        let rl = RoadLoad::from_config(&cfg, 1500.0, &env(0.0)).unwrap();
+        // A 10 % grade: F_G = m·g·0.10 exactly, and f0 not scaled by cos θ.
+        let f = rl.forces(20.0, 0.1_f64.atan());
+        assert!((f.grade_n - 1500.0 * 9.81 * 0.10).abs() < 1e-9, "{}", f.grade_n);
+        assert!((f.rolling_n - 100.0).abs() < 1e-12);
+        // The exact form gives m·g·0.1/√1.01, 0.5 % less.
+        let exact = RoadLoad::from_config(
+            &RoadLoadConfig::CoastDown { f0_n: 100.0, f1_n_per_mps: 0.0, f2_n_per_mps2: 0.0, grade_force: GradeForce::Exact },
+            1500.0,
+            &env(0.0),
+        )
+        .unwrap()
+        .forces(20.0, 0.1_f64.atan());
+        assert!((exact.grade_n - 1500.0 * 9.81 * 0.1 / 1.01_f64.sqrt()).abs() < 1e-9);
+        // On the flat both are exactly zero.
+        assert_eq!(rl.forces(20.0, 0.0).grade_n, 0.0);
     }
 }

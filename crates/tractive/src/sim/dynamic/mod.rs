@@ -130,6 +130,9 @@ pub struct Dynamic {
     request: TorqueRequest,
     /// The drive's torque envelope `(max, min)` at the last vehicle-control update, N·m.
     torque_limits_nm: (f64, f64),
+    /// The adhesion limit's torques `(motoring, regen)` where they bound that envelope (±∞ where
+    /// not), N·m.
+    adhesion_torque_nm: (f64, f64),
     /// Time since the driver and VCU last ran, s (∞: never).
     control_elapsed_s: f64,
     stats: RunStats,
@@ -195,6 +198,7 @@ impl Dynamic {
             pedals: DriverOutput::default(),
             request: TorqueRequest::default(),
             torque_limits_nm: (0.0, 0.0),
+            adhesion_torque_nm: (f64::INFINITY, f64::NEG_INFINITY),
             control_elapsed_s: f64::INFINITY,
             stats,
             dyn_stats: DynamicStats::default(),
@@ -308,7 +312,22 @@ impl Dynamic {
         let r = veh.body.wheel_radius_m;
         let n = veh.driveline.gear_ratio;
         let soc = self.plant.soc();
-        let (t_max, t_min) = self.plant.drive_envelope_nm(0);
+        let (mut t_max, mut t_min) = self.plant.drive_envelope_nm(0);
+        // The adhesion limit as a traction controller holds it: the drive's torque limits at the
+        // torque whose wheel force is `±F_adh` (`vehicle/adhesion.rs`).
+        // Held as `(motoring, regen)` where they bind (∞ where they do not), for the flag.
+        let mut adhesion_nm = (f64::INFINITY, f64::NEG_INFINITY);
+        if let Some(adh) = &veh.adhesion {
+            let f_adh = adh.max_force_n(veh.road_load.grade_factors(grade_rad).1);
+            let motoring = f_adh * r / (n * veh.driveline.efficiency_motoring);
+            let regen = -f_adh * r * veh.driveline.efficiency_regen / n;
+            if motoring < t_max {
+                (t_max, adhesion_nm.0) = (motoring, motoring);
+            }
+            if regen > t_min {
+                (t_min, adhesion_nm.1) = (regen, regen);
+            }
+        }
 
         // Driver.
         let rl = veh.road_load.forces(v_ref, grade_rad).total_n();
@@ -336,6 +355,7 @@ impl Dynamic {
             &VcuInputs { speed_mps: v, soc, max_motor_torque_nm: t_max, min_motor_torque_nm: t_min },
         );
         self.torque_limits_nm = (t_max, t_min);
+        self.adhesion_torque_nm = adhesion_nm;
 
         // What the battery can deliver and take now; a small margin keeps it off its limit as the
         // state moves until the next update.
@@ -409,6 +429,10 @@ impl Dynamic {
         }
         if start.vehicle.held && pedals.throttle > 0.0 {
             limits |= Limits::BREAKAWAY;
+        }
+        let (adh_max, adh_min) = self.adhesion_torque_nm;
+        if req.motor_torque_nm >= adh_max * (1.0 - 1e-9) || req.motor_torque_nm <= adh_min * (1.0 - 1e-9) {
+            limits |= Limits::ADHESION;
         }
         let i = start.bus.current_a;
         let p = i * start.bus.voltage_v;

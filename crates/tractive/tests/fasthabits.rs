@@ -1,0 +1,173 @@
+//! The FASTSim-habit options (issue 14), each against a closed form, in both modes where the mode
+//! has the component: the adhesion limit, the small-angle grade force, the air density from
+//! temperature and altitude, the SOC-tapered charge limit, the efficiency curve over the fraction
+//! of peak power and the round-trip-efficiency battery.
+
+use tractive::cycle::DriveCycle;
+use tractive::sim::{Dynamic, DynamicOptions, Limits, QuasiStatic, Summary, TimeSeries};
+use tractive::vehicle::{AdhesionConfig, AirConfig, GradeForce, RoadLoadConfig, Vehicle, VehicleConfig};
+
+const G: f64 = 9.80665;
+
+fn i3() -> VehicleConfig {
+    Vehicle::load("bmw-i3").unwrap().config
+}
+
+fn build(c: &VehicleConfig) -> Vehicle {
+    Vehicle::from_config(c, None).unwrap()
+}
+
+fn test_mass_kg(c: &VehicleConfig) -> f64 {
+    c.body.curb_mass_kg + c.body.payload_mass_kg
+}
+
+/// `speed(t)` sampled at 1 Hz for `seconds`, on a constant grade `grade` (a fraction, tan θ).
+fn trace(seconds: usize, grade: f64, speed: impl Fn(f64) -> f64) -> DriveCycle {
+    let t: Vec<f64> = (0..=seconds).map(|k| k as f64).collect();
+    let v = t.iter().map(|&t| speed(t)).collect();
+    let n = t.len();
+    DriveCycle::new("trace", t, v, vec![grade.atan(); n]).unwrap()
+}
+
+fn quasi_static(v: &Vehicle, cycle: &DriveCycle) -> (Summary, TimeSeries) {
+    let mut sim = QuasiStatic::new(v.clone(), None).unwrap();
+    let mut ts = TimeSeries::default();
+    sim.run(cycle, &mut ts);
+    (Summary::new(&sim, cycle, None), ts)
+}
+
+fn dynamic(v: &Vehicle, cycle: &DriveCycle) -> (Summary, TimeSeries) {
+    let parts = v.dynamic_parts().unwrap();
+    let mut sim = Dynamic::new(v.clone(), parts, None).unwrap();
+    let dt = sim.recommended_dt_s().min(0.01);
+    let mut ts = TimeSeries::dynamic(cycle.len() * 10);
+    sim.run(cycle, &DynamicOptions::new(dt, 0.1).unwrap(), &mut ts).unwrap();
+    (sim.summary(cycle), ts)
+}
+
+fn flagged(ts: &TimeSeries, k: usize, l: Limits) -> bool {
+    Limits::from_bits(ts.column("limits").unwrap()[k] as u8).contains(l)
+}
+
+fn with_adhesion(mu: f64, phi: f64) -> VehicleConfig {
+    let mut c = i3();
+    c.adhesion = Some(AdhesionConfig { friction_coefficient: mu, driven_axle_mass_fraction: phi });
+    c
+}
+
+#[test]
+fn adhesion_caps_the_quasi_static_wheel_force_at_mu_phi_m_g() {
+    // 6 m/s² asked for 5 s: far above μ = 0.2 on a half-loaded driven axle (0.98 m/s²).
+    let cycle = trace(10, 0.0, |t| 6.0 * t.min(5.0));
+    let c = with_adhesion(0.2, 0.5);
+    let f_adh = 0.2 * 0.5 * test_mass_kg(&c) * G;
+    let (s, ts) = quasi_static(&build(&c), &cycle);
+    let f = ts.column("force_wheel_n").unwrap();
+    let mut capped = 0;
+    for k in 1..ts.len() {
+        assert!(f[k] <= f_adh * (1.0 + 1e-9), "row {k}: {} N above F_adh = {f_adh} N", f[k]);
+        if flagged(&ts, k, Limits::ADHESION) {
+            capped += 1;
+            assert!((f[k] / f_adh - 1.0).abs() < 1e-6, "row {k}: {} N, F_adh {f_adh} N", f[k]);
+        }
+    }
+    assert!(capped >= 5, "{capped} rows at the adhesion limit");
+    assert!(s.trace_miss_s > 0.0);
+    assert!(s.audit_residual_fraction < 1e-9, "{}", s.audit_residual_fraction);
+    // Without [adhesion] the same demand passes μ·φ·m·g (the check above can fail).
+    let (_, free) = quasi_static(&build(&i3()), &cycle);
+    assert!(free.column("force_wheel_n").unwrap()[1] > 1.5 * f_adh);
+}
+
+#[test]
+fn adhesion_bounds_regenerative_braking_and_the_brakes_take_the_rest() {
+    // From 25 m/s to rest at 5 m/s²: regen is held at F_adh, friction brakes take the rest.
+    let cycle = trace(8, 0.0, |t| (25.0 - 5.0 * t).max(0.0));
+    let c = with_adhesion(0.2, 0.5);
+    let f_adh = 0.2 * 0.5 * test_mass_kg(&c) * G;
+    let v = build(&c);
+    let mut sim = QuasiStatic::new(v.clone(), None).unwrap();
+    sim.reset_motion(0.0, 25.0);
+    let rec = sim.step(20.0, 0.0, 1.0);
+    assert!(rec.limits.contains(Limits::ADHESION));
+    // Powertrain wheel force = wheel force − friction brake force = −F_adh.
+    let f_pt = rec.force_wheel_n - rec.force_friction_brake_n;
+    assert!((f_pt / -f_adh - 1.0).abs() < 1e-9, "{f_pt} N vs −{f_adh} N");
+    let (s, _) = quasi_static(&v, &cycle);
+    assert!(s.audit_residual_fraction < 1e-9);
+}
+
+#[test]
+fn adhesion_holds_the_dynamic_drive_at_the_traction_controller_torque() {
+    let cycle = trace(6, 0.0, |t| 6.0 * t);
+    let c = with_adhesion(0.2, 0.5);
+    let v = build(&c);
+    let f_adh = 0.2 * 0.5 * test_mass_kg(&c) * G;
+    let t_adh = f_adh * v.body.wheel_radius_m / (v.driveline.gear_ratio * v.driveline.efficiency_motoring);
+    let (s, ts) = dynamic(&v, &cycle);
+    let (torque, speed, time) =
+        (ts.column("motor_torque_nm").unwrap(), ts.column("speed_mps").unwrap(), ts.column("time_s").unwrap());
+    let mut capped = 0;
+    for k in 1..ts.len() {
+        assert!(torque[k] <= t_adh * (1.0 + 1e-3), "t = {}: {} N·m above {t_adh}", time[k], torque[k]);
+        capped += usize::from(flagged(&ts, k, Limits::ADHESION));
+    }
+    assert!(capped > 10, "{capped} rows flagged");
+    // Between 2 s and 5 s the vehicle accelerates at (F_adh − F_road)/m_e (road load at the mean speed).
+    let (k2, k5) = (time.iter().position(|&t| t >= 2.0 - 1e-9).unwrap(), time.iter().position(|&t| t >= 5.0 - 1e-9).unwrap());
+    let a = (speed[k5] - speed[k2]) / (time[k5] - time[k2]);
+    let f_road = v.road_load.forces(0.5 * (speed[k2] + speed[k5]), 0.0).total_n();
+    let a_expected = (f_adh - f_road) / v.body.equivalent_mass_kg;
+    assert!((a / a_expected - 1.0).abs() < 0.02, "{a} m/s² vs {a_expected}");
+    assert!(s.audit_residual_fraction < 5e-3, "{}", s.audit_residual_fraction);
+}
+
+fn set_grade_force(c: &mut VehicleConfig, form: GradeForce) {
+    match &mut c.road_load {
+        RoadLoadConfig::Physical { grade_force, .. } | RoadLoadConfig::CoastDown { grade_force, .. } => {
+            *grade_force = form
+        }
+    }
+}
+
+#[test]
+fn small_angle_grade_work_is_m_g_grade_distance_in_both_modes() {
+    let cycle = trace(60, 0.10, |_| 15.0);
+    let mut c = i3();
+    let m = test_mass_kg(&c);
+    let exact = build(&c);
+    set_grade_force(&mut c, GradeForce::SmallAngle);
+    let small = build(&c);
+    for (mode, run) in [("quasi-static", quasi_static as fn(&Vehicle, &DriveCycle) -> (Summary, TimeSeries)), ("dynamic", dynamic)] {
+        let (s_small, _) = run(&small, &cycle);
+        let (s_exact, _) = run(&exact, &cycle);
+        let d_m = s_small.distance_km * 1000.0;
+        let e_small = s_small.potential_delta_kwh * 3.6e6;
+        // ΔE_p = m·g·G·d (small angle), m·g·sin(atan G)·d (exact).
+        assert!((e_small / (m * G * 0.10 * d_m) - 1.0).abs() < 1e-4, "{mode}: {e_small} J");
+        let e_exact = s_exact.potential_delta_kwh * 3.6e6 / (s_exact.distance_km * 1000.0);
+        assert!((e_exact / (m * G * 0.10 / 1.01_f64.sqrt()) - 1.0).abs() < 1e-4, "{mode}: {e_exact} J/m");
+        assert!(s_small.audit_residual_fraction < 5e-3, "{mode}");
+    }
+}
+
+#[test]
+fn air_density_from_temperature_and_altitude_scales_the_aero_work() {
+    // ISA (ISO 2533) at 2000 m geopotential altitude and its 2.0 °C: ρ = 1.0065 kg/m³ (to the
+    // table's 5e-5 kg/m³, so a 1e-4 relative tolerance).
+    let mut c = i3();
+    let sea = build(&c);
+    c.environment.air = Some(AirConfig { temperature_c: 2.0, altitude_m: 2000.0 });
+    let high = build(&c);
+    let ratio = 1.0065 / 1.225;
+    let nedc = DriveCycle::builtin("nedc").unwrap();
+    let aero = |s: &Summary| s.losses_kwh["aerodynamic"];
+    let (q_sea, _) = quasi_static(&sea, &nedc);
+    let (q_high, _) = quasi_static(&high, &nedc);
+    assert!((aero(&q_high) / aero(&q_sea) / ratio - 1.0).abs() < 1e-4, "{} {}", aero(&q_high), aero(&q_sea));
+    // Dynamic: a steady cruise (the driver's small speed error is well below 1e-3 of v³).
+    let cruise = trace(30, 0.0, |_| 25.0);
+    let (d_sea, _) = dynamic(&sea, &cruise);
+    let (d_high, _) = dynamic(&high, &cruise);
+    assert!((aero(&d_high) / aero(&d_sea) / ratio - 1.0).abs() < 1e-3, "{} {}", aero(&d_high), aero(&d_sea));
+}
