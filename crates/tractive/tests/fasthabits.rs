@@ -3,6 +3,7 @@
 //! temperature and altitude, the SOC-tapered charge limit, the efficiency curve over the fraction
 //! of peak power and the round-trip-efficiency battery.
 
+use tractive::battery::{BatteryLimit, ChargeTaperConfig};
 use tractive::cycle::DriveCycle;
 use tractive::sim::{Dynamic, DynamicOptions, Limits, QuasiStatic, Summary, TimeSeries};
 use tractive::vehicle::{AdhesionConfig, AirConfig, GradeForce, RoadLoadConfig, Vehicle, VehicleConfig};
@@ -170,4 +171,60 @@ fn air_density_from_temperature_and_altitude_scales_the_aero_work() {
     let (d_sea, _) = dynamic(&sea, &cruise);
     let (d_high, _) = dynamic(&high, &cruise);
     assert!((aero(&d_high) / aero(&d_sea) / ratio - 1.0).abs() < 1e-3, "{} {}", aero(&d_high), aero(&d_sea));
+}
+
+/// The i3 at SOC 0.85 with a 30 kW charge limit tapering from SOC 0.75 to zero at its 0.95.
+fn tapered_i3() -> VehicleConfig {
+    let mut c = i3();
+    c.battery.soc_initial = Some(0.85);
+    c.battery.charge_taper =
+        Some(ChargeTaperConfig { max_charge_power_w: 30_000.0, taper_start_soc: 0.75 });
+    c
+}
+
+/// `P_max·clamp((z_max − z)/(z_max − z_start), 0, 1)` for [`tapered_i3`], W.
+fn taper_w(soc: f64) -> f64 {
+    30_000.0 * ((0.95 - soc) / (0.95 - 0.75)).clamp(0.0, 1.0)
+}
+
+#[test]
+fn the_charge_taper_is_linear_in_soc_to_zero_at_soc_max() {
+    let pack = build(&tapered_i3()).battery;
+    let untapered = build(&i3()).battery;
+    for z in [0.5, 0.75, 0.8, 0.85, 0.9, 0.95] {
+        let s = pack.state_at_soc(z);
+        let full = untapered.max_charge_power_w(&s);
+        let expected = taper_w(z).min(full);
+        assert!((pack.max_charge_power_w(&s) - expected).abs() < 1e-6, "SOC {z}: {}", pack.max_charge_power_w(&s));
+        let sol = pack.solve_power(&s, -1e6);
+        assert!((sol.power_w + expected).abs() < 1e-6, "SOC {z}: {sol:?}");
+        let which = if taper_w(z) < full { BatteryLimit::ChargePower } else { BatteryLimit::ChargeCurrent };
+        assert_eq!(sol.limit, Some(which), "SOC {z}");
+        // Below the limit the demand is met exactly.
+        let half = pack.solve_power(&s, -0.5 * expected);
+        assert!(half.limit.is_none() || expected == 0.0, "SOC {z}");
+    }
+}
+
+#[test]
+fn the_charge_taper_bounds_regeneration_downhill_in_both_modes() {
+    // 25 m/s down a 12 % grade: some 30 kW of regen offered, 15 kW allowed at SOC 0.85.
+    let cycle = trace(30, -0.12, |_| 25.0);
+    let v = build(&tapered_i3());
+    for (mode, run, tol) in [
+        ("quasi-static", quasi_static as fn(&Vehicle, &DriveCycle) -> (Summary, TimeSeries), 1e-9),
+        ("dynamic", dynamic, 1e-3),
+    ] {
+        let (s, ts) = run(&v, &cycle);
+        let (p, soc, time) =
+            (ts.column("power_battery_w").unwrap(), ts.column("soc").unwrap(), ts.column("time_s").unwrap());
+        let mut binding = 0;
+        for k in 1..ts.len() {
+            let lim = taper_w(soc[k - 1]);
+            assert!(-p[k] <= lim * (1.0 + tol), "{mode} t = {}: {} W charged, limit {lim} W", time[k], -p[k]);
+            binding += usize::from(time[k] > 2.0 && -p[k] > 0.99 * lim);
+        }
+        assert!(binding > 5, "{mode}: the taper never bound ({binding} rows)");
+        assert!(s.audit_residual_fraction < 5e-3, "{mode}: {}", s.audit_residual_fraction);
+    }
 }

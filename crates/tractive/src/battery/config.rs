@@ -48,6 +48,10 @@ pub struct BatteryConfig {
     /// Pack terminal voltage floor under load, V, > 0; `None`: no floor.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_voltage_v: Option<f64>,
+    /// `[battery.charge_taper]`: a charge-power limit that falls to zero at `soc_max`; `None`:
+    /// the charge current limit alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub charge_taper: Option<super::limits::ChargeTaperConfig>,
     /// `[battery.cell]`: one cell (or module).
     pub cell: CellConfig,
 }
@@ -289,6 +293,7 @@ mod tests {
             max_discharge_current_a: 300.0,
             max_charge_current_a: 100.0,
             min_voltage_v: None,
+            charge_taper: None,
             cell,
         }
     }

@@ -9,10 +9,51 @@
 //!
 //! Whatever the cell model, at a fixed state the cell is `V = a − b·I`; [`PackLimits::affine`]
 //! scales it to the pack and attaches the limits the power solve (`solve.rs`) honours.
+//!
+//! **Charge taper** (`[battery.charge_taper]`, optional; FASTSim-style): a charge-power limit
+//! that is full below `taper_start_soc` and falls linearly to zero at `soc_max`,
+//!
+//! ```text
+//! P_chg,max(z) = P_max·clamp((z_max − z)/(z_max − z_start), 0, 1)
+//! ```
+//!
+//! applied as the charge current at which the pack takes that power, `J·(a + b·J) = P`,
+//! `J = 2P/(a + √(a² + 4bP))`, whenever it is below `max_charge_current_a` (flagged
+//! [`BatteryLimit::ChargePower`]). Both modes read it through the same affine pack: the
+//! quasi-static step backs regeneration off to it, the dynamic VCU holds the drive's charge-power
+//! limit at it.
 
+use serde::{Deserialize, Serialize};
+
+use super::BatteryLimit;
 use super::config::BatteryConfig;
 use super::solve::Affine;
 use crate::params::{ParamError, positive, within};
+
+/// `[battery.charge_taper]`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChargeTaperConfig {
+    /// Pack terminal charge-power limit below `taper_start_soc` (magnitude), W, > 0.
+    pub max_charge_power_w: f64,
+    /// The SOC where the taper starts, in `[soc_min, soc_max)`.
+    pub taper_start_soc: f64,
+}
+
+/// The validated charge taper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ChargeTaper {
+    max_charge_power_w: f64,
+    start_soc: f64,
+}
+
+impl ChargeTaper {
+    /// The charge-power limit at SOC `soc` for a ceiling `soc_max`, W (≥ 0).
+    #[inline]
+    fn power_limit_w(&self, soc: f64, soc_max: f64) -> f64 {
+        self.max_charge_power_w * ((soc_max - soc) / (soc_max - self.start_soc)).clamp(0.0, 1.0)
+    }
+}
 
 /// The validated pack keys of `[battery]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +74,8 @@ pub(crate) struct PackLimits {
     pub(crate) max_charge_current_a: f64,
     /// Pack terminal voltage floor, V, > 0, if any.
     pub(crate) min_voltage_v: Option<f64>,
+    /// The SOC taper of the charge power, if any.
+    pub(crate) charge_taper: Option<ChargeTaper>,
 }
 
 impl PackLimits {
@@ -84,6 +127,21 @@ impl PackLimits {
             )?,
             max_charge_current_a: positive("battery.max_charge_current_a", cfg.max_charge_current_a)?,
             min_voltage_v: cfg.min_voltage_v.map(|v| positive("battery.min_voltage_v", v)).transpose()?,
+            charge_taper: match &cfg.charge_taper {
+                Some(t) => {
+                    let p = positive("battery.charge_taper.max_charge_power_w", t.max_charge_power_w)?;
+                    let z = within("battery.charge_taper.taper_start_soc", t.taper_start_soc, soc_min, soc_max)?;
+                    if z >= soc_max {
+                        return Err(ParamError::OutOfRange {
+                            field: "battery.charge_taper.taper_start_soc".to_owned(),
+                            value: z,
+                            allowed: format!("[soc_min = {soc_min}, soc_max = {soc_max})"),
+                        });
+                    }
+                    Some(ChargeTaper { max_charge_power_w: p, start_soc: z })
+                }
+                None => None,
+            },
         })
     }
 
@@ -127,15 +185,35 @@ impl PackLimits {
         f64::from(self.series) * f64::from(self.parallel)
     }
 
-    /// The pack as `V = a − b·I` from one cell's `(a, b)` (V, Ω), with the limits; no discharge
-    /// unless `can_discharge`.
+    /// The pack as `V = a − b·I` from one cell's `(a, b)` (V, Ω), with the limits at SOC `soc`;
+    /// no discharge unless `can_discharge`.
     #[inline]
-    pub(crate) fn affine(&self, (a, b): (f64, f64), can_discharge: bool) -> Affine {
+    pub(crate) fn affine(&self, (a, b): (f64, f64), can_discharge: bool, soc: f64) -> Affine {
+        let (ocv, r) = (self.pack_voltage_v(a), f64::from(self.series) * b / f64::from(self.parallel));
+        let (mut j_max, mut charge_limit) = (self.max_charge_current_a, BatteryLimit::ChargeCurrent);
+        if let Some(t) = &self.charge_taper {
+            let p = t.power_limit_w(soc, self.soc_max);
+            let root = (ocv * ocv + 4.0 * r * p).sqrt();
+            // The current at which the pack takes `p`: J·(a + b·J) = p (no cancellation either way).
+            let j = if p <= 0.0 {
+                0.0
+            } else if ocv > 0.0 {
+                2.0 * p / (ocv + root)
+            } else if r > 0.0 {
+                (root - ocv) / (2.0 * r)
+            } else {
+                0.0
+            };
+            if j < j_max {
+                (j_max, charge_limit) = (j, BatteryLimit::ChargePower);
+            }
+        }
         Affine {
-            ocv_v: self.pack_voltage_v(a),
-            resistance_ohm: f64::from(self.series) * b / f64::from(self.parallel),
+            ocv_v: ocv,
+            resistance_ohm: r,
             max_discharge_current_a: self.max_discharge_current_a,
-            max_charge_current_a: self.max_charge_current_a,
+            max_charge_current_a: j_max,
+            charge_limit,
             min_voltage_v: self.min_voltage_v.unwrap_or(f64::NEG_INFINITY),
             can_discharge,
         }

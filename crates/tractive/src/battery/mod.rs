@@ -56,6 +56,7 @@ mod shepherd;
 mod solve;
 
 pub use config::{BatteryConfig, BatteryModel, CellConfig, OcvConfig};
+pub use limits::ChargeTaperConfig;
 
 use crate::numeric::root::find_root_checked;
 use crate::params::ParamError;
@@ -127,6 +128,8 @@ pub struct PowerSolution {
 pub enum BatteryLimit {
     /// `max_discharge_current_a`.
     DischargeCurrent,
+    /// `[battery.charge_taper]`: the charge-power limit at this SOC.
+    ChargePower,
     /// `max_charge_current_a` (or, far past empty, no positive charging voltage).
     ChargeCurrent,
     /// `min_voltage_v`: more current would pull the terminal voltage below the floor.
@@ -145,6 +148,7 @@ impl BatteryLimit {
         match self {
             Self::DischargeCurrent => "discharge current",
             Self::ChargeCurrent => "charge current",
+            Self::ChargePower => "charge power (SOC taper)",
             Self::MinVoltage => "minimum voltage",
             Self::MaxPower => "maximum power",
             Self::Depleted => "depleted",
@@ -206,7 +210,7 @@ impl Pack {
             Cell::Rint(c) => c.thevenin(s.soc),
             Cell::Shepherd(c) => c.thevenin(s.extracted_ah),
         };
-        self.limits.affine(cell, !s.is_depleted())
+        self.limits.affine(cell, !s.is_depleted(), s.soc)
     }
 
     /// Pack open-circuit voltage (at zero current), V.
@@ -266,7 +270,7 @@ impl Pack {
             if p_max <= 0.0 || -power_w > p_max {
                 return af.solve(power_w);
             }
-            (-self.limits.max_charge_current_a, 0.0)
+            (-af.max_charge_current_a, 0.0)
         } else {
             return af.solve(power_w); // zero or NaN
         };
@@ -409,6 +413,7 @@ mod tests {
             max_discharge_current_a: 300.0,
             max_charge_current_a: 100.0,
             min_voltage_v: None,
+            charge_taper: None,
             cell: CellConfig {
                 capacity_ah: Some(44.0),
                 resistance_ohm: None,

@@ -11,7 +11,8 @@
 //! Discharge (`P > 0`) is bounded by the current limit, `I_peak`, and the voltage floor
 //! (`I_v = (a − V_min)/b`); `P(I)` rises monotonically up to the smallest of these, so the most
 //! power is `P` at that current, and the demand is met exactly below it and limited (flagged) above.
-//! Charge (`P < 0`) is bounded by the charge current limit: `|P| = J·(a + b·J)` with `J = −I`,
+//! Charge (`P < 0`) is bounded by the charge current limit (or the smaller current at which the
+//! SOC taper's power limit is reached, `limits.rs`): `|P| = J·(a + b·J)` with `J = −I`,
 //! solved as `J = 2|P|/(a + √(a² + 4b|P|))` (or `(−a + √…)/(2b)` when `a < 0`).
 //!
 //! Models that are not affine in current would need a bracketed root finder
@@ -31,8 +32,11 @@ pub(crate) struct Affine {
     pub(crate) resistance_ohm: f64,
     /// Discharge current limit, A, > 0.
     pub(crate) max_discharge_current_a: f64,
-    /// Charge current limit (magnitude), A, > 0.
+    /// Charge current limit (magnitude), A, ≥ 0: the configured one, or less where the SOC
+    /// taper's power limit binds first.
     pub(crate) max_charge_current_a: f64,
+    /// What `max_charge_current_a` stands for (`ChargeCurrent` or `ChargePower`).
+    pub(crate) charge_limit: BatteryLimit,
     /// Terminal voltage floor, V (`−∞`: none).
     pub(crate) min_voltage_v: f64,
     /// `false` when the cells are empty (SOC ≤ 0): no discharge at all.
@@ -118,10 +122,10 @@ impl Affine {
         if p_max <= 0.0 {
             // The terminal voltage at the charge limit is not positive (a Shepherd pack far past
             // empty): no current can put power in.
-            return self.at_current(0.0, Some(BatteryLimit::ChargeCurrent));
+            return self.at_current(0.0, Some(self.charge_limit));
         }
         if p > p_max {
-            return self.at_current(-j_max, Some(BatteryLimit::ChargeCurrent));
+            return self.at_current(-j_max, Some(self.charge_limit));
         }
         let root = (a * a + 4.0 * b * p).sqrt();
         // With a < 0, p_max > 0 implies b > 0, and −a + root has no cancellation.
@@ -140,6 +144,7 @@ mod tests {
             resistance_ohm: b,
             max_discharge_current_a: 300.0,
             max_charge_current_a: 100.0,
+            charge_limit: BatteryLimit::ChargeCurrent,
             min_voltage_v: f64::NEG_INFINITY,
             can_discharge: true,
         }

@@ -296,7 +296,7 @@ impl DynamicPack {
             Store::Thevenin(c) => c.thevenin(s),
             Store::Supercap(c) => c.thevenin(s),
         };
-        self.limits.affine(cell, s.soc > 0.0)
+        self.limits.affine(cell, s.soc > 0.0, s.soc)
     }
 
     /// Turns a terminal power demand (discharge positive) into current and voltage at state `s`,
