@@ -106,8 +106,11 @@ fn adhesion_holds_the_dynamic_drive_at_the_traction_controller_torque() {
     let f_adh = 0.2 * 0.5 * test_mass_kg(&c) * G;
     let t_adh = f_adh * v.body.wheel_radius_m / (v.driveline.gear_ratio * v.driveline.efficiency_motoring);
     let (s, ts) = dynamic(&v, &cycle);
-    let (torque, speed, time) =
-        (ts.column("motor_torque_nm").unwrap(), ts.column("speed_mps").unwrap(), ts.column("time_s").unwrap());
+    let (torque, speed, time) = (
+        ts.column("motor_torque_nm").unwrap(),
+        ts.column("speed_mps").unwrap(),
+        ts.column("time_s").unwrap(),
+    );
     let mut capped = 0;
     for k in 1..ts.len() {
         assert!(torque[k] <= t_adh * (1.0 + 1e-3), "t = {}: {} N·m above {t_adh}", time[k], torque[k]);
@@ -115,7 +118,10 @@ fn adhesion_holds_the_dynamic_drive_at_the_traction_controller_torque() {
     }
     assert!(capped > 10, "{capped} rows flagged");
     // Between 2 s and 5 s the vehicle accelerates at (F_adh − F_road)/m_e (road load at the mean speed).
-    let (k2, k5) = (time.iter().position(|&t| t >= 2.0 - 1e-9).unwrap(), time.iter().position(|&t| t >= 5.0 - 1e-9).unwrap());
+    let (k2, k5) = (
+        time.iter().position(|&t| t >= 2.0 - 1e-9).unwrap(),
+        time.iter().position(|&t| t >= 5.0 - 1e-9).unwrap(),
+    );
     let a = (speed[k5] - speed[k2]) / (time[k5] - time[k2]);
     let f_road = v.road_load.forces(0.5 * (speed[k2] + speed[k5]), 0.0).total_n();
     let a_expected = (f_adh - f_road) / v.body.equivalent_mass_kg;
@@ -139,7 +145,10 @@ fn small_angle_grade_work_is_m_g_grade_distance_in_both_modes() {
     let exact = build(&c);
     set_grade_force(&mut c, GradeForce::SmallAngle);
     let small = build(&c);
-    for (mode, run) in [("quasi-static", quasi_static as fn(&Vehicle, &DriveCycle) -> (Summary, TimeSeries)), ("dynamic", dynamic)] {
+    for (mode, run) in [
+        ("quasi-static", quasi_static as fn(&Vehicle, &DriveCycle) -> (Summary, TimeSeries)),
+        ("dynamic", dynamic),
+    ] {
         let (s_small, _) = run(&small, &cycle);
         let (s_exact, _) = run(&exact, &cycle);
         let d_m = s_small.distance_km * 1000.0;
@@ -177,8 +186,7 @@ fn air_density_from_temperature_and_altitude_scales_the_aero_work() {
 fn tapered_i3() -> VehicleConfig {
     let mut c = i3();
     c.battery.soc_initial = Some(0.85);
-    c.battery.charge_taper =
-        Some(ChargeTaperConfig { max_charge_power_w: 30_000.0, taper_start_soc: 0.75 });
+    c.battery.charge_taper = Some(ChargeTaperConfig { max_charge_power_w: 30_000.0, taper_start_soc: 0.75 });
     c
 }
 
@@ -195,7 +203,11 @@ fn the_charge_taper_is_linear_in_soc_to_zero_at_soc_max() {
         let s = pack.state_at_soc(z);
         let full = untapered.max_charge_power_w(&s);
         let expected = taper_w(z).min(full);
-        assert!((pack.max_charge_power_w(&s) - expected).abs() < 1e-6, "SOC {z}: {}", pack.max_charge_power_w(&s));
+        assert!(
+            (pack.max_charge_power_w(&s) - expected).abs() < 1e-6,
+            "SOC {z}: {}",
+            pack.max_charge_power_w(&s)
+        );
         let sol = pack.solve_power(&s, -1e6);
         assert!((sol.power_w + expected).abs() < 1e-6, "SOC {z}: {sol:?}");
         let which = if taper_w(z) < full { BatteryLimit::ChargePower } else { BatteryLimit::ChargeCurrent };

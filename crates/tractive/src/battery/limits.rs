@@ -130,7 +130,8 @@ impl PackLimits {
             charge_taper: match &cfg.charge_taper {
                 Some(t) => {
                     let p = positive("battery.charge_taper.max_charge_power_w", t.max_charge_power_w)?;
-                    let z = within("battery.charge_taper.taper_start_soc", t.taper_start_soc, soc_min, soc_max)?;
+                    let z =
+                        within("battery.charge_taper.taper_start_soc", t.taper_start_soc, soc_min, soc_max)?;
                     if z >= soc_max {
                         return Err(ParamError::OutOfRange {
                             field: "battery.charge_taper.taper_start_soc".to_owned(),

@@ -42,7 +42,8 @@ impl Adhesion {
     /// Validates `[adhesion]` for a vehicle of test mass `mass_kg` under gravity `gravity_mps2`.
     pub fn from_config(c: &AdhesionConfig, mass_kg: f64, gravity_mps2: f64) -> Result<Self, ParamError> {
         let mu = params::within("adhesion.friction_coefficient", c.friction_coefficient, 0.0, 2.0)?;
-        let phi = params::fraction_open_closed("adhesion.driven_axle_mass_fraction", c.driven_axle_mass_fraction)?;
+        let phi =
+            params::fraction_open_closed("adhesion.driven_axle_mass_fraction", c.driven_axle_mass_fraction)?;
         if mu <= 0.0 {
             return Err(ParamError::OutOfRange {
                 field: "adhesion.friction_coefficient".to_owned(),

@@ -145,9 +145,15 @@ mod tests {
         // ISA (ISO 2533, = U.S. Standard Atmosphere 1976 below 32 km) by geopotential altitude, at
         // the ISA temperature there: 0 m 15 °C 1.2250; 1000 m 8.5 °C 1.1117; 2000 m 2 °C 1.0065;
         // 5000 m −17.5 °C 0.73612 kg/m³. The tables' last digit sets the tolerance (5e-5 of 0.736).
-        for (h, t, rho) in [(0.0, 15.0, 1.2250), (1000.0, 8.5, 1.1117), (2000.0, 2.0, 1.0065), (5000.0, -17.5, 0.73612)] {
+        for (h, t, rho) in
+            [(0.0, 15.0, 1.2250), (1000.0, 8.5, 1.1117), (2000.0, 2.0, 1.0065), (5000.0, -17.5, 0.73612)]
+        {
             let e = with_air(t, h).unwrap();
-            assert!((e.air_density_kg_m3 / rho - 1.0).abs() < 7e-5, "{h} m: {} vs {rho}", e.air_density_kg_m3);
+            assert!(
+                (e.air_density_kg_m3 / rho - 1.0).abs() < 7e-5,
+                "{h} m: {} vs {rho}",
+                e.air_density_kg_m3
+            );
         }
         // Ideal gas at sea-level pressure: ρ ∝ 1/T, so 35 °C is 288.15/308.15 of 1.225.
         let hot = with_air(35.0, 0.0).unwrap().air_density_kg_m3;

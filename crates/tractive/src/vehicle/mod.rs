@@ -132,8 +132,11 @@ impl Vehicle {
         let body = Body::from_config(&c.body, driveline.gear_ratio, machine.rotor_inertia_kgm2)?;
         let road_load = RoadLoad::from_config(&c.road_load, body.mass_kg, &environment)?;
         let brakes = Brakes::from_config(&c.brakes, body.equivalent_mass_kg)?;
-        let adhesion =
-            c.adhesion.as_ref().map(|a| Adhesion::from_config(a, body.mass_kg, environment.gravity_mps2)).transpose()?;
+        let adhesion = c
+            .adhesion
+            .as_ref()
+            .map(|a| Adhesion::from_config(a, body.mass_kg, environment.gravity_mps2))
+            .transpose()?;
         let vehicle = Self {
             name: c.name.clone(),
             body,

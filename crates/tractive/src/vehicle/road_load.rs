@@ -189,9 +189,8 @@ impl RoadLoad {
             breakaway_n: breakaway,
             wind_mps: env.wind_speed_mps,
             grade_force: match c {
-                RoadLoadConfig::Physical { grade_force, .. } | RoadLoadConfig::CoastDown { grade_force, .. } => {
-                    *grade_force
-                }
+                RoadLoadConfig::Physical { grade_force, .. }
+                | RoadLoadConfig::CoastDown { grade_force, .. } => *grade_force,
             },
         })
     }
@@ -324,7 +323,12 @@ mod tests {
         assert!((f.rolling_n - 100.0).abs() < 1e-12);
         // The exact form gives m·g·0.1/√1.01, 0.5 % less.
         let exact = RoadLoad::from_config(
-            &RoadLoadConfig::CoastDown { f0_n: 100.0, f1_n_per_mps: 0.0, f2_n_per_mps2: 0.0, grade_force: GradeForce::Exact },
+            &RoadLoadConfig::CoastDown {
+                f0_n: 100.0,
+                f1_n_per_mps: 0.0,
+                f2_n_per_mps2: 0.0,
+                grade_force: GradeForce::Exact,
+            },
             1500.0,
             &env(0.0),
         )
