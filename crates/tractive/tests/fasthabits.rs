@@ -5,6 +5,7 @@
 
 use tractive::battery::{BatteryLimit, ChargeTaperConfig};
 use tractive::cycle::DriveCycle;
+use tractive::machines::{CurveConfig, EfficiencyCurveConfig, MotorConfig};
 use tractive::sim::{Dynamic, DynamicOptions, Limits, QuasiStatic, Summary, TimeSeries};
 use tractive::vehicle::{AdhesionConfig, AirConfig, GradeForce, RoadLoadConfig, Vehicle, VehicleConfig};
 
@@ -239,4 +240,63 @@ fn the_charge_taper_bounds_regeneration_downhill_in_both_modes() {
         assert!(binding > 5, "{mode}: the taper never bound ({binding} rows)");
         assert!(s.audit_residual_fraction < 5e-3, "{mode}: {}", s.audit_residual_fraction);
     }
+}
+
+/// The i3 with its map replaced by a FASTSim-style curve over the fraction of its peak power:
+/// motoring 0.80 / 0.92 / 0.95 at 0 / 0.3 / 1, generating 0.75 / 0.90 / 0.93.
+fn curve_i3() -> (VehicleConfig, f64) {
+    let mut c = i3();
+    let MotorConfig::EfficiencyMap(m) = &c.motor else { panic!("the i3 preset has an efficiency map") };
+    let peak = m.max_power_w;
+    c.motor = MotorConfig::EfficiencyCurve(EfficiencyCurveConfig {
+        max_torque_nm: m.max_torque_nm,
+        max_power_w: peak,
+        max_speed_rpm: m.max_speed_rpm,
+        rotor_inertia_kgm2: m.rotor_inertia_kgm2,
+        regen_max_torque_nm: m.regen_max_torque_nm,
+        regen_max_power_w: m.regen_max_power_w,
+        power_fraction: vec![0.0, 0.3, 1.0],
+        efficiency: vec![0.80, 0.92, 0.95],
+        regen: Some(CurveConfig { power_fraction: vec![0.0, 0.3, 1.0], efficiency: vec![0.75, 0.90, 0.93] }),
+    });
+    (c, peak)
+}
+
+/// Linear interpolation in the three-point curve of [`curve_i3`], by hand.
+fn curve_eta(f: f64, e: [f64; 3]) -> f64 {
+    if f <= 0.3 { e[0] + (e[1] - e[0]) * f / 0.3 } else { e[1] + (e[2] - e[1]) * (f.min(1.0) - 0.3) / 0.7 }
+}
+
+#[test]
+fn the_efficiency_curve_gives_p_e_from_the_fraction_of_peak_power_in_both_modes() {
+    let (c, peak) = curve_i3();
+    let v = build(&c);
+    // Quasi-static: one step at 20 m/s, a cruise (motoring) and down a 10 % grade (generating).
+    for (grade, e) in [(0.0, [0.80, 0.92, 0.95]), (-0.10, [0.75, 0.90, 0.93])] {
+        let mut qs = QuasiStatic::new(v.clone(), None).unwrap();
+        qs.reset_motion(0.0, 20.0);
+        let r = qs.step(20.0, f64::atan(grade), 1.0);
+        let p_m = r.power_motor_shaft_w;
+        let eta = curve_eta(p_m.abs() / peak, e);
+        let expected = if p_m > 0.0 { p_m / eta } else { p_m * eta };
+        assert!(
+            (r.power_motor_electrical_w / expected - 1.0).abs() < 1e-12,
+            "grade {grade}: {} vs {expected} W",
+            r.power_motor_electrical_w
+        );
+    }
+    // Dynamic: a steady 25 m/s cruise; the last row's mean powers at steady state.
+    let (s, ts) = dynamic(&v, &trace(30, 0.0, |_| 25.0));
+    let (shaft, elec) =
+        (ts.column("power_motor_shaft_w").unwrap(), ts.column("power_motor_electrical_w").unwrap());
+    let k = ts.len() - 1;
+    let expected = shaft[k] / curve_eta(shaft[k] / peak, [0.80, 0.92, 0.95]);
+    assert!((elec[k] / expected - 1.0).abs() < 1e-6, "dynamic: {} vs {expected} W", elec[k]);
+    assert!(s.audit_residual_fraction < 5e-3);
+    // A curve with an efficiency above 1 is refused with its key and index.
+    let mut bad = c.clone();
+    if let MotorConfig::EfficiencyCurve(m) = &mut bad.motor {
+        m.efficiency[2] = 1.05;
+    }
+    assert_eq!(Vehicle::from_config(&bad, None).unwrap_err().field(), "motor.efficiency[2]");
 }

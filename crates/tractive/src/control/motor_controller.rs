@@ -119,7 +119,11 @@ impl Family {
             MotorConfig::ShuntDc(_) => Self::Shunt,
             MotorConfig::PermanentMagnetDc(_) => Self::PermanentMagnet,
             MotorConfig::Pmsm(_) => Self::Pmsm,
-            MotorConfig::ConstantEfficiency(_) | MotorConfig::EfficiencyMap(_) => return None,
+            MotorConfig::ConstantEfficiency(_)
+            | MotorConfig::EfficiencyMap(_)
+            | MotorConfig::EfficiencyCurve(_) => {
+                return None;
+            }
         })
     }
 }

@@ -7,6 +7,8 @@
 //!
 //! - `constant_efficiency`: `P_e = P_m/η` motoring, `P_e = P_m·η` generating;
 //! - `efficiency_map`: η from a speed × torque table ([`map`]);
+//! - `efficiency_curve`: η over the fraction of peak power, FASTSim's compact form
+//!   ([`efficiency_curve`]);
 //! - the physical models — the DC machines ([`dc`], [`physical`]) and the PMSM ([`pmsm`],
 //!   [`pmsm_drive`]) — whose envelope and losses come from their own steady-state equations under
 //!   `[motor_controller]`'s limits ([`ControllerLimits`]), so the dynamic mode runs the same
@@ -17,6 +19,7 @@
 //! Sign convention: motoring torque and power positive.
 
 pub mod dc;
+pub mod efficiency_curve;
 pub mod envelope;
 pub mod map;
 pub mod physical;
@@ -30,6 +33,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::params::{self, ParamError};
 use crate::power::inverter::Inverter;
+pub use efficiency_curve::{CurveConfig, EfficiencyCurve};
 pub use envelope::Envelope;
 pub use map::{EfficiencyMap, MapConfig};
 pub use physical::{ControllerLimits, DcQuasiStatic};
@@ -44,6 +48,8 @@ pub enum MotorConfig {
     ConstantEfficiency(ConstantEfficiencyConfig),
     /// An efficiency table over speed and torque.
     EfficiencyMap(EfficiencyMapConfig),
+    /// An efficiency curve over the fraction of peak power (FASTSim's form).
+    EfficiencyCurve(EfficiencyCurveConfig),
     /// Separately excited DC machine (000, 001), `docs/machines-dc.md`.
     SeparatelyExcitedDc(dc::WoundFieldConfig),
     /// Series-wound DC machine (003).
@@ -71,7 +77,7 @@ impl MotorConfig {
     /// Whether the model is a physical machine (a DC machine or a PMSM), which runs under a
     /// controller's limits; the efficiency models carry their own limits.
     pub fn is_physical(&self) -> bool {
-        !matches!(self, Self::ConstantEfficiency(_) | Self::EfficiencyMap(_))
+        !matches!(self, Self::ConstantEfficiency(_) | Self::EfficiencyMap(_) | Self::EfficiencyCurve(_))
     }
 }
 
@@ -122,6 +128,33 @@ pub struct EfficiencyMapConfig {
     pub regen_map: Option<MapConfig>,
 }
 
+/// `[motor]` with `model = "efficiency_curve"`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct EfficiencyCurveConfig {
+    /// Motoring torque limit, N·m.
+    pub max_torque_nm: f64,
+    /// Motoring power limit, W: the peak power the curve's fractions refer to.
+    pub max_power_w: f64,
+    /// Top speed, rpm.
+    pub max_speed_rpm: f64,
+    /// Rotor inertia, kg·m².
+    pub rotor_inertia_kgm2: f64,
+    /// Generating torque limit, N·m (default: `max_torque_nm`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regen_max_torque_nm: Option<f64>,
+    /// Generating power limit, W (default: `max_power_w`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regen_max_power_w: Option<f64>,
+    /// Fractions of `max_power_w`, strictly increasing within [0, 1].
+    pub power_fraction: Vec<f64>,
+    /// Motoring efficiency at each fraction, in (0, 1].
+    pub efficiency: Vec<f64>,
+    /// `[motor.regen]`: a separate generating curve (default: the motoring one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regen: Option<CurveConfig>,
+}
+
 /// How a machine turns mechanical into electrical power.
 #[derive(Debug, Clone, PartialEq)]
 pub enum LossModel {
@@ -133,6 +166,15 @@ pub enum LossModel {
         motoring: Box<EfficiencyMap>,
         /// Generating map, if different.
         regen: Option<Box<EfficiencyMap>>,
+    },
+    /// η(|T·ω|/P_peak) from curves.
+    Curve {
+        /// `1/P_peak`, 1/W.
+        inverse_peak_power_per_w: f64,
+        /// Motoring curve.
+        motoring: Box<EfficiencyCurve>,
+        /// Generating curve, if different.
+        regen: Option<Box<EfficiencyCurve>>,
     },
     /// A DC machine's own steady-state equations under its controller's limits.
     Dc(Box<DcQuasiStatic>),
@@ -259,6 +301,38 @@ impl Machine {
                         .transpose()?,
                 },
             }),
+            MotorConfig::EfficiencyCurve(c) => {
+                let envelope = Envelope::new(
+                    c.max_torque_nm,
+                    c.max_power_w,
+                    c.max_speed_rpm,
+                    c.regen_max_torque_nm,
+                    c.regen_max_power_w,
+                )?;
+                let motoring = EfficiencyCurve::from_config(
+                    "motor",
+                    &CurveConfig {
+                        power_fraction: c.power_fraction.clone(),
+                        efficiency: c.efficiency.clone(),
+                    },
+                )?;
+                Ok(Self {
+                    rotor_inertia_kgm2: params::non_negative(
+                        "motor.rotor_inertia_kgm2",
+                        c.rotor_inertia_kgm2,
+                    )?,
+                    losses: LossModel::Curve {
+                        inverse_peak_power_per_w: 1.0 / envelope.max_power_w,
+                        motoring: Box::new(motoring),
+                        regen: c
+                            .regen
+                            .as_ref()
+                            .map(|r| EfficiencyCurve::from_config("motor.regen", r).map(Box::new))
+                            .transpose()?,
+                    },
+                    envelope,
+                })
+            }
             _ => unreachable!("physical models are handled above"),
         }
     }
@@ -312,6 +386,13 @@ impl Machine {
                 Some(r) if p_m < 0.0 => r.efficiency(speed_radps, torque_nm),
                 _ => motoring.efficiency(speed_radps, torque_nm),
             },
+            LossModel::Curve { inverse_peak_power_per_w, motoring, regen } => {
+                let f = p_m.abs() * inverse_peak_power_per_w;
+                match regen {
+                    Some(r) if p_m < 0.0 => r.efficiency(f),
+                    _ => motoring.efficiency(f),
+                }
+            }
         };
         if p_m > 0.0 { p_m / eta } else { p_m * eta }
     }
