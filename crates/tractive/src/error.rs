@@ -78,6 +78,91 @@ pub enum LoadError {
     },
 }
 
+/// Reads a whole input file. The error (without the path) says so when the path is a folder,
+/// instead of the operating system's "Is a directory".
+pub fn read_input(path: &std::path::Path) -> Result<Vec<u8>, String> {
+    if path.is_dir() {
+        return Err("is a folder, not a file".into());
+    }
+    std::fs::read(path).map_err(|e| e.to_string())
+}
+
+/// Reads a TOML input file as text: a folder, a missing file or a file that is not UTF-8 text (a
+/// binary file) is a [`LoadError::Io`] naming the path.
+pub fn read_toml_text(path: &std::path::Path) -> Result<String, LoadError> {
+    let shown = path.display().to_string();
+    let bytes = read_input(path).map_err(|message| LoadError::Io { path: shown.clone(), message })?;
+    String::from_utf8(bytes).map_err(|e| LoadError::Io {
+        path: shown,
+        message: format!(
+            "not UTF-8 text (a binary file?) at byte {}; a TOML text file is expected",
+            e.utf8_error().valid_up_to()
+        ),
+    })
+}
+
+/// Whether TOML text holds nothing but whitespace (and a byte-order mark).
+pub fn is_blank(text: &str) -> bool {
+    text.trim_start_matches('\u{feff}').trim().is_empty()
+}
+
+/// For a CSV row split at commas into more `fields` than the header's `headers`: the message
+/// naming the row's problem, and the 0-based column it is in when that is clear. A number
+/// written with a decimal comma (`12,5`) splits into two fields; where exactly one pair of
+/// neighbouring fields reads as such a number, that column is named.
+pub(crate) fn extra_fields(fields: &[&str], headers: &[&str]) -> (Option<usize>, String) {
+    let unquoted = |s: &str| s.trim().trim_matches('"').trim().to_owned();
+    let whole = |s: &str| {
+        let s = s.strip_prefix(['-', '+']).unwrap_or(s);
+        !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit())
+    };
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let f: Vec<String> = fields.iter().map(|s| unquoted(s)).collect();
+    // A quoted `"12,5"` split by a reader that takes no quotes: its opening and closing quotes
+    // mark the pair; else every pair of a whole number and digits is a candidate.
+    let (opens, closes) = (|s: &str| s.trim().starts_with('"'), |s: &str| s.trim().ends_with('"'));
+    let quoted: Vec<usize> = (0..f.len().saturating_sub(1))
+        .filter(|&i| opens(fields[i]) && !closes(fields[i]) && closes(fields[i + 1]) && !opens(fields[i + 1]))
+        .collect();
+    let pairs: Vec<usize> = if quoted.is_empty() {
+        (0..f.len().saturating_sub(1)).filter(|&i| whole(&f[i]) && digits(&f[i + 1])).collect()
+    } else {
+        quoted
+    };
+    let counted =
+        format!("the row has {} fields where the header has {} columns", fields.len(), headers.len());
+    match pairs.as_slice() {
+        [i] if *i < headers.len() => (
+            Some(*i),
+            format!(
+                "`{a},{b}` looks like a decimal comma: {counted}; write decimals with a decimal point (`{a}.{b}`)",
+                a = f[*i],
+                b = f[*i + 1]
+            ),
+        ),
+        _ => {
+            let names = headers.iter().map(|h| format!("`{}`", h.trim())).collect::<Vec<_>>().join(", ");
+            (
+                None,
+                format!(
+                    "{counted} ({names}): a decimal comma (`12,5`)? Write decimals with a decimal point (`12.5`)"
+                ),
+            )
+        }
+    }
+}
+
+/// A hint for a field that is not a number but would be with a decimal point instead of its one
+/// comma (`"12,5"`, quoted): `; a decimal comma? …`, or nothing.
+pub(crate) fn decimal_comma_hint(field: &str) -> String {
+    let point = field.trim().replacen(',', ".", 1);
+    if field.matches(',').count() == 1 && point.parse::<f64>().is_ok_and(f64::is_finite) {
+        format!("; a decimal comma? Write decimals with a decimal point (`{point}`)")
+    } else {
+        String::new()
+    }
+}
+
 /// Converts a byte offset into a 1-based (line, column).
 pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
@@ -139,7 +224,8 @@ pub fn find_key_line(text: &str, field: &str) -> Option<usize> {
 
 /// Parses TOML text into `T` (unknown keys, wrong types and syntax errors located by line and
 /// column, and told in the file's words: the dotted key and the kinds, `words.rs`), then validates it with `validate`, locating its error by the key's line. `source`
-/// names the text in errors (a path, or `preset NAME`).
+/// names the text in errors (a path, or `preset NAME`). The values of `model`, `topology` and
+/// `band_selection` are names read in any case (`model = "Series_DC"` is `series_dc`).
 pub fn load_toml<T, V>(
     text: &str,
     source: &str,
@@ -148,7 +234,10 @@ pub fn load_toml<T, V>(
 where
     T: serde::de::DeserializeOwned,
 {
-    let config: T = toml::from_str(text).map_err(|e| {
+    // Model names in any case (`model = "Series_DC"`): parse a copy with them lower-cased, same
+    // byte offsets, and locate and word errors in the text as written.
+    let folded = words::fold_names(text);
+    let config: T = toml::from_str(folded.as_deref().unwrap_or(text)).map_err(|e| {
         let (message, key_line) = words::describe(text, e.span().map(|s| s.start), e.message().trim());
         let (line, column) = match (key_line, e.span()) {
             (Some(l), _) => (Some(l), None),

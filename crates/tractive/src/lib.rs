@@ -25,7 +25,8 @@
 //!   speed sensor, offline plan and driver sizing;
 //! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
 //!   with driver and VCU), recorder, ledger, summary, range;
-//! - [`presets`]: the documents' vehicles and rigs, embedded.
+//! - [`presets`]: the documents' vehicles and rigs, embedded;
+//! - [`fuzzing`]: the loaders' entry points the fuzz targets and the corpus test share.
 //!
 //! ```
 //! use tractive::{cycle::DriveCycle, vehicle::Vehicle, sim::{RunOptions, run_quasi_static}};
@@ -46,6 +47,7 @@ pub mod control;
 pub mod cycle;
 pub mod drive;
 pub mod error;
+pub mod fuzzing;
 pub mod machines;
 pub mod mechanics;
 pub(crate) mod numeric;

@@ -128,7 +128,7 @@ impl Bench {
 
     /// Parses and validates TOML text; `source` names it in errors.
     pub fn from_toml_str(text: &str, source: &str, base_dir: Option<&Path>) -> Result<Self, LoadError> {
-        if text.trim().is_empty() {
+        if crate::error::is_blank(text) {
             return Err(LoadError::Syntax {
                 at: Location { source: source.to_owned(), line: None, column: None },
                 message: "the file is empty; a bench file needs `name`, [motor] and [bench]".into(),
@@ -139,8 +139,7 @@ impl Bench {
 
     /// Reads a bench file.
     pub fn from_path(path: &Path) -> Result<Self, LoadError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| LoadError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = crate::error::read_toml_text(path)?;
         Self::from_toml_str(&text, &path.display().to_string(), path.parent())
     }
 }

@@ -1,8 +1,10 @@
 //! A bench's input profile: a CSV whose header names each column by the plant input it drives,
 //! with the unit in the name (`time_s`, `armature_voltage_v`, `load_torque_nm`, …). Each row's
 //! values hold until the next row (zero-order hold), as a data logger's samples or a signal
-//! generator's steps do. Blank lines and lines starting with `#` are skipped. Every error names
-//! the file, the 1-based line and the column.
+//! generator's steps do. Column names are read in any case. Blank lines and lines starting with
+//! `#` are skipped; a UTF-8 byte-order mark and CRLF line endings are accepted. A row with more
+//! fields than the header is an error (a decimal comma, `12,5`, splits a number in two; the
+//! message says so). Every error names the file, the 1-based line and the column.
 
 use std::path::Path;
 
@@ -123,18 +125,20 @@ impl Profile {
     /// Reads a profile file.
     pub fn from_path(path: &Path) -> Result<Self, ProfileError> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| ProfileError {
+        let bytes = crate::error::read_input(path).map_err(|e| ProfileError {
             file: file.clone(),
             line: None,
             column: None,
             message: format!("cannot read: {e}"),
         })?;
-        let text = String::from_utf8(bytes).map_err(|_| ProfileError {
+        let text = String::from_utf8(bytes).map_err(|e| ProfileError {
             file: file.clone(),
             line: None,
             column: None,
-            message: "not UTF-8 text (a CSV with a header such as `time_s,armature_voltage_v` is expected)"
-                .into(),
+            message: format!(
+                "not UTF-8 text (a binary file?) at byte {}; a CSV with a header such as `time_s,armature_voltage_v` is expected",
+                e.utf8_error().valid_up_to()
+            ),
         })?;
         Self::from_csv_str(&text, &file)
     }
@@ -190,6 +194,11 @@ impl Profile {
         let mut values: Vec<Vec<f64>> = vec![Vec::new(); kinds.len()];
         for (line, row) in lines {
             let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+            if cells.len() > names.len() {
+                let header: Vec<&str> = names.iter().map(String::as_str).collect();
+                let (column, message) = crate::error::extra_fields(&cells, &header);
+                return Err(err(Some(line), column.map(|c| header[c]), message));
+            }
             if cells.len() != names.len() {
                 return Err(err(
                     Some(line),
@@ -198,11 +207,12 @@ impl Profile {
                 ));
             }
             for (j, cell) in cells.iter().enumerate() {
-                let v: f64 = cell
-                    .parse()
-                    .map_err(|_| err(Some(line), Some(&names[j]), format!("`{cell}` is not a number")))?;
+                let v: f64 = cell.parse().map_err(|_| {
+                    let hint = crate::error::decimal_comma_hint(cell);
+                    err(Some(line), Some(&names[j]), format!("`{cell}` is not a number{hint}"))
+                })?;
                 if !v.is_finite() {
-                    return Err(err(Some(line), Some(&names[j]), format!("{v} is not a finite number")));
+                    return Err(err(Some(line), Some(&names[j]), format!("`{cell}` is not a finite number")));
                 }
                 if j == 0 {
                     if let Some(&prev) = time_s.last()

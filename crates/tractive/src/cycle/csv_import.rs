@@ -7,7 +7,9 @@
 //! (GTR 15 / R83 tables) and FASTSim's `time_seconds,speed_meters_per_second,grade` (EPA
 //! schedules). Columns that name no known quantity are ignored; a column that names a known
 //! quantity with an unknown unit (`speed_furlongs`) is an error. Blank lines and lines starting
-//! with `#` are skipped. Every error names the file, the 1-based line and the column.
+//! with `#` are skipped. A UTF-8 byte-order mark and CRLF line endings are accepted. A row with
+//! more fields than the header is an error (a decimal comma, `12,5`, splits a number in two; the
+//! message says so). Every error names the file, the 1-based line and the column.
 
 use std::f64::consts::FRAC_PI_4;
 use std::io::Read;
@@ -317,6 +319,13 @@ pub(crate) fn read_columns<R: Read>(
         let (line, text) = item?;
         last_line = line;
         let record = split_fields(file, line, text)?;
+        if record.len() > header.len() {
+            let fields: Vec<&str> = record.iter().collect();
+            let names: Vec<&str> = header.iter().collect();
+            let (column, message) = crate::error::extra_fields(&fields, &names);
+            let column = column.map(|c| (c + 1, names[c].to_owned()));
+            return Err(CycleError::ExtraFields { file: file.to_owned(), line, column, message });
+        }
         rows += 1;
         for (k, col) in columns.iter().enumerate() {
             let Some(col) = col else { continue };
@@ -389,8 +398,11 @@ pub(crate) fn read_columns<R: Read>(
 
 /// Opens `path` for reading, mapping the failure to [`CycleError::Io`].
 pub(crate) fn open(path: &Path) -> Result<std::fs::File, CycleError> {
-    std::fs::File::open(path)
-        .map_err(|e| CycleError::Io { file: path.display().to_string(), message: e.to_string() })
+    let io = |message: String| CycleError::Io { file: path.display().to_string(), message };
+    if path.is_dir() {
+        return Err(io("is a folder, not a file".into()));
+    }
+    std::fs::File::open(path).map_err(|e| io(e.to_string()))
 }
 
 impl DriveCycle {

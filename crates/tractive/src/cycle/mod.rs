@@ -166,8 +166,11 @@ pub enum CycleError {
         /// The header text.
         header: String,
     },
-    /// A field is not a number, or is NaN or infinite.
-    #[error("{file}:{line}, column {column} (`{header}`): `{value}` is not a finite number")]
+    /// A field is not a number, or is NaN or infinite (a decimal comma, `"12,5"`, is pointed out).
+    #[error(
+        "{file}:{line}, column {column} (`{header}`): `{value}` is not a finite number{}",
+        crate::error::decimal_comma_hint(.value)
+    )]
     NotANumber {
         /// The file.
         file: String,
@@ -215,6 +218,20 @@ pub enum CycleError {
         value: f64,
         /// The allowed range, in the column's unit.
         allowed: &'static str,
+    },
+    /// A data row with more fields than the header has columns: most often a number written with
+    /// a decimal comma (`12,5`), which the message points out (with its column where that is
+    /// clear).
+    #[error("{file}:{line}{}: {message}", column.as_ref().map_or(String::new(), |(c, h)| format!(", column {c} (`{h}`)")))]
+    ExtraFields {
+        /// The file.
+        file: String,
+        /// The line of the row.
+        line: u64,
+        /// 1-based column and its header, where the decimal comma is clear.
+        column: Option<(usize, String)>,
+        /// What is wrong and how to write it.
+        message: String,
     },
     /// Fewer data rows than needed (two for a cycle, one for a grade profile).
     #[error("{file}:{line}: {rows} data row(s); at least {needed} needed")]

@@ -128,6 +128,45 @@ fn entries(text: &str) -> (Vec<Header>, Vec<Entry>) {
     (headers, entries)
 }
 
+/// The keys whose values name a variant of a closed set (a model, a chopper topology, an Alltrax
+/// band rule): read in any case.
+const NAME_KEYS: [&str; 3] = ["model", "topology", "band_selection"];
+
+/// `text` with the string value of every [`NAME_KEYS`] key (`model = "Series_DC"`, on its own
+/// line) in ASCII lower case, or `None` if there is nothing to change. Lower-casing ASCII keeps
+/// every byte offset, so the parser's spans and lines still point into the text as written.
+pub(super) fn fold_names(text: &str) -> Option<String> {
+    let (_, entries) = entries(text);
+    let mut bytes: Option<Vec<u8>> = None;
+    for e in &entries {
+        let key = e.path.rsplit('.').next().unwrap_or("");
+        if !NAME_KEYS.contains(&key) {
+            continue;
+        }
+        let value = text[e.value_start..e.end].trim_end();
+        let Some(quote) = value.chars().next().filter(|c| matches!(c, '"' | '\'')) else { continue };
+        let inner = &value[1..];
+        let Some(close) = inner.find(quote) else { continue };
+        let inner = &inner[..close];
+        if inner.contains('\\') || !inner.bytes().any(|b| b.is_ascii_uppercase()) {
+            continue;
+        }
+        let start = e.value_start + 1;
+        let b = bytes.get_or_insert_with(|| text.as_bytes().to_vec());
+        b[start..start + inner.len()].make_ascii_lowercase();
+    }
+    // ASCII lower-casing of whole characters keeps the text UTF-8.
+    bytes.map(|b| String::from_utf8(b).unwrap_or_else(|_| text.to_owned()))
+}
+
+/// The quoted string that starts at byte `offset`, without its quotes.
+fn quoted_at(text: &str, offset: usize) -> Option<&str> {
+    let rest = text.get(offset..)?;
+    let quote = rest.chars().next().filter(|c| matches!(c, '"' | '\''))?;
+    let inner = &rest[1..];
+    inner.find(quote).map(|end| &inner[..end])
+}
+
 /// The element indices of an array value at `offset` (`[3]`, `[3][2]`), counted from the
 /// value's start.
 fn indices(text: &str, value_start: usize, offset: usize) -> String {
@@ -301,7 +340,10 @@ pub(super) fn describe(text: &str, offset: Option<usize>, message: &str) -> (Str
         && let Some((v, allowed)) = rest.split_once('`')
     {
         let allowed = allowed.trim_start_matches(',').trim().replacen("expected one of", "allowed:", 1);
-        return (format!("{}: unknown value `{v}`; {allowed}", name(&key)), None);
+        // Names are read lower-cased (`fold_names`): show the value as written.
+        let written =
+            offset.and_then(|o| quoted_at(text, o)).filter(|w| w.eq_ignore_ascii_case(v)).unwrap_or(v);
+        return (format!("{}: unknown value `{written}`; {allowed}", name(&key)), None);
     }
     if message == "duplicate key" {
         let m = if at_table {

@@ -413,7 +413,7 @@ impl Rig {
 
     /// Parses and validates TOML text; `source` names it in errors.
     pub fn from_toml_str(text: &str, source: &str) -> Result<Self, LoadError> {
-        if text.trim().is_empty() {
+        if crate::error::is_blank(text) {
             return Err(LoadError::Syntax {
                 at: Location { source: source.to_owned(), line: None, column: None },
                 message: "the file is empty; a rig file needs `name`, [motor], [motor_rating], [chain], [roller], [driver], [speed_sensor] and [contact]".into(),
@@ -424,8 +424,7 @@ impl Rig {
 
     /// Reads a rig file.
     pub fn from_path(path: &Path) -> Result<Self, LoadError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| LoadError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = crate::error::read_toml_text(path)?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

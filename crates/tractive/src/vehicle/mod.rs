@@ -161,7 +161,7 @@ impl Vehicle {
 
     /// Parses and validates TOML text; `source` names it in errors.
     pub fn from_toml_str(text: &str, source: &str, base_dir: Option<&Path>) -> Result<Self, LoadError> {
-        if text.trim().is_empty() {
+        if crate::error::is_blank(text) {
             return Err(LoadError::Empty { file: source.to_owned() });
         }
         load_toml(text, source, |c: &VehicleConfig| Self::from_config(c, base_dir))
@@ -169,8 +169,7 @@ impl Vehicle {
 
     /// Reads a vehicle file.
     pub fn from_path(path: &Path) -> Result<Self, LoadError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| LoadError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = crate::error::read_toml_text(path)?;
         Self::from_toml_str(&text, &path.display().to_string(), path.parent())
     }
 

@@ -8,7 +8,9 @@
 //! strictly increasing), throttle (`throttle` or `throttle_fraction` in [0, 1]; `throttle_pct`,
 //! `throttle_percent`, `throttle [%]` in [0, 100]) and, optionally, brake (same units; 0 when
 //! absent). Other columns are ignored; blank lines and `#` comments are skipped; fields are split
-//! at commas and may be quoted, without commas inside. At least two rows. Errors name the file,
+//! at commas and may be quoted, without commas inside; a row with more fields than the header is
+//! an error (a decimal comma, `12,5`, splits a number in two; the message says so). A UTF-8
+//! byte-order mark and CRLF line endings are accepted. At least two rows. Errors name the file,
 //! the 1-based line and the column. Pedals are passed on as recorded, both may be above 0.
 
 use std::io::Read;
@@ -123,17 +125,24 @@ impl OpenLoop {
     /// Reads a pedal file.
     pub fn from_csv_path(path: &Path) -> Result<Self, PedalTraceError> {
         let file = path.display().to_string();
-        let f = std::fs::File::open(path)
-            .map_err(|e| PedalTraceError::Io { file: file.clone(), message: e.to_string() })?;
-        Self::from_csv_reader(&file, f)
+        let bytes = crate::error::read_input(path)
+            .map_err(|message| PedalTraceError::Io { file: file.clone(), message })?;
+        Self::from_csv_reader(&file, bytes.as_slice())
     }
 
     /// Reads pedal CSV text; `file` labels errors. Format: the module documentation.
     pub fn from_csv_reader<R: Read>(file: &str, mut reader: R) -> Result<Self, PedalTraceError> {
-        let mut text = String::new();
+        let mut bytes = Vec::new();
         reader
-            .read_to_string(&mut text)
+            .read_to_end(&mut bytes)
             .map_err(|e| PedalTraceError::Io { file: file.to_owned(), message: e.to_string() })?;
+        let text = String::from_utf8(bytes).map_err(|e| PedalTraceError::Io {
+            file: file.to_owned(),
+            message: format!(
+                "not UTF-8 text (a binary file?) at byte {}; a CSV such as `time_s,throttle,brake` is expected",
+                e.utf8_error().valid_up_to()
+            ),
+        })?;
         let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
         let line_err = |line, message: String| PedalTraceError::Line { file: file.to_owned(), line, message };
         let mut lines =
@@ -151,6 +160,7 @@ impl OpenLoop {
         };
         // Per quantity (time, throttle, brake): column index, header text, factor.
         let mut cols: [Option<(usize, String, f64)>; 3] = [None, None, None];
+        let header_names: Vec<&str> = header.split(',').map(field).collect();
         for (index, raw) in header.split(',').enumerate() {
             let raw = field(raw);
             let Some((k, factor)) = classify(&normalise(raw)) else { continue };
@@ -183,6 +193,19 @@ impl OpenLoop {
         for (line, text) in lines {
             last_line = line;
             let fields: Vec<&str> = text.split(',').map(field).collect();
+            if fields.len() > header_names.len() {
+                let (column, message) = crate::error::extra_fields(&fields, &header_names);
+                return Err(match column {
+                    Some(c) => PedalTraceError::Field {
+                        file: file.to_owned(),
+                        line,
+                        column: c + 1,
+                        header: header_names[c].to_owned(),
+                        message,
+                    },
+                    None => line_err(line, message),
+                });
+            }
             for (k, col) in cols.iter().enumerate() {
                 let Some((index, header, factor)) = col else { continue };
                 let err = |message: String| PedalTraceError::Field {
@@ -196,7 +219,10 @@ impl OpenLoop {
                 let x = match raw.parse::<f64>() {
                     Ok(x) if x.is_finite() => x,
                     _ if raw.is_empty() => return Err(err("missing value".into())),
-                    _ => return Err(err(format!("`{raw}` is not a number"))),
+                    _ => {
+                        let hint = crate::error::decimal_comma_hint(raw);
+                        return Err(err(format!("`{raw}` is not a number{hint}")));
+                    }
                 };
                 if k == 0 {
                     if let Some(&prev) = values[0].last()

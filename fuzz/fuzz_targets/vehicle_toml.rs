@@ -1,0 +1,4 @@
+//! Fuzz target: `tractive::fuzzing::vehicle_toml` (see its documentation and docs/fuzzing.md).
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| tractive::fuzzing::vehicle_toml(data));
