@@ -26,6 +26,7 @@
 //! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
 //!   with driver and VCU), recorder, ledger, summary, range;
 //! - [`presets`]: the documents' vehicles and rigs, embedded.
+//! - [`validate`]: models replayed against measurements, and runs against runs (NRMSE, SNR, R²);
 //!
 //! ```
 //! use tractive::{cycle::DriveCycle, vehicle::Vehicle, sim::{RunOptions, run_quasi_static}};
@@ -58,4 +59,5 @@ pub mod rig;
 pub mod sim;
 pub mod table;
 pub mod units;
+pub mod validate;
 pub mod vehicle;
