@@ -61,6 +61,9 @@ enum Command {
     Rig(commands::rig::RigArgs),
     /// List the built-in roller-rig presets, or print one as an editable rig file.
     Rigs(commands::rigs::RigsArgs),
+    /// Replay a measurement through a model (a machine on a bench, a vehicle), or compare two run
+    /// folders, signal by signal: NRMSE, RMSE, errors, SNR, R².
+    Validate(commands::validate::ValidateArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -99,6 +102,7 @@ fn main() -> ExitCode {
         Command::Cycles(a) => commands::cycles::run(a),
         Command::Rig(a) => commands::rig::run(a),
         Command::Rigs(a) => commands::rigs::run(a),
+        Command::Validate(a) => commands::validate::run(a),
     };
     match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,

@@ -38,6 +38,7 @@ pub mod plot;
 pub mod run_figures;
 pub mod sections;
 pub mod tables;
+pub mod validate;
 
 use std::path::{Path, PathBuf};
 
@@ -53,6 +54,7 @@ pub use figure::{Axis, Figure, FigureData, Scaled, Series, SeriesKind, Source};
 pub use html::{Block, Report, Section, Table};
 pub use sections::{about_section, cycle_csv, cycle_statistics_section, definitions_section, plots_note};
 pub use tables::{format_number, headline_table, key_table, keys_table, summary_table};
+pub use validate::{validation_figures, write_validation_plots};
 
 use plot::Drawable;
 use tractive::cycle::{CycleStats, DriveCycle};

@@ -68,7 +68,8 @@ fn independent() -> String {
         [(v - r * i - k * w) / l, (k * i - friction(w) - tl - c1 * w) / j]
     };
     let mut x = [0.0, 0.0];
-    let mut csv = String::from("time_s,armature_voltage_v,load_torque_nm,armature_current_a,speed_radps,torque_nm\n");
+    let mut csv =
+        String::from("time_s,armature_voltage_v,load_torque_nm,armature_current_a,speed_radps,torque_nm\n");
     let sub = 1000;
     let h = PERIOD_S / sub as f64;
     for n in 0..ROWS {
@@ -113,10 +114,12 @@ fn a_model_replayed_against_its_own_output_agrees_to_1e_9() {
         time_s: time_s.clone(),
         columns: vec![(BenchInput::ArmatureVoltage, v.clone()), (BenchInput::LoadTorque, tl.clone())],
     };
-    let run = run_bench(&b, &profile, &BenchOptions { sample_s: Some(PERIOD_S), ..BenchOptions::default() }).unwrap();
+    let run = run_bench(&b, &profile, &BenchOptions { sample_s: Some(PERIOD_S), ..BenchOptions::default() })
+        .unwrap();
     let col = |n: &str| run.columns[run.names.iter().position(|c| c == n).unwrap()].clone();
     assert_eq!(col("time_s").len(), ROWS);
-    let mut csv = String::from("time_s,armature_voltage_v,load_torque_nm,armature_current_a,speed_radps,torque_nm\n");
+    let mut csv =
+        String::from("time_s,armature_voltage_v,load_torque_nm,armature_current_a,speed_radps,torque_nm\n");
     let (i, w, t) = (col("armature_current_a"), col("speed_radps"), col("torque_nm"));
     for n in 0..ROWS {
         writeln!(csv, "{:?},{:?},{:?},{:?},{:?},{:?}", time_s[n], v[n], tl[n], i[n], w[n], t[n]).unwrap();
@@ -148,7 +151,9 @@ fn bad_measurements_name_the_problem() {
     let e = err("time_s,armature_voltage_v,armature_current_a\n0,1,2\n0.001,1,2\n0.002,1,2\n");
     assert!(e.contains("armature_current_a") && e.contains("constant"), "{e}");
     // Too few points; time going back.
-    assert!(err("time_s,armature_voltage_v,armature_current_a\n0,1,2\n0.001,1,3\n").contains("too few points"));
+    assert!(
+        err("time_s,armature_voltage_v,armature_current_a\n0,1,2\n0.001,1,3\n").contains("too few points")
+    );
     let e = err("time_s,armature_voltage_v,armature_current_a\n0,1,2\n0.002,1,3\n0.001,1,4\n");
     assert!(e.contains("bad.csv:4") && e.contains("strictly increasing"), "{e}");
 }
@@ -157,7 +162,8 @@ fn bad_measurements_name_the_problem() {
 fn two_runs_compare_column_by_column() {
     let a = RunFolder::from_csv_str("time_s,x_a,g_rad\n0,0,0\n1,1,0\n2,2,0\n3,3,0\n", "a").unwrap();
     // The candidate on another time base: x = t except 4 at t = 3.
-    let b = RunFolder::from_csv_str("time_s,x_a,g_rad,y_v\n0,0,0,1\n1.5,1.5,0,2\n2,2,0,3\n3,4,0,4\n", "b").unwrap();
+    let b = RunFolder::from_csv_str("time_s,x_a,g_rad,y_v\n0,0,0,1\n1.5,1.5,0,2\n2,2,0,3\n3,4,0,4\n", "b")
+        .unwrap();
     let v = compare_runs(&a, &b, &[]).unwrap();
     // Resampled onto 0, 1, 2, 3: [0, 1, 2, 4] — the first hand example.
     assert!((v.signals["x_a"].nrmse - 1.0 / 6.0).abs() < 1e-15);

@@ -7,4 +7,5 @@ pub mod rig;
 pub mod rig_report;
 pub mod rigs;
 pub mod run;
+pub mod validate;
 pub mod vehicles;

@@ -8,8 +8,8 @@
 
 use std::path::Path;
 
-use super::metrics::MIN_SAMPLES;
 use super::ValidateError;
+use super::metrics::MIN_SAMPLES;
 
 /// Units a column name may end in (SI, as the simulators write them), with the SI suffix and the
 /// factor to it.
@@ -92,15 +92,19 @@ impl Measured {
             .enumerate()
             .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
             .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-        let (header_line, header) = lines
-            .next()
-            .ok_or_else(|| err(None, None, "the file is empty: a header `time_s,<signals>` and rows are expected".into()))?;
+        let (header_line, header) = lines.next().ok_or_else(|| {
+            err(None, None, "the file is empty: a header `time_s,<signals>` and rows are expected".into())
+        })?;
         let raw: Vec<String> = header.split(',').map(|h| h.trim().to_ascii_lowercase()).collect();
         let time_factor = match raw[0].as_str() {
             "time_s" => 1.0,
             "time_ms" => 1e-3,
             other => {
-                return Err(err(Some(header_line), Some(other), "the first column must be the time, `time_s` (or `time_ms`)".into()));
+                return Err(err(
+                    Some(header_line),
+                    Some(other),
+                    "the first column must be the time, `time_s` (or `time_ms`)".into(),
+                ));
             }
         };
         let known = UNITS.iter().map(|(u, _, _)| format!("_{u}")).collect::<Vec<_>>().join(", ");
@@ -121,7 +125,11 @@ impl Measured {
                 return Err(err(Some(header_line), Some(name), "a second time column".into()));
             }
             if names.iter().any(|(n, _)| *n == si) {
-                return Err(err(Some(header_line), Some(name), format!("the column appears twice (as `{si}`)")));
+                return Err(err(
+                    Some(header_line),
+                    Some(name),
+                    format!("the column appears twice (as `{si}`)"),
+                ));
             }
             names.push((si, factor));
         }
@@ -133,10 +141,16 @@ impl Measured {
         for (line, row) in lines {
             let cells: Vec<&str> = row.split(',').map(str::trim).collect();
             if cells.len() != raw.len() {
-                return Err(err(Some(line), None, format!("{} values where the header has {} columns", cells.len(), raw.len())));
+                return Err(err(
+                    Some(line),
+                    None,
+                    format!("{} values where the header has {} columns", cells.len(), raw.len()),
+                ));
             }
             for (j, cell) in cells.iter().enumerate() {
-                let v: f64 = cell.parse().map_err(|_| err(Some(line), Some(&raw[j]), format!("`{cell}` is not a number")))?;
+                let v: f64 = cell
+                    .parse()
+                    .map_err(|_| err(Some(line), Some(&raw[j]), format!("`{cell}` is not a number")))?;
                 if !v.is_finite() {
                     return Err(err(Some(line), Some(&raw[j]), format!("{v} is not a finite number")));
                 }
@@ -148,7 +162,9 @@ impl Measured {
                         return Err(err(
                             Some(line),
                             Some(&raw[0]),
-                            format!("time {t} s is not after the previous row's {prev} s: times must be strictly increasing"),
+                            format!(
+                                "time {t} s is not after the previous row's {prev} s: times must be strictly increasing"
+                            ),
                         ));
                     }
                     time_s.push(t);
@@ -158,7 +174,11 @@ impl Measured {
             }
         }
         if time_s.len() < MIN_SAMPLES {
-            return Err(err(None, None, format!("{} rows: too few points, at least {MIN_SAMPLES} are needed", time_s.len())));
+            return Err(err(
+                None,
+                None,
+                format!("{} rows: too few points, at least {MIN_SAMPLES} are needed", time_s.len()),
+            ));
         }
         Ok(Self {
             source: file.to_owned(),
@@ -184,7 +204,11 @@ mod tests {
 
     #[test]
     fn units_are_made_si_at_the_edge() {
-        let m = Measured::from_csv_str("time_ms,speed_rpm,speed_kmh,soc\n0,0,0,1\n1000,30,36,0.9\n2000,60,72,0.8\n", "m.csv").unwrap();
+        let m = Measured::from_csv_str(
+            "time_ms,speed_rpm,speed_kmh,soc\n0,0,0,1\n1000,30,36,0.9\n2000,60,72,0.8\n",
+            "m.csv",
+        )
+        .unwrap();
         assert_eq!(m.time_s, vec![0.0, 1.0, 2.0]);
         assert!((m.column("speed_radps").unwrap()[2] - 2.0 * std::f64::consts::PI).abs() < 1e-12);
         assert!((m.column("speed_mps").unwrap()[1] - 10.0).abs() < 1e-12);

@@ -87,16 +87,20 @@ impl Metrics {
         if n < MIN_SAMPLES {
             return Err(MetricsError::TooFew { samples: n });
         }
-        if let Some(index) = measured.iter().zip(simulated).position(|(a, b)| !a.is_finite() || !b.is_finite()) {
+        if let Some(index) =
+            measured.iter().zip(simulated).position(|(a, b)| !a.is_finite() || !b.is_finite())
+        {
             return Err(MetricsError::NotFinite { index });
         }
-        let (lo, hi) = measured.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| (l.min(*y), h.max(*y)));
+        let (lo, hi) =
+            measured.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| (l.min(*y), h.max(*y)));
         if hi - lo <= 0.0 {
             return Err(MetricsError::Constant { value: lo });
         }
         let nf = n as f64;
         let mean = measured.iter().sum::<f64>() / nf;
-        let (mut se, mut sy2, mut sdev, mut sabs_e, mut sabs_y, mut max_e) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0f64);
+        let (mut se, mut sy2, mut sdev, mut sabs_e, mut sabs_y, mut max_e) =
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0f64);
         for (y, s) in measured.iter().zip(simulated) {
             let e = y - s;
             se += e * e;
@@ -156,16 +160,25 @@ mod tests {
 
     #[test]
     fn refusals_name_the_problem() {
-        assert_eq!(Metrics::of(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0]), Err(MetricsError::Constant { value: 1.0 }));
+        assert_eq!(
+            Metrics::of(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0]),
+            Err(MetricsError::Constant { value: 1.0 })
+        );
         assert_eq!(Metrics::of(&[1.0, 2.0], &[1.0, 2.0]), Err(MetricsError::TooFew { samples: 2 }));
         assert!(matches!(Metrics::of(&[1.0, 2.0, 3.0], &[1.0]), Err(MetricsError::Length { .. })));
-        assert_eq!(Metrics::of(&[1.0, f64::NAN, 3.0], &[1.0, 2.0, 3.0]), Err(MetricsError::NotFinite { index: 1 }));
+        assert_eq!(
+            Metrics::of(&[1.0, f64::NAN, 3.0], &[1.0, 2.0, 3.0]),
+            Err(MetricsError::NotFinite { index: 1 })
+        );
     }
 
     #[test]
     fn resampling_is_linear_and_held_at_the_ends() {
         let t = [0.0, 1.0, 3.0];
         let v = [0.0, 10.0, 30.0];
-        assert_eq!(resample(&t, &v, &[-1.0, 0.0, 0.5, 1.0, 2.0, 3.0, 4.0]), vec![0.0, 0.0, 5.0, 10.0, 20.0, 30.0, 30.0]);
+        assert_eq!(
+            resample(&t, &v, &[-1.0, 0.0, 0.5, 1.0, 2.0, 3.0, 4.0]),
+            vec![0.0, 0.0, 5.0, 10.0, 20.0, 30.0, 30.0]
+        );
     }
 }

@@ -48,7 +48,12 @@ pub enum ValidateError {
 impl ValidateError {
     /// A file error.
     pub fn input(file: &str, line: Option<usize>, column: Option<&str>, message: impl Into<String>) -> Self {
-        Self::Input { file: file.to_owned(), line, column: column.map(str::to_owned), message: message.into() }
+        Self::Input {
+            file: file.to_owned(),
+            line,
+            column: column.map(str::to_owned),
+            message: message.into(),
+        }
     }
 }
 
@@ -115,7 +120,8 @@ impl Validation {
             let y = measured.column(name).expect("outputs are the measured file's columns");
             let s = sim(sim_name).expect("outputs are matched to simulated columns");
             let s = resample(sim_time_s, &s, &measured.time_s);
-            let metrics = Metrics::of(y, &s).map_err(|e| ValidateError::input(&measured.source, None, Some(name), e.to_string()))?;
+            let metrics = Metrics::of(y, &s)
+                .map_err(|e| ValidateError::input(&measured.source, None, Some(name), e.to_string()))?;
             traces.push(Trace { name: name.clone(), measured: y.to_vec(), simulated: s, metrics });
         }
         Ok(Self {

@@ -101,7 +101,8 @@ fn replay_machine(bench: &Bench, measured: &Measured) -> Result<Validation, Vali
         }
     }
     let profile = Profile { source: measured.source.clone(), time_s: measured.time_s.clone(), columns };
-    let run = run_bench(bench, &profile, &BenchOptions::default()).map_err(|e| ValidateError::Model(e.to_string()))?;
+    let run = run_bench(bench, &profile, &BenchOptions::default())
+        .map_err(|e| ValidateError::Model(e.to_string()))?;
     let t = run.names.iter().position(|n| n == "time_s").expect("a bench records time_s");
     let outputs = match_outputs(measured, &inputs, &run.names, |_| None)?;
     Validation::compare("machine", bench.name.clone(), measured, inputs, &outputs, &run.columns[t], &|n| {
@@ -123,7 +124,12 @@ fn vehicle_alias(name: &str) -> Option<&'static str> {
 fn replay_vehicle(vehicle: &Vehicle, measured: &Measured) -> Result<Validation, ValidateError> {
     let pedals = measured.column("throttle").is_some();
     if measured.column("brake").is_some() && !pedals {
-        return Err(ValidateError::input(&measured.source, None, Some("brake"), "missing column `throttle`: the pedals are replayed together"));
+        return Err(ValidateError::input(
+            &measured.source,
+            None,
+            Some("brake"),
+            "missing column `throttle`: the pedals are replayed together",
+        ));
     }
     let speed = measured.column("speed_mps");
     if !pedals && speed.is_none() {
@@ -149,17 +155,25 @@ fn replay_vehicle(vehicle: &Vehicle, measured: &Measured) -> Result<Validation, 
             inputs.push("brake".to_owned());
         }
         let mut c = vehicle.config.clone();
-        let file = std::path::absolute(Path::new(&measured.source)).map_err(|e| ValidateError::input(&measured.source, None, None, e.to_string()))?;
+        let file = std::path::absolute(Path::new(&measured.source))
+            .map_err(|e| ValidateError::input(&measured.source, None, None, e.to_string()))?;
         if !file.exists() {
-            return Err(ValidateError::input(&measured.source, None, None, "the pedals are replayed from the file: it must exist on disk"));
+            return Err(ValidateError::input(
+                &measured.source,
+                None,
+                None,
+                "the pedals are replayed from the file: it must exist on disk",
+            ));
         }
         c.driver = Some(DriverConfig::OpenLoop(OpenLoopConfig { file }));
-        Vehicle::from_config(&c, vehicle.base_dir.as_deref()).map_err(|e| ValidateError::Model(e.to_string()))?
+        Vehicle::from_config(&c, vehicle.base_dir.as_deref())
+            .map_err(|e| ValidateError::Model(e.to_string()))?
     } else {
         inputs.push("speed_mps".to_owned());
         vehicle.clone()
     };
-    let opts = RunOptions { record: true, sample_s: Some(measured.min_interval_s()), ..RunOptions::default() };
+    let opts =
+        RunOptions { record: true, sample_s: Some(measured.min_interval_s()), ..RunOptions::default() };
     let out = run_dynamic(&vehicle, &cycle, &opts).map_err(|e| ValidateError::Model(e.to_string()))?;
     let series = out.series.expect("recorded");
     let names: Vec<String> = series.columns().map(|(s, _)| s.name.to_owned()).collect();

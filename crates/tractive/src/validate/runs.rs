@@ -36,14 +36,16 @@ impl RunFolder {
                 "no timeseries.csv: give a folder written by `tractive run --out` or `tractive bench --out` (with --format csv or both)",
             ));
         }
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| ValidateError::input(&path.display().to_string(), None, None, format!("cannot read: {e}")))?;
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            ValidateError::input(&path.display().to_string(), None, None, format!("cannot read: {e}"))
+        })?;
         Self::from_csv_str(&text, &path.display().to_string())
     }
 
     /// Parses a run's CSV text; `file` names it in errors.
     pub fn from_csv_str(text: &str, file: &str) -> Result<Self, ValidateError> {
-        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
+        let mut rdr =
+            csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
         let headers: Vec<String> = rdr
             .headers()
             .map_err(|e| ValidateError::input(file, Some(1), None, e.to_string()))?
@@ -51,26 +53,44 @@ impl RunFolder {
             .map(str::to_owned)
             .collect();
         if headers.first().map(String::as_str) != Some("time_s") {
-            return Err(ValidateError::input(file, Some(1), headers.first().map(String::as_str), "the first column must be `time_s`"));
+            return Err(ValidateError::input(
+                file,
+                Some(1),
+                headers.first().map(String::as_str),
+                "the first column must be `time_s`",
+            ));
         }
         let mut cols: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
         for (k, rec) in rdr.records().enumerate() {
             let line = k + 2;
             let rec = rec.map_err(|e| ValidateError::input(file, Some(line), None, e.to_string()))?;
             for (j, cell) in rec.iter().enumerate() {
-                let v: f64 = cell
-                    .parse()
-                    .ok()
-                    .filter(|v: &f64| v.is_finite())
-                    .ok_or_else(|| ValidateError::input(file, Some(line), Some(&headers[j]), format!("`{cell}` is not a finite number")))?;
+                let v: f64 = cell.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
+                    ValidateError::input(
+                        file,
+                        Some(line),
+                        Some(&headers[j]),
+                        format!("`{cell}` is not a finite number"),
+                    )
+                })?;
                 if j == 0 && cols[0].last().is_some_and(|p| v <= *p) {
-                    return Err(ValidateError::input(file, Some(line), Some("time_s"), "times must be strictly increasing"));
+                    return Err(ValidateError::input(
+                        file,
+                        Some(line),
+                        Some("time_s"),
+                        "times must be strictly increasing",
+                    ));
                 }
                 cols[j].push(v);
             }
         }
         if cols[0].len() < super::metrics::MIN_SAMPLES {
-            return Err(ValidateError::input(file, None, None, format!("{} rows: too few points", cols[0].len())));
+            return Err(ValidateError::input(
+                file,
+                None,
+                None,
+                format!("{} rows: too few points", cols[0].len()),
+            ));
         }
         let mut it = headers.into_iter().zip(cols);
         let (_, time_s) = it.next().expect("time_s");
@@ -85,7 +105,11 @@ impl RunFolder {
 /// Compares `candidate` against `reference`, column by column (see the module header).
 /// `only` restricts the comparison to the named columns (each must be in both, and not
 /// constant in the reference).
-pub fn compare_runs(reference: &RunFolder, candidate: &RunFolder, only: &[String]) -> Result<Validation, ValidateError> {
+pub fn compare_runs(
+    reference: &RunFolder,
+    candidate: &RunFolder,
+    only: &[String],
+) -> Result<Validation, ValidateError> {
     let mut traces = Vec::new();
     let mut skipped = BTreeMap::new();
     for name in only {
@@ -105,7 +129,9 @@ pub fn compare_runs(reference: &RunFolder, candidate: &RunFolder, only: &[String
         };
         let s = resample(&candidate.time_s, c, &reference.time_s);
         match Metrics::of(y, &s) {
-            Ok(metrics) => traces.push(Trace { name: name.clone(), measured: y.clone(), simulated: s, metrics }),
+            Ok(metrics) => {
+                traces.push(Trace { name: name.clone(), measured: y.clone(), simulated: s, metrics })
+            }
             Err(MetricsError::Constant { value }) if only.is_empty() => {
                 skipped.insert(name.clone(), format!("constant in the reference ({value})"));
             }
