@@ -171,3 +171,140 @@ fn two_runs_compare_column_by_column() {
     assert!(v.skipped["y_v"].contains("not in the reference"));
     assert_eq!(v.signals.len(), 1);
 }
+
+mod efficiency_map {
+    use tractive::cycle::DriveCycle;
+    use tractive::machines::{MapGrid, MotorConfig, efficiency_map_of};
+    use tractive::sim::{RunOptions, run_dynamic, run_quasi_static};
+    use tractive::vehicle::Vehicle;
+
+    /// The parcar with its physical DC machine replaced by its tabulated map (no controller).
+    fn mapped(v: &Vehicle, grid: MapGrid) -> Vehicle {
+        let mut c = v.config.clone();
+        c.motor = MotorConfig::EfficiencyMap(efficiency_map_of(&v.machine, grid).unwrap());
+        c.motor_controller = None;
+        Vehicle::from_config(&c, None).unwrap()
+    }
+
+    /// Quasi-static runs of the parcar on 001's route: physical model and its map, with series.
+    fn both_on_the_route(grid: MapGrid) -> (Vehicle, tractive::sim::TimeSeries, tractive::sim::TimeSeries) {
+        let v = Vehicle::load("parcar").unwrap();
+        let cycle = DriveCycle::builtin("euv-route").unwrap();
+        let o = RunOptions { record: true, ..RunOptions::default() };
+        let a = run_quasi_static(&v, &cycle, &o).unwrap().series.unwrap();
+        let b = run_quasi_static(&mapped(&v, grid), &cycle, &o).unwrap().series.unwrap();
+        (v, a, b)
+    }
+
+    #[test]
+    fn the_tabulated_map_reproduces_the_physical_quasi_static_energy() {
+        let (v, a, b) = both_on_the_route(MapGrid::default());
+        assert!(v.machine.losses != mapped(&v, MapGrid::default()).machine.losses);
+        let t = a.column("time_s").unwrap();
+        let (pe_a, pm_a, pe_b) = (
+            a.column("power_motor_electrical_w").unwrap(),
+            a.column("power_motor_shaft_w").unwrap(),
+            b.column("power_motor_electrical_w").unwrap(),
+        );
+        let (mut moving, mut e_phys, mut e_map, mut idle_s) = (0.0, 0.0, 0.0, 0.0);
+        for k in 1..t.len() {
+            let dt = t[k] - t[k - 1];
+            e_phys += pe_a[k] * dt;
+            e_map += pe_b[k] * dt;
+            if pm_a[k] == 0.0 {
+                idle_s += dt;
+            } else {
+                moving += pe_a[k] * dt;
+            }
+        }
+        // Where the shaft gives or takes power the map holds the machine's losses: its energy
+        // within 0.5 % of the physical model's (measured: −0.16 % on the 41 × 41 grid).
+        let rel = e_map / moving - 1.0;
+        eprintln!(
+            "map {e_map:.0} J, physical {e_phys:.0} J ({moving:.0} J moving, {idle_s} s idle), map vs moving {:+.3} %",
+            100.0 * rel
+        );
+        assert!(rel.abs() < 0.005, "{:+.3} %", 100.0 * rel);
+        // What the map cannot hold is the standing loss: the parcar's field, R_f·I_f² = 3.0 Ω ×
+        // (10 A)² = 300 W (the preset's field_resistance_ohm and max_field_current_a) whenever
+        // the shaft is idle. The physical energy is the map's plus that, within 0.5 %.
+        let standing = 300.0 * idle_s;
+        let closed = (e_map + standing) / e_phys - 1.0;
+        assert!(closed.abs() < 0.005, "{:+.3} %", 100.0 * closed);
+        // A coarse grid is worse: the bound is the grid's, not the model's.
+        let (_, a, c) = both_on_the_route(MapGrid { speeds: 11, torques: 11 });
+        let e = |s: &tractive::sim::TimeSeries| {
+            let (t, p) = (s.column("time_s").unwrap(), s.column("power_motor_electrical_w").unwrap());
+            (1..t.len()).map(|k| p[k] * (t[k] - t[k - 1])).sum::<f64>()
+        };
+        assert!(((e(&c) + standing) / e(&a) - 1.0).abs() > closed.abs());
+    }
+
+    /// 001 §III, Fig. 8: the causal DC model (here the dynamic mode: the driver, the field and
+    /// armature current loops, the machine's ODEs) against the efficiency-map model (the
+    /// quasi-static mode with the map tabulated from the same machine) after one lap of the EUV
+    /// route: 001 finds about 0.75 % SOC apart.
+    #[test]
+    fn parcar_causal_dc_model_against_its_efficiency_map_after_one_lap() {
+        let v = Vehicle::load("parcar").unwrap();
+        let cycle = DriveCycle::builtin("euv-route").unwrap();
+        let o = RunOptions::default();
+        let causal = run_dynamic(&v, &cycle, &o).unwrap().summary;
+        let map = run_quasi_static(&mapped(&v, MapGrid::default()), &cycle, &o).unwrap().summary;
+        let used = |s0: f64, s1: f64| 100.0 * (s0 - s1);
+        let (u_causal, u_map) =
+            (used(causal.soc_initial, causal.soc_final), used(map.soc_initial, map.soc_final));
+        let points = u_causal - u_map;
+        let relative = 100.0 * points / u_causal;
+        eprintln!(
+            "SOC used: causal {u_causal:.4} %, map {u_map:.4} %: {points:.4} SOC points apart ({relative:.2} % of the causal model's use); 001: ≈ 0.75 %"
+        );
+        // Both drive one lap on the same battery: the same order of SOC use, the causal model
+        // using more (it carries the field's standing loss and its transients).
+        assert!(u_causal > 0.5 && u_map > 0.5, "{u_causal} {u_map}");
+        assert!(points > 0.0 && relative < 15.0, "{points} points, {relative} %");
+    }
+
+    /// 003 §5 compares its PSIM (switched chopper) and Simulink (averaged) models of the golf cart
+    /// by the SNR of i_a, ω_m and τ_e: 15.17, 18.72, 21.61 dB. Here the same vehicle with its
+    /// armature chopper switched at 1 kHz (003 §3) against the averaged one, over a 10 s start to
+    /// 15 km/h; the switched run is the reference (the signal).
+    #[test]
+    fn golf_cart_switched_against_averaged_chopper_by_snr() {
+        use tractive::power::{ChopperConfig, ChopperModel, Topology};
+        use tractive::validate::{RunFolder, compare_runs};
+        let v = Vehicle::load("golf-cart").unwrap();
+        let t: Vec<f64> = (0..=10).map(f64::from).collect();
+        let speed: Vec<f64> = t.iter().map(|t| (t / 6.0).min(1.0) * 15.0 / 3.6).collect();
+        let cycle = DriveCycle::flat("start to 15 km/h", t, speed).unwrap();
+        let signals = ["winding_current_1_a", "motor_speed_radps", "motor_torque_nm"];
+        let run = |model| {
+            let mut c = v.config.clone();
+            c.motor_controller.as_mut().unwrap().armature_chopper = Some(ChopperConfig {
+                model,
+                topology: Topology::OneQuadrant,
+                switching_frequency_hz: 1000.0,
+                switch_resistance_ohm: 0.0,
+                switch_threshold_v: 0.0,
+                diode_resistance_ohm: 0.0,
+                diode_forward_v: 0.0,
+            });
+            let veh = Vehicle::from_config(&c, None).unwrap();
+            let o =
+                RunOptions { record: true, sample_s: Some(1e-4), dt_s: Some(5e-6), ..RunOptions::default() };
+            let s = run_dynamic(&veh, &cycle, &o).unwrap().series.unwrap();
+            RunFolder {
+                source: format!("{model:?}"),
+                time_s: s.column("time_s").unwrap().to_vec(),
+                columns: signals.iter().map(|n| (n.to_string(), s.column(n).unwrap().to_vec())).collect(),
+            }
+        };
+        let r = compare_runs(&run(ChopperModel::Switched), &run(ChopperModel::Averaged), &[]).unwrap();
+        for (name, paper) in signals.iter().zip([15.17, 18.72, 21.61]) {
+            let m = r.signals[*name];
+            eprintln!("{name}: SNR {:.2} dB (003: {paper} dB), NRMSE {:.3} %", m.snr_db, 100.0 * m.nrmse);
+            // Computed and finite: the two differ by the ripple, so the SNR is not infinite.
+            assert!(m.snr_db.is_finite() && m.snr_db > 0.0, "{name}: {}", m.snr_db);
+        }
+    }
+}

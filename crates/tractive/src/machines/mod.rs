@@ -19,6 +19,7 @@
 pub mod dc;
 pub mod envelope;
 pub mod map;
+pub mod map_from_machine;
 pub mod physical;
 pub mod pmsm;
 pub mod pmsm_drive;
@@ -32,6 +33,7 @@ use crate::params::{self, ParamError};
 use crate::power::inverter::Inverter;
 pub use envelope::Envelope;
 pub use map::{EfficiencyMap, MapConfig};
+pub use map_from_machine::{MapGrid, efficiency_map_of};
 pub use physical::{ControllerLimits, DcQuasiStatic};
 pub use pmsm_drive::PmsmQuasiStatic;
 pub use tabulated::TabulatedEnvelope;
