@@ -64,6 +64,17 @@ enum Command {
     /// Replay a measurement through a model (a machine on a bench, a vehicle), or compare two run
     /// folders, signal by signal: NRMSE, RMSE, errors, SNR, R².
     Validate(commands::validate::ValidateArgs),
+    /// Fit model parameters from test data.
+    #[command(subcommand)]
+    Fit(Fit),
+}
+
+/// `tractive fit …`.
+#[derive(Subcommand)]
+enum Fit {
+    /// Tabulate a vehicle's physical machine with its controller (or measured steady points) into
+    /// the efficiency-map [motor] section the quasi-static mode uses.
+    EfficiencyMap(commands::fit_map::EfficiencyMapArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -103,6 +114,7 @@ fn main() -> ExitCode {
         Command::Rig(a) => commands::rig::run(a),
         Command::Rigs(a) => commands::rigs::run(a),
         Command::Validate(a) => commands::validate::run(a),
+        Command::Fit(Fit::EfficiencyMap(a)) => commands::fit_map::run(a),
     };
     match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,

@@ -105,3 +105,112 @@ pub fn efficiency_map_of(machine: &Machine, grid: MapGrid) -> Result<EfficiencyM
         regen_map: Some(map(generating)),
     })
 }
+
+/// A measured steady-state point: speed ω (rad/s, ≥ 0), shaft torque T (N·m, negative
+/// generating) and the electrical input power P_e (W, negative when power is returned).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyPoint {
+    /// ω, rad/s.
+    pub speed_radps: f64,
+    /// T, N·m.
+    pub torque_nm: f64,
+    /// P_e, W.
+    pub electrical_power_w: f64,
+}
+
+/// The efficiency-map `[motor]` from measured steady points on a complete speed × torque grid
+/// (motoring `T ≥ 0`; a second complete grid of `T < 0` points gives the generating map, else
+/// the motoring map is mirrored), with the envelope `envelope_of` gives (the vehicle's machine).
+/// Efficiencies as [`efficiency_map_of`]'s, floored at [`ETA_FLOOR`] where the mechanical power
+/// is zero or smaller than the losses; a point whose efficiency would exceed 1 is an error
+/// naming it (`points[k]`).
+pub fn efficiency_map_from_points(
+    points: &[SteadyPoint],
+    envelope_of: &Machine,
+) -> Result<EfficiencyMapConfig, ParamError> {
+    let grid = |generating: bool| -> Result<Option<MapConfig>, ParamError> {
+        let chosen: Vec<(usize, &SteadyPoint)> =
+            points.iter().enumerate().filter(|(_, p)| (p.torque_nm < 0.0) == generating).collect();
+        if chosen.is_empty() {
+            return Ok(None);
+        }
+        let mut speeds: Vec<f64> = chosen.iter().map(|(_, p)| p.speed_radps).collect();
+        let mut torques: Vec<f64> = chosen.iter().map(|(_, p)| p.torque_nm.abs()).collect();
+        for v in [&mut speeds, &mut torques] {
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+        }
+        let mut eff = vec![vec![f64::NAN; torques.len()]; speeds.len()];
+        for (k, p) in chosen {
+            let field = format!("points[{k}]");
+            params::non_negative(&format!("{field}.speed_radps"), p.speed_radps)?;
+            let p_m = p.torque_nm * p.speed_radps;
+            let eta = if p_m == 0.0 {
+                ETA_FLOOR
+            } else if generating {
+                -p.electrical_power_w / -p_m
+            } else {
+                p_m / p.electrical_power_w
+            };
+            if eta > 1.0 + 1e-9 {
+                return Err(ParamError::OutOfRange {
+                    field: format!("{field}.electrical_power_w"),
+                    value: p.electrical_power_w,
+                    allowed: format!(
+                        "a power that keeps the efficiency ≤ 1 at {:.1} rad/s, {:.3} N·m (mechanical {p_m:.1} W)",
+                        p.speed_radps, p.torque_nm
+                    ),
+                });
+            }
+            let i = speeds.partition_point(|x| *x < p.speed_radps);
+            let j = torques.partition_point(|x| *x < p.torque_nm.abs());
+            if !eff[i][j].is_nan() {
+                return Err(ParamError::invalid(field, "a second point at the same speed and torque"));
+            }
+            eff[i][j] = if eta.is_finite() { eta.clamp(ETA_FLOOR, 1.0) } else { ETA_FLOOR };
+        }
+        if eff.iter().flatten().any(|e| e.is_nan()) {
+            return Err(ParamError::invalid(
+                "points",
+                format!(
+                    "the {} points do not fill a grid of {} speeds × {} torques: every speed needs every torque",
+                    if generating { "generating (T < 0)" } else { "motoring (T ≥ 0)" },
+                    speeds.len(),
+                    torques.len()
+                ),
+            ));
+        }
+        if speeds.len() < 2 || torques.len() < 2 {
+            return Err(ParamError::invalid("points", "a map needs at least 2 speeds and 2 torques"));
+        }
+        Ok(Some(MapConfig {
+            speed_rpm: Some(speeds.iter().map(|w| radps_to_rpm(*w)).collect()),
+            torque_nm: Some(torques),
+            efficiency: Some(eff),
+            file: None,
+        }))
+    };
+    let map = grid(false)?.ok_or_else(|| ParamError::invalid("points", "no motoring point (T ≥ 0)"))?;
+    let regen_map = grid(true)?;
+    let e = envelope_of.envelope;
+    Ok(EfficiencyMapConfig {
+        max_torque_nm: e.max_torque_nm,
+        max_power_w: e.max_power_w,
+        max_speed_rpm: radps_to_rpm(e.max_speed_radps),
+        rotor_inertia_kgm2: envelope_of.rotor_inertia_kgm2,
+        regen_max_torque_nm: Some(e.regen_max_torque_nm),
+        regen_max_power_w: Some(e.regen_max_power_w),
+        map,
+        regen_map,
+    })
+}
+
+/// `motor` as a vehicle file's `[motor]` section (TOML text, with `[motor.map]` and
+/// `[motor.regen_map]` sub-tables).
+pub fn motor_section_toml(motor: &super::MotorConfig) -> Result<String, String> {
+    #[derive(serde::Serialize)]
+    struct Section<'a> {
+        motor: &'a super::MotorConfig,
+    }
+    toml::to_string(&Section { motor }).map_err(|e| e.to_string())
+}

@@ -33,7 +33,7 @@ use crate::params::{self, ParamError};
 use crate::power::inverter::Inverter;
 pub use envelope::Envelope;
 pub use map::{EfficiencyMap, MapConfig};
-pub use map_from_machine::{MapGrid, efficiency_map_of};
+pub use map_from_machine::{MapGrid, SteadyPoint, efficiency_map_from_points, efficiency_map_of};
 pub use physical::{ControllerLimits, DcQuasiStatic};
 pub use pmsm_drive::PmsmQuasiStatic;
 pub use tabulated::TabulatedEnvelope;
