@@ -26,6 +26,7 @@
 //! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
 //!   with driver and VCU), recorder, ledger, summary, range;
 //! - [`presets`]: the documents' vehicles and rigs, embedded;
+//! - [`validate`]: models replayed against measurements, and runs against runs (NRMSE, SNR, R²);
 //! - [`fuzzing`]: the loaders' entry points the fuzz targets and the corpus test share.
 //!
 //! ```
@@ -60,4 +61,5 @@ pub mod rig;
 pub mod sim;
 pub mod table;
 pub mod units;
+pub mod validate;
 pub mod vehicle;

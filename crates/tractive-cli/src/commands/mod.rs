@@ -2,9 +2,11 @@
 pub mod bench;
 pub mod compare;
 pub mod cycles;
+pub mod fit_map;
 pub mod report_args;
 pub mod rig;
 pub mod rig_report;
 pub mod rigs;
 pub mod run;
+pub mod validate;
 pub mod vehicles;
