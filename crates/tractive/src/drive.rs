@@ -69,7 +69,8 @@ pub struct DriveCommand {
     /// The bus voltage the command was computed at, V (the inverter's switching loss).
     pub bus_voltage_v: f64,
     /// Limits the controller saturated at to compute the command (e.g. 000's Alltrax lowering
-    /// its duties to the battery's or the windings' limit): `Limits::BATTERY`, `Limits::MOTOR_TORQUE`.
+    /// its duties to the battery's or the windings' limit): `Limits::BATTERY`, `Limits::MOTOR_TORQUE`;
+    /// a speed governor lowering the torque: `Limits::MOTOR_SPEED`.
     pub limits: Limits,
 }
 
@@ -98,6 +99,8 @@ pub struct DriveControlState {
     pub bus_filter_step_gain: (f64, f64),
     /// The time-rated current limit's thermal state.
     pub current_limit: CurrentLimitState,
+    /// The speed governor's integrator (fraction of the envelope, [0, 1]).
+    pub governor_integral: f64,
 }
 
 /// Steps per carrier period the dynamic mode takes with a switched chopper (the gate is held
@@ -371,6 +374,7 @@ pub fn drive_for(
                     current_loop_bandwidth_hz: c.current_loop_bandwidth_hz,
                     current_limit: c.current_limit,
                     alltrax: c.alltrax,
+                    speed_governor: c.speed_governor,
                 },
                 ideal_choppers: armature.is_ideal() && field.is_ideal(),
                 armature_chopper: armature,
@@ -476,7 +480,12 @@ impl Drive {
                 (machine.max_motoring_torque_nm(speed_radps), -machine.max_regen_torque_nm(speed_radps))
             }
             Drive::Dc { q, controller, .. } => (
-                q.max_motoring_torque_nm(speed_radps),
+                // A governed drive: the governor holds the speed, so the envelope is read at
+                // most at the governed speed (no cliff for the governor to fight).
+                match &controller.speed_governor {
+                    Some(g) => q.max_motoring_torque_nm(speed_radps.min(g.max_speed_radps)),
+                    None => q.max_motoring_torque_nm(speed_radps),
+                },
                 if controller.alltrax.is_some() { 0.0 } else { -q.max_regen_torque_nm(speed_radps) },
             ),
             Drive::Pmsm { q, .. } => {

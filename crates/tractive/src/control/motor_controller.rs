@@ -18,7 +18,10 @@
 //!   choppers ([`crate::power::chopper`]; absent: ideal, averaged, 18 kHz);
 //! - `[motor_controller.alltrax]` — 000's empirical Alltrax DC-X duty law
 //!   ([`super::alltrax`]) instead of torque control; separately excited machines only;
-//! - `[motor_controller.inverter]` — the averaged inverter of a PMSM ([`crate::power::inverter`]).
+//! - `[motor_controller.inverter]` — the averaged inverter of a PMSM ([`crate::power::inverter`]);
+//! - `[motor_controller.speed_governor]` — a DC drive's speed limiter under torque control
+//!   ([`super::speed_governor`]): the torque held so the motor does not pass `max_speed_rpm`
+//!   (the quasi-static mode's steady state of it is the envelope ending there).
 //!
 //! Keys, ranges and the machines each applies to: `docs/vehicle-file.md`.
 
@@ -27,6 +30,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::alltrax::{Alltrax, AlltraxConfig};
+use super::speed_governor::{SpeedGovernor, SpeedGovernorConfig};
 use crate::machines::{ControllerLimits, Machine, MotorConfig};
 use crate::params::{self, ParamError};
 use crate::power::current_limit::{CurrentLimit, CurrentLimitConfig};
@@ -79,6 +83,10 @@ pub struct MotorControllerConfig {
     /// `[motor_controller.inverter]`: the averaged inverter's losses (PMSM only); absent: ideal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inverter: Option<InverterConfig>,
+    /// `[motor_controller.speed_governor]`: hold the motor at `max_speed_rpm` under full demand
+    /// (a DC drive under torque control, dynamic mode); absent: the envelope simply ends there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_governor: Option<SpeedGovernorConfig>,
 }
 
 /// A validated `[motor_controller]`, checked against the machine model it drives.
@@ -99,6 +107,8 @@ pub struct MotorController {
     pub alltrax: Option<Box<Alltrax>>,
     /// A PMSM's inverter (`None`: ideal).
     pub inverter: Option<Inverter>,
+    /// The speed governor, if `[motor_controller.speed_governor]` gave one (DC drives).
+    pub speed_governor: Option<SpeedGovernor>,
 }
 
 /// Which family of physical machine a `[motor]` is, for the checks that depend on it.
@@ -163,6 +173,12 @@ impl MotorController {
                     "time-rated current limits are implemented for the DC drives only",
                 );
             }
+            if c.speed_governor.is_some() {
+                return refuse(
+                    "speed_governor",
+                    "the speed governor is implemented for the DC drives only; a PMSM's envelope ends at max_speed_rpm",
+                );
+            }
         } else if c.inverter.is_some() {
             return refuse(
                 "inverter",
@@ -205,6 +221,11 @@ impl MotorController {
                 .map(|ch| Chopper::from_config(ch, "motor_controller.field_chopper"))
                 .transpose()?,
             alltrax: None,
+            speed_governor: c
+                .speed_governor
+                .as_ref()
+                .map(|g| SpeedGovernor::from_config(g, c.max_speed_rpm, "motor_controller.speed_governor"))
+                .transpose()?,
             inverter: c
                 .inverter
                 .as_ref()
@@ -226,6 +247,12 @@ impl MotorController {
             return refuse(
                 "field_chopper",
                 "only a separately excited machine has a field supply of its own: leave the table out",
+            );
+        }
+        if c.alltrax.is_some() && c.speed_governor.is_some() {
+            return refuse(
+                "speed_governor",
+                "000's Alltrax duty law sets the duties from the pedal and takes no torque request to govern: leave the table out",
             );
         }
         let alltrax = match &c.alltrax {

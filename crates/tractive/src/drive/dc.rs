@@ -25,6 +25,10 @@
 //!   winding voltages at those currents as feed-forward (the references are sampled and ramped as
 //!   in torque control); the bus power limits are not applied.
 //!
+//! Speed governor (`[motor_controller.speed_governor]`, [`crate::control::speed_governor`]): under
+//! torque control the motoring request is first held to the governor's share of the envelope,
+//! every step; the command then carries `Limits::MOTOR_SPEED`.
+//!
 //! Time-rated current limit (`[motor_controller.current_limit]`, [`crate::power::current_limit`]):
 //! the thermal state advances every control step with the measured armature current, and the
 //! armature reference (torque control) is clamped to `min(max_armature_current_a, I_allowed(θ))`.
@@ -48,6 +52,7 @@ use super::{
     filter_bus_voltage, ramped, reference_due, set_references, through,
 };
 use crate::control::alltrax::{Alltrax, DutyLimits, WindingPrediction, limit_duties};
+use crate::control::speed_governor::SpeedGovernor;
 use crate::machines::DcQuasiStatic;
 use crate::machines::dc::DcOperatingPoint;
 use crate::machines::dc::{
@@ -71,6 +76,8 @@ pub struct DcController {
     pub current_limit: Option<CurrentLimit>,
     /// 000's empirical duty law instead of torque control, if chosen.
     pub alltrax: Option<Box<Alltrax>>,
+    /// The speed governor (torque control), if `[motor_controller.speed_governor]` gave one.
+    pub speed_governor: Option<SpeedGovernor>,
 }
 
 /// The parts of a DC drive its controller reads.
@@ -307,6 +314,22 @@ pub fn control(
         );
     }
 
+    // The speed governor (torque control): the motoring request held to the governor's share of
+    // the envelope at the governed speed (`control::speed_governor`), flagged when it binds.
+    let mut torque_nm = torque_nm;
+    let mut flags = Limits::default();
+    if let Some(g) = &d.controller.speed_governor
+        && req.current_ref_a.is_none()
+    {
+        let envelope = q.max_motoring_torque_nm(speed_radps.min(g.max_speed_radps));
+        let o = g.update(s.governor_integral, speed_radps, torque_nm.max(0.0), envelope, dt_s);
+        next.governor_integral = o.integral;
+        if o.limited && torque_nm > o.max_torque_nm {
+            torque_nm = o.max_torque_nm;
+            flags |= Limits::MOTOR_SPEED;
+        }
+    }
+
     let (due, since) = reference_due(s, dt_s);
     next.since_reference_s = since;
     if due {
@@ -342,7 +365,7 @@ pub fn control(
             next.integral[k] += r[k] * wc * e * dt_s;
         }
     }
-    (next, DriveCommand { torque_nm: next.reference_torque_nm, duty, ..base })
+    (next, DriveCommand { torque_nm: next.reference_torque_nm, duty, limits: flags, ..base })
 }
 
 /// The bus current of the choppers through the converter, A.

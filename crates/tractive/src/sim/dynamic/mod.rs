@@ -404,6 +404,9 @@ impl Dynamic {
             limits |= Limits::MOTOR_TORQUE;
             st.motor_limited_s += dt_s;
         }
+        if cmd.limits.contains(Limits::MOTOR_SPEED) {
+            limits |= Limits::MOTOR_SPEED;
+        }
         if !req.regen_allowed && pedals.brake > 0.0 {
             limits |= Limits::REGEN_INHIBITED;
         }
