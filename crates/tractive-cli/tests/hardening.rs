@@ -453,3 +453,93 @@ fn sigint_and_sigterm_leave_the_folder_as_it_was() {
         }
     }
 }
+
+#[test]
+fn implausible_values_are_refused_with_key_value_and_range() {
+    let dir = tempfile::tempdir().unwrap();
+    // The three: each gave an impossible result with exit 0.
+    for (from, to, key, range) in [
+        ("capacity_ah = 60.0", "capacity_ah = 1e-9", "battery.cell.capacity_ah` = 1e-9", "[0.01, 5000]"),
+        ("curb_mass_kg = 1195.0", "curb_mass_kg = 1e300", "body.curb_mass_kg` = 1e300", "[5, 60000]"),
+        ("wheel_radius_m = 0.3396", "wheel_radius_m = 1e-9", "body.wheel_radius_m` = 1e-9", "[0.04, 1.5]"),
+    ] {
+        let (p, line) = edited(dir.path(), "bmw-i3", from, to);
+        for mode in ["quasi-static", "dynamic"] {
+            let e = refused(&["run", "--vehicle", &path(&p), "--mode", mode]);
+            assert!(e.contains(&format!("car.toml:{line}")), "{e}");
+            assert!(e.contains(key) && e.ends_with(&format!("is out of range; allowed: {range}")), "{e}");
+        }
+    }
+}
+
+/// A MUEV whose 44 Ah cells hold 0.5 Ah: empty within the first minutes of UDDS.
+fn tiny_battery(dir: &Path) -> PathBuf {
+    edited(dir, "muev", "capacity_ah = 44.0", "capacity_ah = 0.5").0
+}
+
+#[test]
+fn an_empty_battery_stops_the_run_cleanly_and_says_when() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let car = tiny_battery(d);
+    let o = tractive_in(d, &["run", "--vehicle", &path(&car), "--cycle", "udds", "--json", "--out", "res"]);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let t = s["battery_empty_at_s"].as_f64().unwrap_or_else(|| panic!("no battery_empty_at_s: {s}"));
+    assert!(e.contains(&format!("ran its battery empty at {t:.1} s")), "{e}");
+    // It stopped there: SOC never below 0, the distance short of the cycle's, the duration t.
+    let soc = s["soc_final"].as_f64().unwrap();
+    assert!((0.0..0.01).contains(&soc), "soc_final {soc}");
+    assert!(s["distance_km"].as_f64().unwrap() < 0.9 * s["cycle_distance_km"].as_f64().unwrap());
+    assert!((s["duration_s"].as_f64().unwrap() - t).abs() < 1e-9, "{s}");
+    // The range estimate stopped at the floor, well before the empty battery.
+    assert_eq!(s["range_stop"], "soc_floor");
+    // The time series ends at t, its last SOC the summary's.
+    let csv = std::fs::read_to_string(d.join("res/timeseries.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
+    let col = |name: &str| last[header.iter().position(|h| *h == name).unwrap()];
+    assert!((col("time_s") - t).abs() < 1e-9 && (col("soc") - soc).abs() < 1e-12, "{:?}", last);
+    // The dynamic mode stops too, one step past zero at most.
+    let short = d.join("udds300.csv");
+    let udds = tractive::cycle::DriveCycle::builtin("udds").unwrap();
+    let mut text = String::from("time_s,speed_mps\n");
+    for k in 0..=300 {
+        text.push_str(&format!("{},{}\n", udds.time_s()[k], udds.speed_mps()[k]));
+    }
+    std::fs::write(&short, text).unwrap();
+    let o = tractive_in(d, &["run", "--vehicle", &path(&car), "--cycle", &path(&short), "--mode", "dynamic", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let t = s["battery_empty_at_s"].as_f64().unwrap_or_else(|| panic!("dynamic: no battery_empty_at_s: {s}"));
+    assert!(t < 300.0 && s["soc_final"].as_f64().unwrap() > -1e-6, "{s}");
+}
+
+#[test]
+fn a_range_beyond_the_lap_limit_gives_up_at_once_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let (p, _) = edited(dir.path(), "muev", "strings_in_parallel = 1", "strings_in_parallel = 2000");
+    std::fs::write(&p, std::fs::read_to_string(&p).unwrap().replacen("capacity_ah = 44.0", "capacity_ah = 5000.0", 1))
+        .unwrap();
+    let started = std::time::Instant::now();
+    let o = bin().args(["run", "--vehicle", &path(&p), "--cycle", "udds", "--json"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((&s["range_stop"], &s["range_laps"], &s["range_km"]), (&"beyond_lap_limit".into(), &1.into(), &serde_json::Value::Null));
+    // One lap, not 10 000 (which took minutes in a debug build).
+    assert!(started.elapsed().as_secs() < 30);
+    // The run's own extrapolation is there, labelled: SOC drop per km to the floor.
+    assert!(s["range_extrapolated_km"].as_f64().unwrap() > 10_000.0 * s["distance_km"].as_f64().unwrap());
+}
+
+#[test]
+fn a_dynamic_run_prints_its_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let cycle = short_cycle(dir.path());
+    let o = bin().args(["run", "--vehicle", "muev", "--cycle", &path(&cycle), "--mode", "dynamic"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = String::from_utf8_lossy(&o.stdout).lines().next().unwrap().to_owned();
+    // The MUEV's windings allow 0.32 ms (docs/machines-dc.md); the README says so.
+    assert!(first.ends_with("(dynamic, step 0.320 ms)"), "{first}");
+}

@@ -4,6 +4,8 @@
 //! Field names are dotted paths as they appear in the vehicle file (`battery.cell.capacity_ah`),
 //! so the CLI can point at the file, line and key.
 
+pub mod plausible;
+
 use thiserror::Error;
 
 /// A parameter that is missing, not a number, or outside its allowed range.

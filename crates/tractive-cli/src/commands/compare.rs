@@ -4,13 +4,12 @@ use std::path::PathBuf;
 
 use clap::Args;
 use serde::Serialize;
-use tractive::sim::{Dynamic, Summary};
-use tractive::vehicle::Vehicle;
+use tractive::sim::Summary;
 use tractive_report::Differences;
 use tractive_report::plot::tick_label;
 
 use super::report_args::{CompareRuns, ReportArgs};
-use super::run::{CaseArgs, Format, SolverArg, input, run_dynamic, run_quasi_static, write_outputs};
+use super::run::{CaseArgs, Format, SolverArg, dynamic_step, run_dynamic, run_quasi_static, write_outputs};
 use crate::outputs::{COMPARE_FOLDER, Outputs, Spec};
 use crate::table::render;
 use crate::{CliError, flags};
@@ -61,14 +60,6 @@ pub struct Comparison {
     pub speed_rms_error_mps: f64,
 }
 
-/// The step the dynamic run takes: `dt` (checked), shortened to what the drive's windings allow,
-/// as [`run_dynamic`] does, so the table and the report state the step actually used.
-fn dynamic_step(vehicle: &Vehicle, soc0: Option<f64>, dt: f64) -> Result<f64, CliError> {
-    let parts = vehicle.dynamic_parts().map_err(input)?;
-    let sim = Dynamic::new(vehicle.clone(), parts, soc0).map_err(input)?;
-    Ok(tractive::sim::dynamic_step_s(&sim, Some(dt)))
-}
-
 /// Runs the command.
 pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let (vehicle, cycle) = a.case.load()?;
@@ -81,7 +72,7 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     });
     let report_slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;
-    let dt = dynamic_step(&vehicle, a.case.soc0, a.dt)?;
+    let dt = dynamic_step(&vehicle, a.case.soc0, Some(a.dt))?;
     let record = a.out.is_some() || a.report.wants_series();
     let (qs, qs_series) = run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, false, record)?;
     let (dy, dy_series) =

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use tractive::cycle::{DriveCycle, GradeProfile};
 use tractive::output;
 use tractive::plant::PlantError;
-use tractive::sim::{Recorder, RunOptions, Solver, StepRecord, Summary, TimeSeries};
+use tractive::sim::{RangeLap, RangeObserver, Recorder, RunOptions, Solver, StepRecord, Summary, TimeSeries};
 use tractive::vehicle::Vehicle;
 
 use crate::outputs::{Outputs, RUN_FOLDER, Spec};
@@ -130,14 +130,14 @@ pub fn run_dynamic(
         ..RunOptions::default()
     };
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
-    let mut progress = Progress { bar: bar.clone(), started: Instant::now(), shown: false, count: 0 };
+    let mut progress = Progress::new(bar, format!("{} on {}, dynamic", vehicle.name, cycle.name()));
     let out = tractive::sim::run_dynamic_observed(&vehicle, cycle, &opts, &mut progress);
-    bar.finish_and_clear();
+    progress.finish();
     let out = out.map_err(|e| match e {
         PlantError::Param(_) | PlantError::BadStep { .. } | PlantError::NonFiniteInput { .. } => input(e),
         other => CliError::Other(format!("the dynamic run stopped: {other}")),
     })?;
-    Ok((out.summary, out.series))
+    Ok((checked(out.summary)?, out.series))
 }
 
 /// Arguments of `tractive run`.
@@ -180,25 +180,114 @@ pub struct RunArgs {
     report: super::report_args::ReportArgs,
 }
 
-/// Shows a progress bar only once a run has taken longer than a second.
+/// Shows a progress bar only once a run has taken longer than a second, on a terminal; when
+/// stderr is not a terminal (a log, CI), one line once the run has taken [`QUIET_NOTICE`] and one
+/// when it ends, so a long run is never silent.
 pub struct Progress {
     bar: ProgressBar,
     started: Instant,
     shown: bool,
     count: u64,
+    /// What runs, for the non-terminal lines (`muev on udds, dynamic`).
+    what: String,
+    terminal: bool,
+    announced: bool,
+}
+
+/// How long a run goes before a non-terminal stderr hears of it.
+pub const QUIET_NOTICE: Duration = Duration::from_secs(5);
+
+impl Progress {
+    /// A progress report for `what`, drawn on `bar` once due.
+    pub fn new(bar: ProgressBar, what: String) -> Self {
+        use std::io::IsTerminal;
+        Self {
+            bar,
+            started: Instant::now(),
+            shown: false,
+            count: 0,
+            what,
+            terminal: std::io::stderr().is_terminal(),
+            announced: false,
+        }
+    }
+
+    /// Called now and then: shows the bar (terminal) or the start line (not a terminal) once due.
+    fn tick(&mut self) {
+        let elapsed = self.started.elapsed();
+        if self.terminal {
+            if !self.shown && elapsed > Duration::from_secs(1) {
+                self.bar.set_draw_target(ProgressDrawTarget::stderr());
+                self.shown = true;
+            }
+        } else if !self.announced && elapsed > QUIET_NOTICE {
+            crate::print::note(&format!(
+                "tractive: {} still running after {:.0} s ({})",
+                self.what,
+                elapsed.as_secs_f64(),
+                self.bar.message()
+            ));
+            self.announced = true;
+        }
+    }
+
+    /// Clears the bar; says how long it took if the start was announced.
+    pub fn finish(&mut self) {
+        self.bar.finish_and_clear();
+        if self.announced {
+            crate::print::note(&format!(
+                "tractive: {} finished in {:.1} s",
+                self.what,
+                self.started.elapsed().as_secs_f64()
+            ));
+        }
+    }
 }
 
 impl Recorder for Progress {
     fn record(&mut self, _step: &StepRecord) {
         self.count += 1;
         if self.count.is_multiple_of(4096) {
-            if !self.shown && self.started.elapsed() > Duration::from_secs(1) {
-                self.bar.set_draw_target(ProgressDrawTarget::stderr());
-                self.shown = true;
-            }
+            self.tick();
             self.bar.set_position(self.count);
         }
     }
+}
+
+impl RangeObserver for Progress {
+    fn lap(&mut self, lap: &RangeLap) {
+        self.bar.set_message(format!(
+            "range estimate: lap {}, SOC {:.4} (floor {:.2}), about {:.0} laps left",
+            lap.lap, lap.soc, lap.soc_floor, lap.laps_left
+        ));
+        self.tick();
+    }
+}
+
+/// A finished run checked: impossible figures (SOC outside [0, 1], an audit that does not
+/// close) are an error naming them (exit 2: they come from the input); an empty battery is said
+/// on stderr.
+pub fn checked(summary: Summary) -> Result<Summary, CliError> {
+    summary.check().map_err(|e| CliError::Input(format!("{} on {}: {e}", summary.vehicle, summary.cycle)))?;
+    if let Some(t) = summary.battery_empty_at_s {
+        crate::print::note(&format!(
+            "note: {} ({}) ran its battery empty at {t:.1} s, after {:.3} km of the cycle's {:.3}; \
+             the run stopped there",
+            summary.vehicle,
+            summary.mode.replace('_', "-"),
+            summary.distance_km,
+            summary.cycle_distance_km
+        ));
+    }
+    Ok(summary)
+}
+
+/// The step a dynamic run takes: `dt` (checked by the caller), shortened to what the drive's
+/// windings allow (`None`: that step), s — the step [`run_dynamic`] uses, so a table can state it.
+pub fn dynamic_step(vehicle: &Vehicle, soc0: Option<f64>, dt: Option<f64>) -> Result<f64, CliError> {
+    let parts = vehicle.dynamic_parts().map_err(input)?;
+    let sim = tractive::sim::Dynamic::new(vehicle.clone(), parts, soc0).map_err(input)?;
+    Ok(tractive::sim::dynamic_step_s(&sim, dt))
 }
 
 /// `--soc0` outside the vehicle's SOC window, named after the flag.
@@ -240,6 +329,10 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let report_slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;
     let record = a.out.is_some() || a.report.wants_series();
+    let step_s = match solver {
+        Some(_) => Some(dynamic_step(&vehicle, a.case.soc0, a.dt)?),
+        None => None,
+    };
     let (summary, series) = match solver {
         Some(solver) => run_dynamic(
             vehicle.clone(),
@@ -264,7 +357,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
             crate::print::note(n);
         }
     } else {
-        print_summary(&summary, &vehicle)?;
+        print_summary(&summary, &vehicle, step_s)?;
         if let Some(dir) = &a.out {
             outln!("\nwrote {}", dir.display())?;
         }
@@ -288,12 +381,12 @@ pub fn run_quasi_static(
         ProgressStyle::with_template("{spinner} simulating {pos}/{len} steps {wide_bar} {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut progress = Progress { bar: bar.clone(), started: Instant::now(), shown: false, count: 0 };
+    let mut progress = Progress::new(bar, format!("{} on {}, quasi-static", vehicle.name, cycle.name()));
     let opts = RunOptions { soc0, record, range, ..RunOptions::default() };
-    let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut progress)
-        .map_err(soc0_error)?;
-    bar.finish_and_clear();
-    Ok((out.summary, out.series))
+    let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut progress);
+    progress.finish();
+    let out = out.map_err(soc0_error)?;
+    Ok((checked(out.summary)?, out.series))
 }
 
 /// Writes the time series and `summary.json` into `dir` (a run folder's staging, [`Outputs`]).
@@ -319,9 +412,12 @@ pub fn write_outputs(
     .map_err(other)
 }
 
-/// Prints a summary as a table.
-pub fn print_summary(s: &Summary, v: &Vehicle) -> Result<(), CliError> {
-    outln!("{} on {} ({})", s.vehicle, s.cycle, s.mode.replace('_', "-"))?;
+/// Prints a summary as a table; `step_s` is a dynamic run's integration step.
+pub fn print_summary(s: &Summary, v: &Vehicle, step_s: Option<f64>) -> Result<(), CliError> {
+    match step_s {
+        Some(dt) => outln!("{} on {} ({}, step {:.3} ms)", s.vehicle, s.cycle, s.mode.replace('_', "-"), dt * 1e3)?,
+        None => outln!("{} on {} ({})", s.vehicle, s.cycle, s.mode.replace('_', "-"))?,
+    }
     let f = |x: f64, d: usize| format!("{x:.d$}");
     let mut rows = vec![
         vec!["distance".into(), f(s.distance_km, 3), "km".into()],
@@ -340,7 +436,15 @@ pub fn print_summary(s: &Summary, v: &Vehicle) -> Result<(), CliError> {
         vec!["SOC start → end".into(), format!("{:.4} → {:.4}", s.soc_initial, s.soc_final), "".into()],
         vec![
             "range to SOC floor".into(),
-            s.range_km.map_or("—".into(), |r| f(r, 1)),
+            match (s.range_km, s.range_stop) {
+                (Some(r), _) => f(r, 1),
+                (None, Some("not_depleting")) => "— (SOC does not fall)".into(),
+                (None, Some("beyond_lap_limit")) => format!(
+                    "— (beyond {} laps)",
+                    tractive::sim::range::MAX_REPETITIONS
+                ),
+                (None, _) => "—".into(),
+            },
             format!("km (SOC floor {:.2})", v.battery.soc_min()),
         ],
         vec![
@@ -364,8 +468,14 @@ pub fn print_summary(s: &Summary, v: &Vehicle) -> Result<(), CliError> {
     if s.battery_limited_s > 0.0 {
         outln!("note: the battery limited power for {:.0} s", s.battery_limited_s)?;
     }
+    if let Some(r) = s.range_extrapolated_km.filter(|_| s.range_km.is_none()) {
+        outln!("note: range estimated from this run's SOC drop per km: {r:.1} km")?;
+    }
     if let Some(t) = s.soc_min_reached_s {
         outln!("note: SOC reached its floor at {t:.0} s")?;
+    }
+    if let Some(t) = s.battery_empty_at_s {
+        outln!("note: the battery was empty at {t:.1} s; the run stopped there")?;
     }
     Ok(())
 }

@@ -19,7 +19,9 @@ use super::{CycleError, DriveCycle, euv_route, nedc};
 pub struct BuiltinCycle {
     /// The name [`DriveCycle::builtin`] accepts, e.g. `wltc3b`.
     pub name: &'static str,
-    /// One line: what the cycle is, its duration, distance and top speed.
+    /// One line: what the cycle is. Its duration, distance and top speed are not written here but
+    /// computed from the samples ([`DriveCycle::stats`]), so a table and a description cannot
+    /// disagree (UDDS's maximum once read 91.3 in one and 91.2 km/h in the other).
     pub description: &'static str,
     /// Where the speed table comes from.
     pub source: &'static str,
@@ -42,42 +44,42 @@ const FASTSIM_SOURCE: &str = "EPA dynamometer driving schedule, file from the fa
 static BUILTINS: [BuiltinCycle; 8] = [
     BuiltinCycle {
         name: "nedc",
-        description: "New European Driving Cycle, ECE-15 x4 + EUDC, manual-gearbox profile: 1180 s, 11.01 km, max 120 km/h",
+        description: "New European Driving Cycle, ECE-15 x4 + EUDC, manual-gearbox profile",
         source: "UN ECE R83 Annex 4a Tables 1 and 2, generated in code",
     },
     BuiltinCycle {
         name: "wltc1",
-        description: "WLTC class 1 (PMR <= 22 W/kg), Low1 + Medium1 + Low1: 1611 s, 11.43 km, max 64.4 km/h",
+        description: "WLTC class 1 (PMR <= 22 W/kg), Low1 + Medium1 + Low1",
         source: WLTP_SOURCE,
     },
     BuiltinCycle {
         name: "wltc2",
-        description: "WLTC class 2 (22 < PMR <= 34 W/kg), Low/Medium/High/Extra-High: 1800 s, 22.65 km, max 123.1 km/h",
+        description: "WLTC class 2 (22 < PMR <= 34 W/kg), Low/Medium/High/Extra-High",
         source: WLTP_SOURCE,
     },
     BuiltinCycle {
         name: "wltc3a",
-        description: "WLTC class 3a (PMR > 34 W/kg, v_max < 120 km/h): 1800 s, 23.19 km, max 131.3 km/h",
+        description: "WLTC class 3a (PMR > 34 W/kg, v_max < 120 km/h)",
         source: WLTP_SOURCE,
     },
     BuiltinCycle {
         name: "wltc3b",
-        description: "WLTC class 3b (PMR > 34 W/kg, v_max >= 120 km/h): 1800 s, 23.27 km, max 131.3 km/h",
+        description: "WLTC class 3b (PMR > 34 W/kg, v_max >= 120 km/h)",
         source: WLTP_SOURCE,
     },
     BuiltinCycle {
         name: "udds",
-        description: "EPA Urban Dynamometer Driving Schedule (FTP-72, LA4): 1369 s, 11.99 km, max 91.2 km/h",
+        description: "EPA Urban Dynamometer Driving Schedule (FTP-72, LA4)",
         source: FASTSIM_SOURCE,
     },
     BuiltinCycle {
         name: "hwfet",
-        description: "EPA Highway Fuel Economy Test: 765 s, 16.51 km, max 96.4 km/h",
+        description: "EPA Highway Fuel Economy Test",
         source: FASTSIM_SOURCE,
     },
     BuiltinCycle {
         name: "euv-route",
-        description: "Electric-utility-vehicle route of 001 (Hearn et al.): 10 stops over 1.4 mi, 150-300 m apart: 576 s, 2.25 km, max 28.8 km/h",
+        description: "Electric-utility-vehicle route of 001 (Hearn et al.): 10 stops over 1.4 mi, 150-300 m apart",
         source: "generated in code from 001 Sec. III (stop spacings, rates and dwell chosen in cycle/euv_route.rs)",
     },
 ];
@@ -158,6 +160,8 @@ mod tests {
             assert!(c.time_s().windows(2).all(|w| w[1] - w[0] == 1.0), "{}", b.name);
             assert!(c.grade_rad().iter().all(|&g| g == 0.0), "{}", b.name);
             assert!(!b.description.is_empty() && !b.source.is_empty());
+            let figures = b.description.contains(" km, ") || b.description.contains(", max ");
+            assert!(!figures, "{}: the figures come from the samples", b.name);
         }
     }
 

@@ -6,8 +6,10 @@ pub mod atomic;
 pub mod csv;
 #[cfg(feature = "parquet")]
 pub mod parquet;
+pub mod stream;
 
 pub use atomic::write_atomically;
+pub use stream::{SeriesWriter, StreamTargets};
 
 /// A result file could not be written.
 #[derive(Debug, thiserror::Error)]

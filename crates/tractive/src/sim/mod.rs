@@ -13,10 +13,10 @@ pub mod summary;
 pub use dynamic::{Dynamic, DynamicOptions, DynamicParts, Solver, vehicle_plant};
 pub use ledger::{Audit, EnergyLedger};
 pub use quasi_static::{QuasiStatic, RunStats, SimState, TRACE_MISS_TOLERANCE_MPS};
-pub use range::{RangeEstimate, estimate_range};
+pub use range::{RangeEstimate, RangeLap, RangeObserver, RangeStop, estimate_range, estimate_range_observed};
 pub use record::{DYNAMIC_SIGNALS, Recorder, SIGNALS, Signal, SignalKind, TimeSeries};
 pub use step::{Limits, StepRecord};
-pub use summary::Summary;
+pub use summary::{ImpossibleResult, Summary};
 
 use crate::cycle::DriveCycle;
 use crate::params::ParamError;
@@ -65,8 +65,9 @@ pub fn run_quasi_static(
     run_quasi_static_observed(vehicle, cycle, opts, &mut ())
 }
 
-/// As [`run_quasi_static`], with every step also given to `observer` (a progress bar).
-pub fn run_quasi_static_observed<O: Recorder>(
+/// As [`run_quasi_static`], with every step and every lap of the range estimate also given to
+/// `observer` (a progress bar).
+pub fn run_quasi_static_observed<O: Recorder + RangeObserver>(
     vehicle: &Vehicle,
     cycle: &DriveCycle,
     opts: &RunOptions,
@@ -76,10 +77,10 @@ pub fn run_quasi_static_observed<O: Recorder>(
     let mut sim = fresh.clone();
     let mut series = opts.record.then(|| TimeSeries::with_capacity(cycle.len()));
     match series.as_mut() {
-        Some(ts) => sim.run(cycle, &mut (ts, observer)),
+        Some(ts) => sim.run(cycle, &mut (ts, &mut *observer)),
         None => sim.run(cycle, observer),
     }
-    let range = opts.range.then(|| estimate_range(&fresh, cycle));
+    let range = opts.range.then(|| estimate_range_observed(&fresh, cycle, observer));
     Ok(RunOutput { summary: Summary::new(&sim, cycle, range), series })
 }
 

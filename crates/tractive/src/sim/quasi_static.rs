@@ -8,7 +8,7 @@
 use super::ledger::EnergyLedger;
 use super::record::Recorder;
 use super::step::{Limits, StepRecord, Trial, solve_step};
-use crate::battery::PackState;
+use crate::battery::{BatteryLimit, PackState};
 use crate::cycle::DriveCycle;
 use crate::params::ParamError;
 use crate::vehicle::Vehicle;
@@ -51,6 +51,9 @@ pub struct RunStats {
     pub soc_min_reached_s: Option<f64>,
     /// Distance at which SOC reached the floor, m.
     pub soc_min_reached_distance_m: Option<f64>,
+    /// When the battery was empty and the run stopped, s: the start of the first step the pack
+    /// could not finish (its charge would go below zero, or it can deliver no power at all).
+    pub battery_empty_at_s: Option<f64>,
 }
 
 /// The state of a quasi-static simulation between steps. Plain data.
@@ -163,7 +166,8 @@ impl QuasiStatic {
     }
 
     /// Advances one step of `dt_s` towards `target_speed_mps` on grade `grade_rad` and returns
-    /// what happened in it.
+    /// what happened in it. When the battery cannot finish the step (empty), the step is not
+    /// taken: the state stays and `state().stats.battery_empty_at_s` says when.
     pub fn step(&mut self, target_speed_mps: f64, grade_rad: f64, dt_s: f64) -> StepRecord {
         *self.advance(target_speed_mps, grade_rad, dt_s)
     }
@@ -187,6 +191,18 @@ impl QuasiStatic {
         let sol = self.trial.battery;
         let rec = &mut self.trial.rec;
         let v = rec.mean_speed_mps;
+        // An empty battery ends the run before the step it cannot finish: the SOC never goes
+        // below zero, and no step is bisected against a pack that has nothing left.
+        let next = veh.battery.advance(&s.battery, sol.current_a, dt_s);
+        let empty = match sol.limit {
+            Some(BatteryLimit::Depleted) => true,
+            Some(BatteryLimit::MinVoltage) => sol.current_a <= 0.0 && rec.speed_mps < target_speed_mps,
+            _ => sol.current_a > 0.0 && next.soc < 0.0,
+        };
+        if empty {
+            s.stats.battery_empty_at_s.get_or_insert(s.time_s);
+            return rec;
+        }
 
         // Energy ledger.
         let l = &mut s.ledger;
@@ -210,7 +226,7 @@ impl QuasiStatic {
 
         // State.
         let rec_soc_start = s.battery.soc;
-        s.battery = veh.battery.advance(&s.battery, sol.current_a, dt_s);
+        s.battery = next;
         s.time_s += dt_s;
         s.speed_mps = rec.speed_mps;
 
@@ -264,7 +280,8 @@ impl QuasiStatic {
         rec
     }
 
-    /// Runs a whole cycle from its first sample, handing every row to `recorder`.
+    /// Runs a whole cycle from its first sample, handing every row to `recorder`; it stops early
+    /// when the battery is empty (`stats.battery_empty_at_s`).
     pub fn run<R: Recorder>(&mut self, cycle: &DriveCycle, recorder: &mut R) {
         let t = cycle.time_s();
         let v = cycle.speed_mps();
@@ -274,8 +291,11 @@ impl QuasiStatic {
         }
         recorder.record(&self.initial_record(v[0], g[0]));
         for k in 0..t.len() - 1 {
-            let rec = self.advance(v[k + 1], 0.5 * (g[k] + g[k + 1]), t[k + 1] - t[k]);
-            recorder.record(rec);
+            self.advance(v[k + 1], 0.5 * (g[k] + g[k + 1]), t[k + 1] - t[k]);
+            if self.state.stats.battery_empty_at_s.is_some() {
+                break;
+            }
+            recorder.record(&self.trial.rec);
         }
     }
 

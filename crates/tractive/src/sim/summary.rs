@@ -9,7 +9,54 @@ use super::ledger::{Audit, EnergyLedger};
 use super::quasi_static::{QuasiStatic, RunStats};
 use super::range::RangeEstimate;
 use crate::cycle::DriveCycle;
+use crate::params::Number;
 use crate::units::J_PER_KWH;
+
+/// The largest audit residual a quasi-static run may end with, as a fraction of the battery's
+/// gross internal discharge energy (in practice ~1e-15: the step books every joule).
+pub const AUDIT_BOUND_QUASI_STATIC: f64 = 1e-3;
+/// The largest audit residual a dynamic run may end with (RK4 at the recommended step gives
+/// ≤ 7e-4 on every preset and built-in cycle, `tests/dynamic.rs`).
+pub const AUDIT_BOUND_DYNAMIC: f64 = 5e-3;
+/// How far past [0, 1] a final SOC may lie, as rounding and a dynamic run's last step (which
+/// stops it on an empty battery) can put it.
+pub const SOC_TOLERANCE: f64 = 1e-6;
+
+/// A finished run whose figures cannot be true: an error, not a result.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ImpossibleResult {
+    /// The SOC ended outside [0, 1].
+    #[error(
+        "the run ended at SOC {} (started at {}), outside [0, 1]: a battery cannot hold that; \
+         check the battery keys",
+        Number(*soc_final),
+        Number(*soc_initial)
+    )]
+    Soc {
+        /// SOC at the start.
+        soc_initial: f64,
+        /// SOC at the end.
+        soc_final: f64,
+    },
+    /// The energy audit did not close within its bound.
+    #[error(
+        "the energy audit is off by {} kWh, {} of the battery's energy (bound {} in the {mode} \
+         mode): the figures do not add up; check the vehicle's values or take a shorter --dt",
+        Number(*residual_kwh),
+        Number(*fraction),
+        Number(*bound)
+    )]
+    Audit {
+        /// `quasi_static` or `dynamic`.
+        mode: &'static str,
+        /// The residual, kWh.
+        residual_kwh: f64,
+        /// The residual over the battery's gross internal discharge energy.
+        fraction: f64,
+        /// The bound for the mode.
+        bound: f64,
+    },
+}
 
 /// Losses by component, kWh (keys of `losses_kwh`).
 pub type Losses = BTreeMap<&'static str, f64>;
@@ -60,8 +107,19 @@ pub struct Summary {
     pub soc_final: f64,
     /// Range on this cycle until the SOC floor, km (`null`: not depleted).
     pub range_km: Option<f64>,
+    /// Quasi-static mode: laps of the cycle the range estimate drove (`null`: no estimate).
+    pub range_laps: Option<usize>,
+    /// Quasi-static mode: why the range estimate stopped — `soc_floor`, `battery_empty`,
+    /// `not_depleting`, `beyond_lap_limit` (`null`: no estimate).
+    pub range_stop: Option<&'static str>,
+    /// An estimate of the range from this run alone, km: the distance where the SOC reached its
+    /// floor if it did, else the distance extrapolated at this run's SOC drop per km,
+    /// `d·(SOC_0 − SOC_min)/(SOC_0 − SOC_end)` (`null`: the SOC did not fall).
+    pub range_extrapolated_km: Option<f64>,
     /// First time the SOC floor was reached in this run, s.
     pub soc_min_reached_s: Option<f64>,
+    /// When the battery was empty and the run stopped, s (`null`: it never was).
+    pub battery_empty_at_s: Option<f64>,
     /// Time off the trace by more than 0.01 m/s, s.
     pub trace_miss_s: f64,
     /// Largest speed shortfall or excess, m/s.
@@ -115,6 +173,8 @@ pub struct RunTotals<'a> {
     pub soc_initial: f64,
     /// SOC at the end.
     pub soc_final: f64,
+    /// The SOC floor.
+    pub soc_floor: f64,
     /// Range estimate.
     pub range: Option<RangeEstimate>,
 }
@@ -132,8 +192,29 @@ impl Summary {
             stats: &s.stats,
             soc_initial: s.initial_soc,
             soc_final: s.battery.soc,
+            soc_floor: sim.vehicle().battery.soc_min(),
             range,
         })
+    }
+
+    /// Whether the figures can be true: the SOC ended in [0, 1] (within [`SOC_TOLERANCE`]) and
+    /// the audit closed within its mode's bound ([`AUDIT_BOUND_QUASI_STATIC`],
+    /// [`AUDIT_BOUND_DYNAMIC`]). A NaN fails both.
+    pub fn check(&self) -> Result<(), ImpossibleResult> {
+        let soc_ok = (-SOC_TOLERANCE..=1.0 + SOC_TOLERANCE).contains(&self.soc_final);
+        if !soc_ok {
+            return Err(ImpossibleResult::Soc { soc_initial: self.soc_initial, soc_final: self.soc_final });
+        }
+        let bound = if self.mode == "dynamic" { AUDIT_BOUND_DYNAMIC } else { AUDIT_BOUND_QUASI_STATIC };
+        if !(self.audit_residual_fraction.abs() <= bound) {
+            return Err(ImpossibleResult::Audit {
+                mode: self.mode,
+                residual_kwh: self.audit_residual_kwh,
+                fraction: self.audit_residual_fraction,
+                bound,
+            });
+        }
+        Ok(())
     }
 
     /// Builds a summary from a run's totals (either mode).
@@ -184,7 +265,17 @@ impl Summary {
             soc_initial: r.soc_initial,
             soc_final: r.soc_final,
             range_km: r.range.and_then(|r| r.range_m).map(|m| m / 1000.0),
+            range_laps: r.range.map(|r| r.repetitions),
+            range_stop: r.range.map(|r| r.stop.as_str()),
+            range_extrapolated_km: match st.soc_min_reached_distance_m {
+                Some(d) => Some(d / 1000.0),
+                None if r.soc_initial > r.soc_final => {
+                    Some(km * (r.soc_initial - r.soc_floor) / (r.soc_initial - r.soc_final))
+                }
+                None => None,
+            },
             soc_min_reached_s: st.soc_min_reached_s,
+            battery_empty_at_s: st.battery_empty_at_s,
             trace_miss_s: st.trace_miss_s,
             trace_miss_max_mps: st.trace_miss_max_mps,
             battery_limited_s: st.battery_limited_s,
@@ -201,5 +292,36 @@ impl Summary {
             speed_rms_error_mps: None,
             pedal_reversals_per_min: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn udds_muev() -> Summary {
+        let v = crate::vehicle::Vehicle::load("muev").unwrap();
+        let c = DriveCycle::load("udds").unwrap();
+        crate::sim::run_quasi_static(&v, &c, &crate::sim::RunOptions::default()).unwrap().summary
+    }
+
+    #[test]
+    fn a_true_run_passes_and_impossible_figures_are_errors() {
+        let s = udds_muev();
+        s.check().unwrap();
+        // The issue's figures: a 1e-9 Ah pack ended at SOC −2.1e7; a 1e300 kg car's audit was off
+        // by 1e294.
+        let soc = Summary { soc_final: -2.1e7, ..s.clone() };
+        assert_eq!(
+            soc.check().unwrap_err().to_string(),
+            "the run ended at SOC -21000000 (started at 1), outside [0, 1]: a battery cannot hold that; \
+             check the battery keys"
+        );
+        let audit = Summary { audit_residual_kwh: 1e294, audit_residual_fraction: 2e-3, ..s.clone() };
+        assert!(matches!(audit.check(), Err(ImpossibleResult::Audit { bound, .. }) if bound == 1e-3));
+        let dynamic = Summary { mode: "dynamic", audit_residual_fraction: 2e-3, ..s.clone() };
+        dynamic.check().unwrap();
+        let nan = Summary { audit_residual_fraction: f64::NAN, ..s };
+        assert!(nan.check().is_err());
     }
 }

@@ -156,6 +156,11 @@ impl Vehicle {
                 vehicle.brakes.max_force_n * vehicle.body.wheel_radius_m,
             )?;
         }
+        // Possible is not yet believable: every number against its plausible range
+        // (`params::plausible`, docs/vehicle-file.md "Plausible ranges").
+        let tree = toml::Value::try_from(c)
+            .map_err(|e| ParamError::invalid("name", format!("the file cannot be re-read as TOML: {e}")))?;
+        crate::params::plausible::check_vehicle_tree(&tree)?;
         Ok(vehicle)
     }
 

@@ -427,6 +427,11 @@ impl Dynamic {
             st.soc_min_reached_distance_m = Some(st.distance_m + (f - 1.0) * d_dist);
         }
 
+        if soc1 <= 0.0 {
+            // Empty: the run stops here (`run`), one step's charge past zero at most.
+            st.battery_empty_at_s.get_or_insert(time_s);
+        }
+
         self.last = LastStep { limits, pedals, v_ref_end, grade_rad };
         Ok(())
     }
@@ -534,7 +539,8 @@ impl Dynamic {
     }
 
     /// Runs a whole cycle at `opts.dt_s`, recording every `opts.sample_s`. A solver failure or a
-    /// state that leaves the numbers stops the run with the error (the record so far stays).
+    /// state that leaves the numbers stops the run with the error (the record so far stays); an
+    /// empty battery (SOC ≤ 0) stops it cleanly after a last row (`stats().battery_empty_at_s`).
     pub fn run<R: Recorder>(
         &mut self,
         cycle: &DriveCycle,
@@ -565,8 +571,12 @@ impl Dynamic {
             let v_next = speed.at(next);
             self.advance(v_now, || preview_speed.at(now + preview), v_next, grade.at(now), next - now)?;
             v_now = v_next;
-            if (k + 1) % every == 0 || k + 1 == steps {
+            let empty = self.stats.battery_empty_at_s.is_some();
+            if (k + 1) % every == 0 || k + 1 == steps || empty {
                 recorder.record(self.finish_record());
+            }
+            if empty {
+                break;
             }
         }
         Ok(())
@@ -612,6 +622,7 @@ impl Dynamic {
             stats: &self.stats,
             soc_initial: self.initial_soc,
             soc_final: self.plant.soc(),
+            soc_floor: self.vehicle.battery.soc_min(),
             range: None,
         });
         let d = self.stats.duration_s;
