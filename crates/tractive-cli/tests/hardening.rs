@@ -441,11 +441,9 @@ fn sigint_and_sigterm_leave_the_folder_as_it_was() {
             let o = child.wait_with_output().unwrap();
             let e = stderr(&o);
             assert_eq!(o.status.code(), Some(code), "SIG{signal}, writing {writing}: {e}");
-            let when = if writing {
-                "while writing the outputs: none written, any earlier ones as they were"
-            } else {
-                "before writing any output"
-            };
+            // The rows stream into the staging as they arrive (bounded memory), so the writing
+            // starts with the simulation.
+            let when = "while writing the outputs: none written, any earlier ones as they were";
             assert!(e.ends_with(&format!("stopped by SIG{signal} {when}\n")), "{e}");
             assert_eq!(names(d), ["res"], "SIG{signal}, writing {writing}: no staging left");
             assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
@@ -472,9 +470,9 @@ fn implausible_values_are_refused_with_key_value_and_range() {
     }
 }
 
-/// A MUEV whose 44 Ah cells hold 0.5 Ah: empty within the first minutes of UDDS.
+/// A BMW i3 whose 60 Ah cells hold 1 Ah: empty within the first minutes of UDDS.
 fn tiny_battery(dir: &Path) -> PathBuf {
-    edited(dir, "muev", "capacity_ah = 44.0", "capacity_ah = 0.5").0
+    edited(dir, "bmw-i3", "capacity_ah = 60.0", "capacity_ah = 1.0").0
 }
 
 #[test]
@@ -498,10 +496,11 @@ fn an_empty_battery_stops_the_run_cleanly_and_says_when() {
     // The time series ends at t, its last SOC the summary's.
     let csv = std::fs::read_to_string(d.join("res/timeseries.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
+    let last: Vec<f64> =
+        csv.lines().last().unwrap().split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
     let col = |name: &str| last[header.iter().position(|h| *h == name).unwrap()];
     assert!((col("time_s") - t).abs() < 1e-9 && (col("soc") - soc).abs() < 1e-12, "{:?}", last);
-    // The dynamic mode stops too, one step past zero at most.
+    // The dynamic mode stops too.
     let short = d.join("udds300.csv");
     let udds = tractive::cycle::DriveCycle::builtin("udds").unwrap();
     let mut text = String::from("time_s,speed_mps\n");
@@ -509,24 +508,34 @@ fn an_empty_battery_stops_the_run_cleanly_and_says_when() {
         text.push_str(&format!("{},{}\n", udds.time_s()[k], udds.speed_mps()[k]));
     }
     std::fs::write(&short, text).unwrap();
-    let o = tractive_in(d, &["run", "--vehicle", &path(&car), "--cycle", &path(&short), "--mode", "dynamic", "--json"]);
+    let o = tractive_in(
+        d,
+        &["run", "--vehicle", &path(&car), "--cycle", &path(&short), "--mode", "dynamic", "--json"],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let t = s["battery_empty_at_s"].as_f64().unwrap_or_else(|| panic!("dynamic: no battery_empty_at_s: {s}"));
-    assert!(t < 300.0 && s["soc_final"].as_f64().unwrap() > -1e-6, "{s}");
+    // One step's charge below zero at most: 300 A for a 1 ms step from 1 Ah is 8e-5.
+    assert!(t < 300.0 && s["soc_final"].as_f64().unwrap() > -1e-4, "{s}");
 }
 
 #[test]
 fn a_range_beyond_the_lap_limit_gives_up_at_once_and_says_why() {
     let dir = tempfile::tempdir().unwrap();
     let (p, _) = edited(dir.path(), "muev", "strings_in_parallel = 1", "strings_in_parallel = 2000");
-    std::fs::write(&p, std::fs::read_to_string(&p).unwrap().replacen("capacity_ah = 44.0", "capacity_ah = 5000.0", 1))
-        .unwrap();
+    std::fs::write(
+        &p,
+        std::fs::read_to_string(&p).unwrap().replacen("capacity_ah = 44.0", "capacity_ah = 5000.0", 1),
+    )
+    .unwrap();
     let started = std::time::Instant::now();
     let o = bin().args(["run", "--vehicle", &path(&p), "--cycle", "udds", "--json"]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!((&s["range_stop"], &s["range_laps"], &s["range_km"]), (&"beyond_lap_limit".into(), &1.into(), &serde_json::Value::Null));
+    assert_eq!(
+        (&s["range_stop"], &s["range_laps"], &s["range_km"]),
+        (&"beyond_lap_limit".into(), &1.into(), &serde_json::Value::Null)
+    );
     // One lap, not 10 000 (which took minutes in a debug build).
     assert!(started.elapsed().as_secs() < 30);
     // The run's own extrapolation is there, labelled: SOC drop per km to the floor.
@@ -537,9 +546,12 @@ fn a_range_beyond_the_lap_limit_gives_up_at_once_and_says_why() {
 fn a_dynamic_run_prints_its_step() {
     let dir = tempfile::tempdir().unwrap();
     let cycle = short_cycle(dir.path());
-    let o = bin().args(["run", "--vehicle", "muev", "--cycle", &path(&cycle), "--mode", "dynamic"]).output().unwrap();
+    let o = bin()
+        .args(["run", "--vehicle", "muev", "--cycle", &path(&cycle), "--mode", "dynamic"])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let first = String::from_utf8_lossy(&o.stdout).lines().next().unwrap().to_owned();
-    // The MUEV's windings allow 0.32 ms (docs/machines-dc.md); the README says so.
-    assert!(first.ends_with("(dynamic, step 0.320 ms)"), "{first}");
+    // The MUEV's windings allow 0.318 ms (docs/machines-dc.md and the README round it to 0.32).
+    assert!(first.ends_with("(dynamic, step 0.318 ms)"), "{first}");
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use serde::Serialize;
-use tractive::sim::Summary;
+use tractive::sim::{RunOptions, Summary};
 use tractive_report::Differences;
 use tractive_report::plot::tick_label;
 
@@ -74,9 +74,20 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let mut outs = Outputs::check(&specs)?;
     let dt = dynamic_step(&vehicle, a.case.soc0, Some(a.dt))?;
     let record = a.out.is_some() || a.report.wants_series();
-    let (qs, qs_series) = run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, false, record)?;
-    let (dy, dy_series) =
-        run_dynamic(vehicle.clone(), &cycle, a.case.soc0, Some(dt), a.sample, solver, record)?;
+    let (qs, qs_series) = run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, false, record, None)?;
+    let (dy, dy_series) = run_dynamic(
+        vehicle.clone(),
+        &cycle,
+        &RunOptions {
+            soc0: a.case.soc0,
+            record,
+            dt_s: Some(dt),
+            sample_s: Some(a.sample),
+            solver: Some(solver),
+            ..RunOptions::default()
+        },
+        None,
+    )?;
     let diff = Differences::between(&qs, &dy);
     let c = Comparison {
         soc_final_difference: diff.soc_final_difference,

@@ -7,8 +7,12 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use tractive::cycle::{DriveCycle, GradeProfile};
 use tractive::output;
+use tractive::output::{SeriesWriter, StreamTargets};
 use tractive::plant::PlantError;
-use tractive::sim::{RangeLap, RangeObserver, Recorder, RunOptions, Solver, StepRecord, Summary, TimeSeries};
+use tractive::sim::{
+    DYNAMIC_SIGNALS, RangeLap, RangeObserver, Recorder, RunOptions, SIGNALS, Solver, StepRecord, Summary,
+    TimeSeries,
+};
 use tractive::vehicle::Vehicle;
 
 use crate::outputs::{Outputs, RUN_FOLDER, Spec};
@@ -110,29 +114,20 @@ impl CaseArgs {
     }
 }
 
-/// Runs the dynamic mode; returns the summary and, if `record`, the time series. `dt_s` is the
-/// integration step, capped at the drive's recommended step (`None`: that step).
+/// Runs the dynamic mode (`opts`: SOC, recording, step — capped at the drive's recommended
+/// step —, sampling, solver); returns the summary and, if `opts.record`, the time series. Every
+/// row also goes to `sink`.
 pub fn run_dynamic(
     vehicle: Vehicle,
     cycle: &DriveCycle,
-    soc0: Option<f64>,
-    dt_s: Option<f64>,
-    sample_s: f64,
-    solver: Solver,
-    record: bool,
+    opts: &RunOptions,
+    sink: Option<&mut SeriesWriter>,
 ) -> Result<(Summary, Option<TimeSeries>), CliError> {
-    let opts = RunOptions {
-        soc0,
-        record,
-        dt_s,
-        sample_s: Some(sample_s),
-        solver: Some(solver),
-        ..RunOptions::default()
-    };
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
-    let mut progress = Progress::new(bar, format!("{} on {}, dynamic", vehicle.name, cycle.name()));
-    let out = tractive::sim::run_dynamic_observed(&vehicle, cycle, &opts, &mut progress);
-    progress.finish();
+    let progress = Progress::new(bar, format!("{} on {}, dynamic", vehicle.name, cycle.name()));
+    let mut observers = Observers { progress, sink };
+    let out = tractive::sim::run_dynamic_observed(&vehicle, cycle, opts, &mut observers);
+    observers.progress.finish();
     let out = out.map_err(|e| match e {
         PlantError::Param(_) | PlantError::BadStep { .. } | PlantError::NonFiniteInput { .. } => input(e),
         other => CliError::Other(format!("the dynamic run stopped: {other}")),
@@ -264,6 +259,50 @@ impl RangeObserver for Progress {
     }
 }
 
+/// What a run reports each row to: the progress, and the streamed time series if `--out`.
+struct Observers<'a> {
+    progress: Progress,
+    sink: Option<&'a mut SeriesWriter>,
+}
+
+impl Recorder for Observers<'_> {
+    fn record(&mut self, step: &StepRecord) {
+        if let Some(s) = self.sink.as_deref_mut() {
+            s.record(step);
+        }
+        self.progress.record(step);
+    }
+}
+
+impl RangeObserver for Observers<'_> {
+    fn lap(&mut self, lap: &RangeLap) {
+        self.progress.lap(lap);
+    }
+}
+
+/// The streamed time series of a run into `dir` (a run folder's staging), in `format`.
+pub fn series_writer(dir: &std::path::Path, format: Format, dynamic: bool) -> Result<SeriesWriter, CliError> {
+    let signals: Vec<&'static tractive::sim::Signal> =
+        if dynamic { SIGNALS.iter().chain(DYNAMIC_SIGNALS).collect() } else { SIGNALS.iter().collect() };
+    let targets = StreamTargets {
+        csv: (format != Format::Parquet).then(|| dir.join("timeseries.csv")),
+        parquet: (format != Format::Csv).then(|| dir.join("timeseries.parquet")),
+    };
+    SeriesWriter::create(&signals, &targets).map_err(|e| CliError::Other(e.to_string()))
+}
+
+/// Finishes a streamed time series (the summary into its Parquet metadata) and writes
+/// `summary.json` beside it.
+fn finish_outputs(dir: &std::path::Path, sink: SeriesWriter, json: &str) -> Result<(), CliError> {
+    let other = |e: output::WriteError| CliError::Other(e.to_string());
+    sink.finish(Some(json)).map_err(other)?;
+    output::write_atomically(&dir.join("summary.json"), |w| {
+        use std::io::Write;
+        writeln!(w, "{json}").map_err(|e| e.to_string())
+    })
+    .map_err(other)
+}
+
 /// A finished run checked: impossible figures (SOC outside [0, 1], an audit that does not
 /// close) are an error naming them (exit 2: they come from the input); an empty battery is said
 /// on stderr.
@@ -328,26 +367,32 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     });
     let report_slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;
-    let record = a.out.is_some() || a.report.wants_series();
+    // The time series streams into the run folder's staging as the rows arrive (memory does not
+    // grow with the run); a report keeps its own copy.
+    let out_dir = out_slot.map(|slot| outs.path(slot)).transpose()?;
+    let mut sink = out_dir.as_deref().map(|d| series_writer(d, a.format, solver.is_some())).transpose()?;
+    let record = a.report.wants_series();
     let step_s = match solver {
         Some(_) => Some(dynamic_step(&vehicle, a.case.soc0, a.dt)?),
         None => None,
     };
     let (summary, series) = match solver {
-        Some(solver) => run_dynamic(
-            vehicle.clone(),
-            &cycle,
-            a.case.soc0,
-            a.dt,
-            a.sample.unwrap_or(tractive::sim::DEFAULT_SAMPLE_S),
-            solver,
-            record,
-        )?,
-        None => run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, !a.no_range, record)?,
+        Some(solver) => {
+            let opts = RunOptions {
+                soc0: a.case.soc0,
+                record,
+                dt_s: a.dt,
+                sample_s: Some(a.sample.unwrap_or(tractive::sim::DEFAULT_SAMPLE_S)),
+                solver: Some(solver),
+                ..RunOptions::default()
+            };
+            run_dynamic(vehicle.clone(), &cycle, &opts, sink.as_mut())?
+        }
+        None => run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, !a.no_range, record, sink.as_mut())?,
     };
     let json = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Other(e.to_string()))?;
-    if let (Some(slot), Some(ts)) = (out_slot, &series) {
-        write_outputs(&outs.path(slot)?, a.format, ts, &json)?;
+    if let (Some(dir), Some(sink)) = (&out_dir, sink) {
+        finish_outputs(dir, sink, &json)?;
     }
     let notes = a.report.emit(&summary, series.as_ref(), &vehicle, &cycle, &mut outs, &report_slots)?;
     outs.commit()?;
@@ -375,16 +420,18 @@ pub fn run_quasi_static(
     soc0: Option<f64>,
     range: bool,
     record: bool,
+    sink: Option<&mut SeriesWriter>,
 ) -> Result<(Summary, Option<TimeSeries>), CliError> {
     let bar = ProgressBar::with_draw_target(Some(cycle.len() as u64), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{spinner} simulating {pos}/{len} steps {wide_bar} {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut progress = Progress::new(bar, format!("{} on {}, quasi-static", vehicle.name, cycle.name()));
+    let progress = Progress::new(bar, format!("{} on {}, quasi-static", vehicle.name, cycle.name()));
+    let mut observers = Observers { progress, sink };
     let opts = RunOptions { soc0, record, range, ..RunOptions::default() };
-    let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut progress);
-    progress.finish();
+    let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut observers);
+    observers.progress.finish();
     let out = out.map_err(soc0_error)?;
     Ok((checked(out.summary)?, out.series))
 }
@@ -415,7 +462,9 @@ pub fn write_outputs(
 /// Prints a summary as a table; `step_s` is a dynamic run's integration step.
 pub fn print_summary(s: &Summary, v: &Vehicle, step_s: Option<f64>) -> Result<(), CliError> {
     match step_s {
-        Some(dt) => outln!("{} on {} ({}, step {:.3} ms)", s.vehicle, s.cycle, s.mode.replace('_', "-"), dt * 1e3)?,
+        Some(dt) => {
+            outln!("{} on {} ({}, step {:.3} ms)", s.vehicle, s.cycle, s.mode.replace('_', "-"), dt * 1e3)?
+        }
         None => outln!("{} on {} ({})", s.vehicle, s.cycle, s.mode.replace('_', "-"))?,
     }
     let f = |x: f64, d: usize| format!("{x:.d$}");
@@ -439,10 +488,9 @@ pub fn print_summary(s: &Summary, v: &Vehicle, step_s: Option<f64>) -> Result<()
             match (s.range_km, s.range_stop) {
                 (Some(r), _) => f(r, 1),
                 (None, Some("not_depleting")) => "— (SOC does not fall)".into(),
-                (None, Some("beyond_lap_limit")) => format!(
-                    "— (beyond {} laps)",
-                    tractive::sim::range::MAX_REPETITIONS
-                ),
+                (None, Some("beyond_lap_limit")) => {
+                    format!("— (beyond {} laps)", tractive::sim::range::MAX_REPETITIONS)
+                }
                 (None, _) => "—".into(),
             },
             format!("km (SOC floor {:.2})", v.battery.soc_min()),

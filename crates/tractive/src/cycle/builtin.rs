@@ -72,11 +72,7 @@ static BUILTINS: [BuiltinCycle; 8] = [
         description: "EPA Urban Dynamometer Driving Schedule (FTP-72, LA4)",
         source: FASTSIM_SOURCE,
     },
-    BuiltinCycle {
-        name: "hwfet",
-        description: "EPA Highway Fuel Economy Test",
-        source: FASTSIM_SOURCE,
-    },
+    BuiltinCycle { name: "hwfet", description: "EPA Highway Fuel Economy Test", source: FASTSIM_SOURCE },
     BuiltinCycle {
         name: "euv-route",
         description: "Electric-utility-vehicle route of 001 (Hearn et al.): 10 stops over 1.4 mi, 150-300 m apart",

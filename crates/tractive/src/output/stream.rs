@@ -200,7 +200,9 @@ mod tests {
             assert_eq!(meta.file_metadata().num_rows() as usize, ts.len());
             assert_eq!(meta.num_row_groups(), ts.len().div_ceil(1000), "row groups streamed");
             let kv = meta.file_metadata().key_value_metadata().unwrap();
-            assert!(kv.iter().any(|k| k.key == "tractive.summary" && k.value.as_deref() == Some("{\"k\": 1}")));
+            assert!(
+                kv.iter().any(|k| k.key == "tractive.summary" && k.value.as_deref() == Some("{\"k\": 1}"))
+            );
             let soc = ts.column("soc").unwrap();
             let at = signals.iter().position(|s| s.name == "soc").unwrap();
             let mut got = Vec::new();

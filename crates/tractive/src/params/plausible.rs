@@ -145,7 +145,7 @@ pub const VEHICLE: &[Plausible] = &[
     r("min_speed_kmh", 0.0, 500.0, "a vehicle speed"),
     r("max_speed_kmh", 0.0, 500.0, "a vehicle speed"),
     r("regen.max_soc", 0.0, 1.0, "a state of charge"),
-    r("power_w", 0.0, 200_000.0, "a light to a bus's air conditioning"),
+    r("power_w", 0.0, 1.0e6, "a light to a 1 MW load bank on a test bus"),
     r("time_s", 0.0, 1.0e7, "a schedule's time (four months)"),
     r("regen_fraction", 0.0, 1.0, "a share"),
 ];

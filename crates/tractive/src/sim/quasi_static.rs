@@ -52,7 +52,7 @@ pub struct RunStats {
     /// Distance at which SOC reached the floor, m.
     pub soc_min_reached_distance_m: Option<f64>,
     /// When the battery was empty and the run stopped, s: the start of the first step the pack
-    /// could not finish (its charge would go below zero, or it can deliver no power at all).
+    /// could not finish (its charge would go below zero).
     pub battery_empty_at_s: Option<f64>,
 }
 
@@ -194,11 +194,9 @@ impl QuasiStatic {
         // An empty battery ends the run before the step it cannot finish: the SOC never goes
         // below zero, and no step is bisected against a pack that has nothing left.
         let next = veh.battery.advance(&s.battery, sol.current_a, dt_s);
-        let empty = match sol.limit {
-            Some(BatteryLimit::Depleted) => true,
-            Some(BatteryLimit::MinVoltage) => sol.current_a <= 0.0 && rec.speed_mps < target_speed_mps,
-            _ => sol.current_a > 0.0 && next.soc < 0.0,
-        };
+        // (A pack held at its voltage floor is not empty: it falls behind the trace, flagged as
+        // a battery limit, and may recover when the demand drops.)
+        let empty = sol.limit == Some(BatteryLimit::Depleted) || (sol.current_a > 0.0 && next.soc < 0.0);
         if empty {
             s.stats.battery_empty_at_s.get_or_insert(s.time_s);
             return rec;

@@ -22,8 +22,8 @@ pub const MAX_REPETITIONS: usize = 10_000;
 pub enum RangeStop {
     /// The SOC reached its floor: the range is the distance there.
     SocFloor,
-    /// The battery could not finish a step before the SOC floor (a voltage floor, or a floor of
-    /// 0): the range is the distance there.
+    /// The battery could not finish a step before the SOC floor (a floor of 0): the range is the
+    /// distance there.
     BatteryEmpty,
     /// A lap ended with the SOC no lower than it started (net regeneration): no range.
     NotDepleting,
@@ -118,7 +118,13 @@ pub fn estimate_range_observed<O: RangeObserver>(
         let soc = st.battery.soc;
         let drop = soc_before - soc;
         let laps_left = if drop > 0.0 { (soc - floor) / drop } else { f64::INFINITY };
-        observer.lap(&RangeLap { lap: rep, laps_left, soc, soc_floor: floor, distance_m: st.stats.distance_m });
+        observer.lap(&RangeLap {
+            lap: rep,
+            laps_left,
+            soc,
+            soc_floor: floor,
+            distance_m: st.stats.distance_m,
+        });
         if drop <= 0.0 {
             return done(None, RangeStop::NotDepleting);
         }

@@ -18,9 +18,12 @@ pub const AUDIT_BOUND_QUASI_STATIC: f64 = 1e-3;
 /// The largest audit residual a dynamic run may end with (RK4 at the recommended step gives
 /// ≤ 7e-4 on every preset and built-in cycle, `tests/dynamic.rs`).
 pub const AUDIT_BOUND_DYNAMIC: f64 = 5e-3;
-/// How far past [0, 1] a final SOC may lie, as rounding and a dynamic run's last step (which
-/// stops it on an empty battery) can put it.
+/// How far past [0, 1] a final SOC may lie by rounding.
 pub const SOC_TOLERANCE: f64 = 1e-6;
+/// How far below 0 a dynamic run stopped by an empty battery may end: it stops at the end of the
+/// first step at SOC ≤ 0, up to one step's charge below (`I·dt/C`: 300 A for 1 ms from a 1 Ah
+/// cell is 8e-5).
+pub const SOC_TOLERANCE_EMPTY_DYNAMIC: f64 = 1e-3;
 
 /// A finished run whose figures cannot be true: an error, not a result.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -201,7 +204,12 @@ impl Summary {
     /// the audit closed within its mode's bound ([`AUDIT_BOUND_QUASI_STATIC`],
     /// [`AUDIT_BOUND_DYNAMIC`]). A NaN fails both.
     pub fn check(&self) -> Result<(), ImpossibleResult> {
-        let soc_ok = (-SOC_TOLERANCE..=1.0 + SOC_TOLERANCE).contains(&self.soc_final);
+        let below = if self.mode == "dynamic" && self.battery_empty_at_s.is_some() {
+            SOC_TOLERANCE_EMPTY_DYNAMIC
+        } else {
+            SOC_TOLERANCE
+        };
+        let soc_ok = (-below..=1.0 + SOC_TOLERANCE).contains(&self.soc_final);
         if !soc_ok {
             return Err(ImpossibleResult::Soc { soc_initial: self.soc_initial, soc_final: self.soc_final });
         }
