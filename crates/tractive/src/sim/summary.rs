@@ -214,7 +214,8 @@ impl Summary {
             return Err(ImpossibleResult::Soc { soc_initial: self.soc_initial, soc_final: self.soc_final });
         }
         let bound = if self.mode == "dynamic" { AUDIT_BOUND_DYNAMIC } else { AUDIT_BOUND_QUASI_STATIC };
-        if !(self.audit_residual_fraction.abs() <= bound) {
+        let closed = self.audit_residual_fraction.abs() <= bound;
+        if !closed {
             return Err(ImpossibleResult::Audit {
                 mode: self.mode,
                 residual_kwh: self.audit_residual_kwh,
