@@ -760,7 +760,7 @@ fn each_model_rejects_the_other_models_keys_naming_their_model() {
             "supercapacitor",
             &supercap,
             "capacity_ah",
-            "models \"rint\", \"shepherd\", \"thevenin_1rc\" and \"thevenin_2rc\"",
+            "models \"rint\", \"shepherd\", \"thevenin_1rc\", \"thevenin_2rc\" and \"round_trip_efficiency\"",
         ),
         ("supercapacitor", &supercap, "ocv", thevenin),
         ("supercapacitor", &supercap, "e0_v", "model \"shepherd\""),

@@ -3,7 +3,7 @@
 //! temperature and altitude, the SOC-tapered charge limit, the efficiency curve over the fraction
 //! of peak power and the round-trip-efficiency battery.
 
-use tractive::battery::{BatteryLimit, ChargeTaperConfig};
+use tractive::battery::{BatteryLimit, BatteryModel, ChargeTaperConfig};
 use tractive::cycle::DriveCycle;
 use tractive::machines::{CurveConfig, EfficiencyCurveConfig, MotorConfig};
 use tractive::sim::{Dynamic, DynamicOptions, Limits, QuasiStatic, Summary, TimeSeries};
@@ -299,4 +299,73 @@ fn the_efficiency_curve_gives_p_e_from_the_fraction_of_peak_power_in_both_modes(
         m.efficiency[2] = 1.05;
     }
     assert_eq!(Vehicle::from_config(&bad, None).unwrap_err().field(), "motor.efficiency[2]");
+}
+
+/// The i3 with its Rint pack replaced by a FASTSim-style energy store: one 360 V "cell" of
+/// 60 Ah (21.6 kWh), η_rt = 0.9025 (√η = 0.95 each way).
+fn round_trip_i3() -> VehicleConfig {
+    let mut c = i3();
+    let b = &mut c.battery;
+    b.model = BatteryModel::RoundTripEfficiency;
+    b.cells_in_series = 1;
+    b.strings_in_parallel = 1;
+    b.min_voltage_v = None;
+    let cell = &mut b.cell;
+    (cell.resistance_ohm, cell.ocv, cell.peukert_exponent, cell.peukert_reference_current_a) =
+        (None, None, None, None);
+    cell.capacity_ah = Some(60.0);
+    cell.nominal_voltage_v = Some(360.0);
+    cell.round_trip_efficiency = Some(0.9025);
+    c
+}
+
+#[test]
+fn the_round_trip_store_loses_sqrt_eta_each_way() {
+    let pack = build(&round_trip_i3()).battery;
+    let s = pack.state_at_soc(0.8);
+    // Discharge 10 kW: V = 360·0.95 = 342 V, the cells give 10 kW/0.95.
+    let d = pack.solve_power(&s, 10_000.0);
+    assert!((d.voltage_v - 342.0).abs() < 1e-12 && d.limit.is_none(), "{d:?}");
+    assert!((d.power_w + d.loss_w - 10_000.0 / 0.95).abs() < 1e-9, "{d:?}");
+    // Charge 10 kW: V = 360/0.95, the cells keep 10 kW·0.95.
+    let c = pack.solve_power(&s, -10_000.0);
+    assert!((c.voltage_v - 360.0 / 0.95).abs() < 1e-12, "{c:?}");
+    assert!((c.power_w + c.loss_w + 10_000.0 * 0.95).abs() < 1e-9, "{c:?}");
+    assert!(c.loss_w >= 0.0 && d.loss_w >= 0.0);
+    // A full cycle: out for an hour at 10 kW, back in at 10 kW takes 1/η_rt hours.
+    let out = pack.advance(&s, d.current_a, 3600.0);
+    let back = pack.advance(&out, c.current_a, 3600.0 / 0.9025);
+    assert!((back.soc - 0.8).abs() < 1e-12, "{} → {} → {}", s.soc, out.soc, back.soc);
+    // SOC drop from energy: 10 kWh/0.95 of 21.6 kWh.
+    assert!((s.soc - out.soc - 10.0 / 0.95 / 21.6).abs() < 1e-12);
+    // The power limits are the current limits at these voltages.
+    let i3 = build(&i3()).battery;
+    assert!((pack.max_discharge_power_w(&s) - i3.max_discharge_current_a() * 342.0).abs() < 1e-9);
+    assert!((pack.max_charge_power_w(&s) - i3.max_charge_current_a() * 360.0 / 0.95).abs() < 1e-9);
+}
+
+#[test]
+fn the_round_trip_store_runs_quasi_static_and_is_refused_by_the_dynamic_mode() {
+    let v = build(&round_trip_i3());
+    let nedc = DriveCycle::builtin("nedc").unwrap();
+    let (s, ts) = quasi_static(&v, &nedc);
+    assert!(s.audit_residual_fraction < 1e-9, "{}", s.audit_residual_fraction);
+    // The battery loss from the recorded terminal powers alone: (1/√η − 1) of what goes out,
+    // (1 − √η) of what comes in.
+    let (p, t) = (ts.column("power_battery_w").unwrap(), ts.column("time_s").unwrap());
+    let loss_j: f64 = (1..ts.len())
+        .map(|k| {
+            (t[k] - t[k - 1]) * if p[k] > 0.0 { p[k] * (1.0 / 0.95 - 1.0) } else { -p[k] * (1.0 - 0.95) }
+        })
+        .sum();
+    assert!(
+        (s.losses_kwh["battery"] * 3.6e6 / loss_j - 1.0).abs() < 1e-9,
+        "{} kWh vs {loss_j} J",
+        s.losses_kwh["battery"]
+    );
+    let e = match Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("the dynamic mode accepted a round-trip store"),
+    };
+    assert!(e.contains("battery.model") && e.contains("quasi-static"), "{e}");
 }

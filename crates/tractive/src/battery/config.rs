@@ -19,6 +19,10 @@
 //! | `capacitance_f`, `rated_voltage_v` | rejected | rejected | rejected | rejected | required |
 //! | `leakage_resistance_ohm` | rejected | rejected | rejected | rejected | optional (∞) |
 //! | `peukert_exponent`, `peukert_reference_current_a` | optional | optional | optional | optional | rejected |
+//!
+//! `round_trip_efficiency` (quasi-static only, `round_trip.rs`) requires `capacity_ah`,
+//! `nominal_voltage_v` and `round_trip_efficiency` and rejects every other cell key; those two
+//! keys belong to it alone.
 
 use serde::{Deserialize, Serialize};
 
@@ -73,12 +77,21 @@ pub enum BatteryModel {
     /// Capacitance with ESR and optional leakage (`dynamic/supercap.rs`); quasi-static: Rint with
     /// `OCV = SOC·V_rated` and `R = ESR`.
     Supercapacitor,
+    /// FASTSim's energy store: constant round-trip efficiency, `√η` each way (`round_trip.rs`);
+    /// quasi-static mode only.
+    RoundTripEfficiency,
 }
 
 impl BatteryModel {
     /// Every model, in the order of the columns of the key table (module documentation).
-    pub const ALL: [BatteryModel; 5] =
-        [Self::Rint, Self::Shepherd, Self::Thevenin1Rc, Self::Thevenin2Rc, Self::Supercapacitor];
+    pub const ALL: [BatteryModel; 6] = [
+        Self::Rint,
+        Self::Shepherd,
+        Self::Thevenin1Rc,
+        Self::Thevenin2Rc,
+        Self::Supercapacitor,
+        Self::RoundTripEfficiency,
+    ];
 
     /// The name as written in the file.
     pub fn name(self) -> &'static str {
@@ -88,6 +101,7 @@ impl BatteryModel {
             Self::Thevenin1Rc => "thevenin_1rc",
             Self::Thevenin2Rc => "thevenin_2rc",
             Self::Supercapacitor => "supercapacitor",
+            Self::RoundTripEfficiency => "round_trip_efficiency",
         }
     }
 
@@ -148,6 +162,12 @@ pub struct CellConfig {
     /// Rint and Thevenin: `[battery.cell.ocv]`, the open-circuit voltage curve.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ocv: Option<OcvConfig>,
+    /// `round_trip_efficiency` only: the internal voltage `V_n`, V, > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_voltage_v: Option<f64>,
+    /// `round_trip_efficiency` only: `η_rt` in (0, 1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub round_trip_efficiency: Option<f64>,
 }
 
 /// `[battery.cell.ocv]`: open-circuit voltage of one cell against SOC, linear in between,
@@ -176,23 +196,25 @@ enum Use {
 
 /// Every `[battery.cell]` key, whether `c` has it, and its use by each model (in the order of
 /// [`BatteryModel::ALL`]). Checked in this order: the first foreign key, then the first missing one.
-fn cell_keys(c: &CellConfig) -> [(&'static str, bool, [Use; 5]); 14] {
+fn cell_keys(c: &CellConfig) -> [(&'static str, bool, [Use; 6]); 16] {
     use Use::{Foreign as F, Optional as O, Required as R};
     [
-        ("capacity_ah", c.capacity_ah.is_some(), [R, R, R, R, F]),
-        ("resistance_ohm", c.resistance_ohm.is_some(), [R, O, R, R, R]),
-        ("ocv", c.ocv.is_some(), [R, F, R, R, F]),
-        ("e0_v", c.e0_v.is_some(), [F, R, F, F, F]),
-        ("polarization_ohm", c.polarization_ohm.is_some(), [F, R, F, F, F]),
-        ("rc1_resistance_ohm", c.rc1_resistance_ohm.is_some(), [F, F, R, R, F]),
-        ("rc1_capacitance_f", c.rc1_capacitance_f.is_some(), [F, F, R, R, F]),
-        ("rc2_resistance_ohm", c.rc2_resistance_ohm.is_some(), [F, F, F, R, F]),
-        ("rc2_capacitance_f", c.rc2_capacitance_f.is_some(), [F, F, F, R, F]),
-        ("capacitance_f", c.capacitance_f.is_some(), [F, F, F, F, R]),
-        ("rated_voltage_v", c.rated_voltage_v.is_some(), [F, F, F, F, R]),
-        ("leakage_resistance_ohm", c.leakage_resistance_ohm.is_some(), [F, F, F, F, O]),
-        ("peukert_exponent", c.peukert_exponent.is_some(), [O, O, O, O, F]),
-        ("peukert_reference_current_a", c.peukert_reference_current_a.is_some(), [O, O, O, O, F]),
+        ("capacity_ah", c.capacity_ah.is_some(), [R, R, R, R, F, R]),
+        ("resistance_ohm", c.resistance_ohm.is_some(), [R, O, R, R, R, F]),
+        ("ocv", c.ocv.is_some(), [R, F, R, R, F, F]),
+        ("e0_v", c.e0_v.is_some(), [F, R, F, F, F, F]),
+        ("polarization_ohm", c.polarization_ohm.is_some(), [F, R, F, F, F, F]),
+        ("rc1_resistance_ohm", c.rc1_resistance_ohm.is_some(), [F, F, R, R, F, F]),
+        ("rc1_capacitance_f", c.rc1_capacitance_f.is_some(), [F, F, R, R, F, F]),
+        ("rc2_resistance_ohm", c.rc2_resistance_ohm.is_some(), [F, F, F, R, F, F]),
+        ("rc2_capacitance_f", c.rc2_capacitance_f.is_some(), [F, F, F, R, F, F]),
+        ("capacitance_f", c.capacitance_f.is_some(), [F, F, F, F, R, F]),
+        ("rated_voltage_v", c.rated_voltage_v.is_some(), [F, F, F, F, R, F]),
+        ("leakage_resistance_ohm", c.leakage_resistance_ohm.is_some(), [F, F, F, F, O, F]),
+        ("peukert_exponent", c.peukert_exponent.is_some(), [O, O, O, O, F, F]),
+        ("peukert_reference_current_a", c.peukert_reference_current_a.is_some(), [O, O, O, O, F, F]),
+        ("nominal_voltage_v", c.nominal_voltage_v.is_some(), [F, F, F, F, F, R]),
+        ("round_trip_efficiency", c.round_trip_efficiency.is_some(), [F, F, F, F, F, R]),
     ]
 }
 
@@ -276,6 +298,8 @@ mod tests {
             capacitance_f: None,
             rated_voltage_v: None,
             leakage_resistance_ohm: None,
+            nominal_voltage_v: None,
+            round_trip_efficiency: None,
             peukert_exponent: None,
             peukert_reference_current_a: None,
             ocv: Some(OcvConfig { soc: vec![0.0, 1.0], voltage_v: vec![11.6, 12.7] }),
@@ -377,7 +401,7 @@ mod tests {
         for (col, m) in BatteryModel::ALL.into_iter().enumerate() {
             assert_eq!(serde_json::to_string(&m).unwrap(), format!("\"{}\"", m.name()));
             assert_eq!(m as usize, col);
-            assert_eq!(m.is_dynamic(), col >= 2);
+            assert_eq!(m.is_dynamic(), (2..5).contains(&col));
         }
     }
 }

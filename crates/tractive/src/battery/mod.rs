@@ -52,6 +52,7 @@ pub mod dynamic;
 mod limits;
 mod peukert;
 mod rint;
+mod round_trip;
 mod shepherd;
 mod solve;
 
@@ -65,14 +66,16 @@ use dynamic::{DynamicPack, Store};
 use limits::PackLimits;
 use peukert::Peukert;
 use rint::RintCell;
+use round_trip::RoundTripCell;
 use shepherd::ShepherdCell;
 use solve::Affine;
 
-/// One cell of either quasi-static model (the dynamic stores become Rint cells).
+/// One cell of a quasi-static model (the dynamic stores become Rint cells).
 #[derive(Debug, Clone, PartialEq)]
 enum Cell {
     Rint(RintCell),
     Shepherd(ShepherdCell),
+    RoundTrip(RoundTripCell),
 }
 
 /// A validated battery pack. `Clone + Send + Sync`; every per-step method is allocation-free.
@@ -168,6 +171,9 @@ impl Pack {
                 let (c, peukert) = store.quasi_static_cell()?;
                 (Cell::Rint(c), peukert)
             }
+            None if cfg.model == BatteryModel::RoundTripEfficiency => {
+                (Cell::RoundTrip(RoundTripCell::from_config(&cfg.cell)?), Peukert::NONE)
+            }
             None if cfg.model == BatteryModel::Shepherd => {
                 (Cell::Shepherd(ShepherdCell::from_config(&cfg.cell)?), Peukert::from_config(&cfg.cell)?)
             }
@@ -179,6 +185,7 @@ impl Pack {
         let (cell_capacity_ah, cell_energy_wh) = match &cell {
             Cell::Rint(c) => (c.capacity_ah, c.nominal_energy_wh()),
             Cell::Shepherd(c) => (c.capacity_ah, c.nominal_energy_wh()),
+            Cell::RoundTrip(c) => (c.capacity_ah, c.nominal_energy_wh()),
         };
         let pack = Pack {
             model: cfg.model,
@@ -203,12 +210,21 @@ impl Pack {
         PackState { soc, extracted_ah: (1.0 - soc) * self.cell_capacity_ah }
     }
 
-    /// The pack at state `s` as a Thevenin source with its limits.
+    /// The pack at state `s` as a Thevenin source with its limits (for a round-trip store, its
+    /// discharge side: [`Self::affine_for`]).
     #[inline]
     fn affine(&self, s: &PackState) -> Affine {
+        self.affine_for(s, false)
+    }
+
+    /// As [`Self::affine`], for a current of sign `charging`: the round-trip store's terminal
+    /// voltage differs by direction (`round_trip.rs`), the other models' does not.
+    #[inline]
+    fn affine_for(&self, s: &PackState, charging: bool) -> Affine {
         let cell = match &self.cell {
             Cell::Rint(c) => c.thevenin(s.soc),
             Cell::Shepherd(c) => c.thevenin(s.extracted_ah),
+            Cell::RoundTrip(c) => c.thevenin(charging),
         };
         self.limits.affine(cell, !s.is_depleted(), s.soc)
     }
@@ -219,6 +235,7 @@ impl Pack {
         let cell = match &self.cell {
             Cell::Rint(c) => c.open_circuit_voltage_v(s.soc),
             Cell::Shepherd(c) => c.open_circuit_voltage_v(s.extracted_ah),
+            Cell::RoundTrip(c) => c.nominal_voltage_v,
         };
         self.limits.pack_voltage_v(cell)
     }
@@ -231,6 +248,7 @@ impl Pack {
         let cell = match &self.cell {
             Cell::Rint(c) => c.terminal_voltage_v(s.soc, i_cell),
             Cell::Shepherd(c) => c.terminal_voltage_v(s.extracted_ah, i_cell),
+            Cell::RoundTrip(c) => c.terminal_voltage_v(i_cell < 0.0),
         };
         self.limits.pack_voltage_v(cell)
     }
@@ -244,21 +262,27 @@ impl Pack {
     /// The most terminal power the pack can take in now (magnitude), W (≥ 0), honouring the
     /// charge current limit.
     pub fn max_charge_power_w(&self, s: &PackState) -> f64 {
-        self.affine(s).charge_capability_w()
+        self.affine_for(s, true).charge_capability_w()
     }
 
     /// Turns a terminal power demand (discharge positive) into current and voltage, in closed
     /// form. A demand beyond the limits is limited to the nearest feasible power and flagged.
     #[inline]
     pub fn solve_power(&self, s: &PackState, power_w: f64) -> PowerSolution {
-        self.affine(s).solve(power_w)
+        let mut sol = self.affine_for(s, power_w < 0.0).solve(power_w);
+        if let Cell::RoundTrip(_) = &self.cell {
+            // The affine form's `a` is the terminal voltage; the internal one is V_n.
+            sol.open_circuit_voltage_v = self.open_circuit_voltage_v(s);
+            sol.loss_w = (sol.open_circuit_voltage_v - sol.voltage_v) * sol.current_a;
+        }
+        sol
     }
 
     /// As [`Pack::solve_power`], but finds the current with a bracketed root finder (false
     /// position, `numeric::root`) on `I·V(I) = P` using the cell equations directly. For checking the closed form, and the
     /// path for cell models that are not affine in current.
     pub fn solve_power_iterative(&self, s: &PackState, power_w: f64) -> PowerSolution {
-        let af = self.affine(s);
+        let af = self.affine_for(s, power_w < 0.0);
         let (lo, hi) = if power_w > 0.0 {
             let (i_max, p_max, limit) = af.discharge_capability();
             if power_w > p_max {
@@ -268,7 +292,7 @@ impl Pack {
         } else if power_w < 0.0 {
             let p_max = af.charge_capability_w();
             if p_max <= 0.0 || -power_w > p_max {
-                return af.solve(power_w);
+                return self.solve_power(s, power_w);
             }
             (-af.max_charge_current_a, 0.0)
         } else {
@@ -426,6 +450,8 @@ mod tests {
                 capacitance_f: None,
                 rated_voltage_v: None,
                 leakage_resistance_ohm: None,
+                nominal_voltage_v: None,
+                round_trip_efficiency: None,
                 peukert_exponent: None,
                 peukert_reference_current_a: None,
                 ocv: None,

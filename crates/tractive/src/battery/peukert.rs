@@ -94,6 +94,8 @@ mod tests {
             capacitance_f: None,
             rated_voltage_v: None,
             leakage_resistance_ohm: None,
+            nominal_voltage_v: None,
+            round_trip_efficiency: None,
             peukert_exponent: k,
             peukert_reference_current_a: i_ref,
             ocv: None,

@@ -162,6 +162,8 @@ mod tests {
             capacitance_f: None,
             rated_voltage_v: None,
             leakage_resistance_ohm: None,
+            nominal_voltage_v: None,
+            round_trip_efficiency: None,
             peukert_exponent: None,
             peukert_reference_current_a: None,
             ocv: None,

@@ -159,7 +159,9 @@ impl Store {
     pub fn from_config(cfg: &BatteryConfig) -> Result<Option<Self>, ParamError> {
         cfg.check_model_keys()?;
         Ok(Some(match cfg.model {
-            BatteryModel::Rint | BatteryModel::Shepherd => return Ok(None),
+            BatteryModel::Rint | BatteryModel::Shepherd | BatteryModel::RoundTripEfficiency => {
+                return Ok(None);
+            }
             BatteryModel::Thevenin1Rc => Self::Thevenin(TheveninCell::from_cell_keys(&cfg.cell, 1)?),
             BatteryModel::Thevenin2Rc => Self::Thevenin(TheveninCell::from_cell_keys(&cfg.cell, 2)?),
             BatteryModel::Supercapacitor => Self::Supercap(SupercapCell::from_cell_keys(&cfg.cell)?),

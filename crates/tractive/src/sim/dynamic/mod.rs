@@ -97,6 +97,13 @@ struct Wiring {
 /// The vehicle-on-road plant: the battery (or dynamic store) on the DC bus with the auxiliaries,
 /// the drive of the vehicle's machine (`motor`), and the vehicle body (`vehicle`).
 pub fn vehicle_plant(vehicle: &Vehicle, soc0: Option<f64>) -> Result<Plant, PlantError> {
+    if vehicle.battery.model() == crate::battery::BatteryModel::RoundTripEfficiency {
+        return Err(crate::params::ParamError::invalid(
+            "battery.model",
+            "\"round_trip_efficiency\" is a quasi-static model: the dynamic mode's DC bus needs a voltage law in current, which an energy store with a round-trip efficiency has not; run --mode quasi-static, or choose \"rint\"",
+        )
+        .into());
+    }
     let store = match &vehicle.store {
         Some(st) => Store::Dynamic(st.clone()),
         None => Store::Pack(vehicle.battery.clone()),
