@@ -22,6 +22,14 @@ struct Entry {
     line_end: usize,
 }
 
+impl Entry {
+    /// The value's text; empty where the scan found none (`key =` at the end of a line, where
+    /// the value's end falls before its start).
+    fn value<'a>(&self, text: &'a str) -> &'a str {
+        text.get(self.value_start..self.end).unwrap_or("")
+    }
+}
+
 /// One `[table]` or `[[array]]` header.
 #[derive(Debug, Clone, PartialEq)]
 struct Header {
@@ -143,7 +151,7 @@ pub(super) fn fold_names(text: &str) -> Option<String> {
         if !NAME_KEYS.contains(&key) {
             continue;
         }
-        let value = text[e.value_start..e.end].trim_end();
+        let value = e.value(text).trim_end();
         let Some(quote) = value.chars().next().filter(|c| matches!(c, '"' | '\'')) else { continue };
         let inner = &value[1..];
         let Some(close) = inner.find(quote) else { continue };
@@ -172,7 +180,7 @@ fn quoted_at(text: &str, offset: usize) -> Option<&str> {
 fn indices(text: &str, value_start: usize, offset: usize) -> String {
     let mut stack: Vec<usize> = Vec::new();
     let mut in_string: Option<char> = None;
-    for c in text[value_start..offset.min(text.len())].chars() {
+    for c in text.get(value_start..offset.min(text.len())).unwrap_or("").chars() {
         match (in_string, c) {
             (Some(q), _) if c == q => in_string = None,
             (Some(_), _) => {}
@@ -258,7 +266,7 @@ fn find_in_table(text: &str, table: &str, pred: impl Fn(&Entry, &str) -> bool) -
     entries
         .iter()
         .filter(|e| inside(&e.path))
-        .find(|e| pred(e, text[e.value_start..e.end].trim()))
+        .find(|e| pred(e, e.value(text).trim()))
         .map(|e| Key { path: e.path.clone(), line: Some(e.line) })
 }
 
@@ -268,7 +276,7 @@ fn find_value(text: &str, table: &str, literal: &str) -> Option<Key> {
     let (_, entries) = entries(text);
     let inside = |p: &str| table.is_empty() || p.starts_with(&format!("{table}."));
     for e in entries.iter().filter(|e| inside(&e.path)) {
-        let value = &text[e.value_start..e.end];
+        let value = e.value(text);
         if value.trim() == literal || (literal == "[" && value.trim_start().starts_with('[')) {
             return Some(Key { path: e.path.clone(), line: Some(e.line) });
         }
@@ -423,6 +431,20 @@ mod tests {
         let t = "[motor]\nmodel = \"dc\"\n[motor.flux]\nc = [0.1,\n  -0.2, \"a\"]\n";
         let m = describe(t, Some(0), "invalid type: string \"a\", expected f64");
         assert_eq!(m, ("motor.flux.c[2]: expected a number, found the string \"a\"".into(), Some(5)));
+    }
+
+    #[test]
+    fn names_are_folded_in_place_and_a_key_without_a_value_is_no_panic() {
+        let t = "[motor]\nmodel = \"Series_DC\" # Was\nfile = \"Maps/A.csv\"\n[c]\ntopology = 'Two_Quadrant'\n";
+        let folded = fold_names(t).unwrap();
+        assert_eq!(folded, t.replace("Series_DC", "series_dc").replace("Two_Quadrant", "two_quadrant"));
+        assert_eq!(fold_names("[motor]\nmodel = \"pmsm\"\n"), None);
+        // Found by fuzzing (docs/fuzzing.md): `model =` then a comment made the value's end fall
+        // before its start, and slicing the text panicked.
+        assert_eq!(fold_names("[motor]\nmodel = # no value\n"), None);
+        let t = "[motor]\nmodel = # no value\nx = 1\n";
+        let _ = describe(t, Some(0), "invalid type: integer `1`, expected f64");
+        let _ = describe(t, Some(0), "unknown field `y`, expected one of `x`");
     }
 
     #[test]
