@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Fuzzes every target (or the ones named) for SECONDS each, one at a time, at the lowest CPU
-# priority; then minimises each corpus in place (`cargo fuzz cmin`) and copies any crash input
-# to fuzz/regressions/<target>/, where the stable corpus test (crates/tractive/tests/
-# fuzz_corpus.rs) replays it. Logs go to fuzz/logs/<target>.log. Needs nightly and cargo-fuzz
-# (`cargo install cargo-fuzz`). Exit status 1 if any target found a crash.
+# priority. Each run reads the committed corpus fuzz/corpus/<target>/ and grows its working
+# corpus fuzz/corpus-raw/<target>/ (not committed; kept between runs). After the run the working
+# corpus is minimised into fuzz/corpus/<target>/ (a greedy set cover of the edges: tens of
+# files), and any crash input is copied to fuzz/regressions/<target>/, where the stable corpus
+# test (crates/tractive/tests/fuzz_corpus.rs) replays it. Logs: fuzz/logs/<target>.log.
+# Needs nightly and cargo-fuzz (`cargo install cargo-fuzz`). Exit status 1 if a target crashed.
 #
-# Usage: fuzz/run-all.sh [SECONDS] [TARGET...]     (default 1800 s, all targets)
+# Usage: fuzz/run-all.sh [SECONDS] [TARGET...]     (default 1800 s, all five targets)
 set -uo pipefail
 cd "$(dirname "$0")"
 unset CARGO_TARGET_DIR # the fuzz build (nightly, sanitizer flags) keeps its own fuzz/target
@@ -17,9 +19,9 @@ mkdir -p logs
 nice -n 19 cargo +nightly fuzz build || exit 2
 status=0
 for t in "${targets[@]}"; do
-    mkdir -p "corpus/$t" "artifacts/$t" "regressions/$t"
-    echo "== $t: ${secs} s ($(date -u +%H:%M:%S) UTC)"
-    if ! nice -n 19 cargo +nightly fuzz run "$t" "corpus/$t" -- \
+    mkdir -p "corpus/$t" "corpus-raw/$t" "artifacts/$t" "regressions/$t"
+    echo "== $t: ${secs} s from $(date -u +%H:%M:%S) UTC"
+    if ! nice -n 19 cargo +nightly fuzz run "$t" "corpus-raw/$t" "corpus/$t" -- \
         -max_total_time="$secs" -timeout=10 -print_final_stats=1 >"logs/$t.log" 2>&1; then
         status=1
         echo "   $t: CRASH, see fuzz/logs/$t.log"
@@ -27,8 +29,11 @@ for t in "${targets[@]}"; do
     for a in artifacts/"$t"/*; do
         [ -f "$a" ] && cp "$a" "regressions/$t/"
     done
-    grep -E '^stat::(number_of_executed_units|new_units_added)|^#[0-9]+ *DONE' "logs/$t.log" | sed "s/^/   $t: /"
-    nice -n 19 cargo +nightly fuzz cmin "$t" "corpus/$t" >>"logs/$t.log" 2>&1
-    echo "   $t: corpus now $(ls "corpus/$t" | wc -l) files, $(du -sk "corpus/$t" | cut -f1) KiB"
+    grep -E '^stat::(number_of_executed_units|average_exec_per_sec|slowest_unit_time_sec)' "logs/$t.log" | sed "s/^/   $t: /"
+    min=$(mktemp -d)
+    nice -n 19 cargo +nightly fuzz run "$t" "$min" "corpus-raw/$t" "corpus/$t" -- \
+        -set_cover_merge=1 -use_counters=0 -use_cmp=0 >>"logs/$t.log" 2>&1 &&
+        rm -rf "corpus/$t" && mv "$min" "corpus/$t"
+    echo "   $t: committed corpus $(ls "corpus/$t" | wc -l) files, $(du -sk "corpus/$t" | cut -f1) KiB"
 done
 exit $status

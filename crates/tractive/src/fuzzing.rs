@@ -41,7 +41,7 @@ fn rendered(e: &dyn std::fmt::Display) {
     assert!(!message.trim().is_empty(), "an error with an empty message");
 }
 
-/// A TOML file's text as the loaders read it (`read_to_string`): `None` if it is not UTF-8,
+/// A TOML file's text as the loaders read it (`error::read_toml_text`): `None` if it is not UTF-8,
 /// which the loaders report as a read error before parsing.
 fn toml_text(data: &[u8]) -> Option<&str> {
     if names_special_file(data) {

@@ -490,3 +490,29 @@ fn model_names_in_toml_are_read_in_any_case() {
         edit(&v, "model = \"efficiency_map\"", "model = \"efficiency_map\"\nfile = \"Maps/BMW.csv\"");
     let _ = (t, line);
 }
+
+/// The vehicle file's motor map CSV (`[motor.map] file = …`): a BOM, CRLF and column names in any
+/// case are read; a decimal comma and a missing column are refused with the key, file and line.
+#[test]
+fn a_motor_map_csv_takes_the_same_rules() {
+    let d = Dir::new();
+    let v = vehicle_text("bmw-i3");
+    let start = v.find("[motor.map]").unwrap();
+    let end = start + v[start..].find("]\n\n").unwrap() + 2;
+    let car = format!("{}[motor.map]\nfile = \"map.csv\"\n\n{}", &v[..start], &v[end..]);
+    let map = |text: &str| {
+        std::fs::write(d.0.path().join("map.csv"), text).unwrap();
+        d.load(Kind::Vehicle, car.as_bytes())
+    };
+    let grid = "speed_rpm,torque_nm,efficiency\n0,0,0.9\n0,300,0.9\n12000,0,0.9\n12000,300,0.9\n";
+    map(grid).unwrap();
+    map(&format!(
+        "{BOM}{}",
+        grid.replace('\n', "\r\n").replace("speed_rpm,torque_nm", "Speed_RPM,TORQUE_NM")
+    ))
+    .unwrap();
+    let e = map(&grid.replace("0,300,0.9", "0,300,0,9")).unwrap_err();
+    assert!(e.contains("motor.map.file") && e.contains("map.csv:3"), "{e}");
+    let e = map("speed_rpm,torque_nm\n0,0\n").unwrap_err();
+    assert!(e.contains("motor.map.file") && e.contains("missing column `efficiency`"), "{e}");
+}

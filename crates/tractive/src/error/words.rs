@@ -435,7 +435,8 @@ mod tests {
 
     #[test]
     fn names_are_folded_in_place_and_a_key_without_a_value_is_no_panic() {
-        let t = "[motor]\nmodel = \"Series_DC\" # Was\nfile = \"Maps/A.csv\"\n[c]\ntopology = 'Two_Quadrant'\n";
+        let t =
+            "[motor]\nmodel = \"Series_DC\" # Was\nfile = \"Maps/A.csv\"\n[c]\ntopology = 'Two_Quadrant'\n";
         let folded = fold_names(t).unwrap();
         assert_eq!(folded, t.replace("Series_DC", "series_dc").replace("Two_Quadrant", "two_quadrant"));
         assert_eq!(fold_names("[motor]\nmodel = \"pmsm\"\n"), None);
