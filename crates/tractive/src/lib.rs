@@ -25,6 +25,8 @@
 //!   speed sensor, offline plan and driver sizing;
 //! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
 //!   with driver and VCU), recorder, ledger, summary, range;
+//! - [`fit`]: parameter identification from test CSVs (resistance, inductance, back-EMF,
+//!   friction, inertia, K(I_f), road load, sensor calibration) with 95 % intervals;
 //! - [`presets`]: the documents' vehicles and rigs, embedded.
 //!
 //! ```
@@ -46,6 +48,7 @@ pub mod control;
 pub mod cycle;
 pub mod drive;
 pub mod error;
+pub mod fit;
 pub mod machines;
 pub mod mechanics;
 pub(crate) mod numeric;
