@@ -40,7 +40,12 @@ fn column<'a>(data: &'a TestData, name: &str) -> Result<&'a [f64], FitError> {
 }
 
 /// Fits `output = Σ c_k·input^k`, `k = 0..=degree` (degree 1 to 6).
-pub fn fit_calibration(data: &TestData, input: &str, output: &str, degree: usize) -> Result<CalibrationFit, FitError> {
+pub fn fit_calibration(
+    data: &TestData,
+    input: &str,
+    output: &str,
+    degree: usize,
+) -> Result<CalibrationFit, FitError> {
     if !(1..=6).contains(&degree) {
         return Err(FitError::invalid("degree", degree as f64, "allowed 1 to 6"));
     }

@@ -83,7 +83,8 @@ pub fn fit_coast_down(data: &TestData, opts: &CoastDownOptions) -> Result<CoastD
         vm.push(0.5 * (v[k] + v[k + step]));
         fm.push(-m * (v[k + step] - v[k]) / (t[k + step] - t[k]));
     }
-    let guess = polynomial(&vm, &fm, &[0, 1, 2]).map(|f| f.coefficients.iter().map(|c| c.value).collect::<Vec<_>>());
+    let guess =
+        polynomial(&vm, &fm, &[0, 1, 2]).map(|f| f.coefficients.iter().map(|c| c.value).collect::<Vec<_>>());
     let g = match guess {
         Ok(g) => g,
         Err(_) => vec![fm.iter().sum::<f64>() / fm.len() as f64, 0.0, 0.0],
@@ -101,7 +102,11 @@ pub fn fit_coast_down(data: &TestData, opts: &CoastDownOptions) -> Result<CoastD
         &[g[0], g[1], g[2], v[0]],
         t.len(),
     )
-    .map_err(|e| FitError::NotConverged { file: data.file.clone(), routine: "coast-down".into(), reason: e.0 })?;
+    .map_err(|e| FitError::NotConverged {
+        file: data.file.clone(),
+        routine: "coast-down".into(),
+        reason: e.0,
+    })?;
     if fit.params[0].value < 0.0 || fit.params[2].value < 0.0 {
         return Err(FitError::NotConverged {
             file: data.file.clone(),

@@ -93,7 +93,8 @@ impl TestData {
             return Err(FitError::Csv {
                 file: file.to_owned(),
                 line: 1,
-                message: "no header; the first line names the columns, e.g. `time_s,armature_current_a`".into(),
+                message: "no header; the first line names the columns, e.g. `time_s,armature_current_a`"
+                    .into(),
             });
         };
         let allowed = UNITS.iter().map(|u| format!("_{}", u.0)).collect::<Vec<_>>().join(", ");
@@ -348,7 +349,9 @@ mod tests {
     fn units_convert_at_the_edge() {
         let d = TestData::from_csv_str("time_ms,speed_rpm\n0,0\n1,30\n", "t.csv").unwrap();
         assert_eq!(d.require("time", Dimension::Time).unwrap(), &[0.0, 1e-3]);
-        assert!((d.require("speed", Dimension::AngularSpeed).unwrap()[1] - std::f64::consts::PI).abs() < 1e-12);
+        assert!(
+            (d.require("speed", Dimension::AngularSpeed).unwrap()[1] - std::f64::consts::PI).abs() < 1e-12
+        );
     }
 
     #[test]

@@ -12,7 +12,10 @@ use super::data::{SteadyOptions, TestData};
 use super::error::FitError;
 use super::friction::{FrictionInputs, fit_friction};
 use super::inductance::{CircuitDrive, InductanceOptions, fit_inductance};
-use super::inertia::{CurrentStepOptions, MotorConstants, inertia_from_coast_down, inertia_from_current_step, inertia_from_voltage_step};
+use super::inertia::{
+    CurrentStepOptions, MotorConstants, inertia_from_coast_down, inertia_from_current_step,
+    inertia_from_voltage_step,
+};
 use super::resistance::fit_resistance;
 use super::stats::Estimate;
 
@@ -63,7 +66,11 @@ pub struct DcMotorOptions {
 
 impl Default for DcMotorOptions {
     fn default() -> Self {
-        Self { steady: SteadyOptions::default(), drive: CircuitDrive::Voltage, current_step: CurrentStepOptions::default() }
+        Self {
+            steady: SteadyOptions::default(),
+            drive: CircuitDrive::Voltage,
+            current_step: CurrentStepOptions::default(),
+        }
     }
 }
 
@@ -131,8 +138,10 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
     let mut out = DcMotorFit::default();
     if let Some(d) = &tests.locked_rotor {
         let r = fit_resistance(d, &opts.steady)?;
-        out.armature_resistance_ohm =
-            fitted(r.resistance_ohm, format!("{}: V/I on {} steady segments (002 §4.1.2)", d.file, r.segments));
+        out.armature_resistance_ohm = fitted(
+            r.resistance_ohm,
+            format!("{}: V/I on {} steady segments (002 §4.1.2)", d.file, r.segments),
+        );
         let l = fit_inductance(
             d,
             &InductanceOptions {
@@ -144,7 +153,11 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
         out.inductance_nrmse = Some(l.nrmse);
         out.armature_inductance_h = fitted(
             l.inductance_h,
-            format!("{}: R-L circuit simulated and fitted by Levenberg-Marquardt, NRMSE {:.3} % (002 §4.1.2)", d.file, 100.0 * l.nrmse),
+            format!(
+                "{}: R-L circuit simulated and fitted by Levenberg-Marquardt, NRMSE {:.3} % (002 §4.1.2)",
+                d.file,
+                100.0 * l.nrmse
+            ),
         );
     } else {
         out.armature_resistance_ohm = given(g.armature_resistance_ohm, "--armature-resistance-ohm");
@@ -161,15 +174,21 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
         None => given(g.flux_constant_v_s_per_rad, "--flux-constant-v-s-per-rad"),
     };
     if let Some(d) = &tests.steady_state {
-        let k = need(&out.flux_constant_v_s_per_rad, "flux_constant_v_s_per_rad", "the friction fit needs K")?;
+        let k =
+            need(&out.flux_constant_v_s_per_rad, "flux_constant_v_s_per_rad", "the friction fit needs K")?;
         let r = out.armature_resistance_ohm.as_ref().map(|s| s.estimate.value);
-        let f = fit_friction(d, &FrictionInputs { flux_constant_v_s_per_rad: k, armature_resistance_ohm: r })?;
-        let src = |dir: &str, n: usize| format!("{}: K·I = T_c + d_m·ω, {n} points {dir} (002 §4.1.4, eq. 15)", d.file);
+        let f =
+            fit_friction(d, &FrictionInputs { flux_constant_v_s_per_rad: k, armature_resistance_ohm: r })?;
+        let src = |dir: &str, n: usize| {
+            format!("{}: K·I = T_c + d_m·ω, {n} points {dir} (002 §4.1.4, eq. 15)", d.file)
+        };
         out.friction.coulomb_torque_nm = fitted(f.forward.coulomb_torque_nm, src("ω > 0", f.forward.points));
-        out.friction.viscous_nm_s_per_rad = fitted(f.forward.viscous_nm_s_per_rad, src("ω > 0", f.forward.points));
+        out.friction.viscous_nm_s_per_rad =
+            fitted(f.forward.viscous_nm_s_per_rad, src("ω > 0", f.forward.points));
         if let Some(rev) = f.reverse {
             out.friction.reverse_coulomb_torque_nm = fitted(rev.coulomb_torque_nm, src("ω < 0", rev.points));
-            out.friction.reverse_viscous_nm_s_per_rad = fitted(rev.viscous_nm_s_per_rad, src("ω < 0", rev.points));
+            out.friction.reverse_viscous_nm_s_per_rad =
+                fitted(rev.viscous_nm_s_per_rad, src("ω < 0", rev.points));
         }
     } else {
         out.friction.coulomb_torque_nm = given(g.coulomb_torque_nm, "--coulomb-torque-nm");
@@ -181,16 +200,27 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
         let m = MotorConstants {
             armature_resistance_ohm: need(&out.armature_resistance_ohm, "armature_resistance_ohm", why)?,
             armature_inductance_h: out.armature_inductance_h.as_ref().map_or(0.0, |s| s.estimate.value),
-            flux_constant_v_s_per_rad: need(&out.flux_constant_v_s_per_rad, "flux_constant_v_s_per_rad", why)?,
+            flux_constant_v_s_per_rad: need(
+                &out.flux_constant_v_s_per_rad,
+                "flux_constant_v_s_per_rad",
+                why,
+            )?,
             coulomb_torque_nm: need(&out.friction.coulomb_torque_nm, "friction.coulomb_torque_nm", why)?,
-            viscous_nm_s_per_rad: need(&out.friction.viscous_nm_s_per_rad, "friction.viscous_nm_s_per_rad", why)?,
+            viscous_nm_s_per_rad: need(
+                &out.friction.viscous_nm_s_per_rad,
+                "friction.viscous_nm_s_per_rad",
+                why,
+            )?,
         };
         if let Some(d) = &tests.current_step {
             let j = inertia_from_current_step(d, &m, &opts.current_step)?;
             out.inertia_estimates.push(Sourced {
                 estimate: j.rotor_inertia_kgm2,
                 origin: "fit",
-                source: format!("{}: J = (K_T·i − T_c)/acc, acc = {:.4} rad/s² (002 eq. 26)", d.file, j.intermediate.value),
+                source: format!(
+                    "{}: J = (K_T·i − T_c)/acc, acc = {:.4} rad/s² (002 eq. 26)",
+                    d.file, j.intermediate.value
+                ),
             });
         }
         if let Some(d) = &tests.step {
@@ -198,7 +228,10 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
             out.inertia_estimates.push(Sourced {
                 estimate: j.rotor_inertia_kgm2,
                 origin: "fit",
-                source: format!("{}: step response τ = {:.4} s, J = τ·(d_m·R + K_T·K_emf)/R (002 eq. 18, 25)", d.file, j.intermediate.value),
+                source: format!(
+                    "{}: step response τ = {:.4} s, J = τ·(d_m·R + K_T·K_emf)/R (002 eq. 18, 25)",
+                    d.file, j.intermediate.value
+                ),
             });
         }
         if let Some(d) = &tests.coast_down {
@@ -206,7 +239,10 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
             out.inertia_estimates.push(Sourced {
                 estimate: j.rotor_inertia_kgm2,
                 origin: "fit",
-                source: format!("{}: coast-down τ = {:.4} s, J = b·τ (000 eq. 3)", d.file, j.intermediate.value),
+                source: format!(
+                    "{}: coast-down τ = {:.4} s, J = b·τ (000 eq. 3)",
+                    d.file, j.intermediate.value
+                ),
             });
         }
         out.rotor_inertia_kgm2 = out.inertia_estimates.first().cloned();

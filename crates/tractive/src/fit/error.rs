@@ -85,7 +85,9 @@ pub enum FitError {
         value: f64,
     },
     /// The time column does not strictly increase.
-    #[error("{file}:{line}: `time_s` = {time} does not exceed the previous row's {previous}; time must strictly increase")]
+    #[error(
+        "{file}:{line}: `time_s` = {time} does not exceed the previous row's {previous}; time must strictly increase"
+    )]
     NonMonotonicTime {
         /// The file.
         file: String,

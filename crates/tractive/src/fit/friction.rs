@@ -54,11 +54,13 @@ pub fn fit_friction(data: &TestData, inputs: &FrictionInputs) -> Result<Friction
     let torque: Vec<f64> = match data.find("armature_current", Dimension::Current) {
         Some(i) => i.iter().map(|i| k * i).collect(),
         None => {
-            let v = data.require("armature_voltage", Dimension::Voltage).map_err(|_| FitError::MissingColumn {
-                file: data.file.clone(),
-                quantity: "armature current (or voltage)".into(),
-                expected: "armature_current_a or armature_voltage_v".into(),
-                available: data.columns.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(","),
+            let v = data.require("armature_voltage", Dimension::Voltage).map_err(|_| {
+                FitError::MissingColumn {
+                    file: data.file.clone(),
+                    quantity: "armature current (or voltage)".into(),
+                    expected: "armature_current_a or armature_voltage_v".into(),
+                    available: data.columns.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(","),
+                }
             })?;
             let Some(r) = inputs.armature_resistance_ohm else {
                 return Err(FitError::invalid(

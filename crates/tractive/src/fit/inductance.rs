@@ -16,6 +16,13 @@
 //!   per sample and the reference linear between samples.
 //!
 //! Assumptions: no saturation (L constant), rotor locked (no back-EMF), the loop gains known.
+//!
+//! Noise on the *input* biases an output-error fit: the simulated current then carries the
+//! input noise low-passed by the circuit, and a larger L filters it more, so the optimum moves
+//! up. Measured on 002's motor sampled at 1 kHz (`tests/fit.rs`' trapezoid): noise-free data give
+//! L to 1e-11, 1 % noise on the current alone 3.091 mH (−0.3 %), 1 % noise on the voltage as well
+//! 3.163 mH (+2.0 %, outside its own 95 % interval). Average or filter a noisy voltage before the
+//! fit, or use the current-loop form, whose input (the reference) is clean.
 
 use serde::Serialize;
 
@@ -170,7 +177,11 @@ pub fn fit_inductance(data: &TestData, opts: &InductanceOptions) -> Result<Induc
         &initial,
         n,
     )
-    .map_err(|e| FitError::NotConverged { file: data.file.clone(), routine: "inductance".into(), reason: e.0 })?;
+    .map_err(|e| FitError::NotConverged {
+        file: data.file.clone(),
+        routine: "inductance".into(),
+        reason: e.0,
+    })?;
     let p: Vec<f64> = fit.params.iter().map(|e| e.value).collect();
     let (r, l, i0) = unpack(&p);
     let mut s = vec![0.0; n];
@@ -181,7 +192,13 @@ pub fn fit_inductance(data: &TestData, opts: &InductanceOptions) -> Result<Induc
         Some(r) => (Estimate::given(r), fit.params[0].map(f64::exp)),
         None => (fit.params[0].map(f64::exp), fit.params[1].map(f64::exp)),
     };
-    Ok(InductanceFit { inductance_h, resistance_ohm, nrmse: rmse / (hi - lo), evaluations: fit.evaluations, samples: n })
+    Ok(InductanceFit {
+        inductance_h,
+        resistance_ohm,
+        nrmse: rmse / (hi - lo),
+        evaluations: fit.evaluations,
+        samples: n,
+    })
 }
 
 #[cfg(test)]

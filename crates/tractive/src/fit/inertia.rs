@@ -121,7 +121,12 @@ pub fn inertia_from_voltage_step(data: &TestData, m: &MotorConstants) -> Result<
             format!("τ = {:.4e} s is not slower than the electrical L/R = {:.4e} s", tau.value, l / r),
         ));
     }
-    Ok(InertiaFit { rotor_inertia_kgm2: tau.map(j_of), method: "voltage_step", intermediate: tau, samples: idx.len() })
+    Ok(InertiaFit {
+        rotor_inertia_kgm2: tau.map(j_of),
+        method: "voltage_step",
+        intermediate: tau,
+        samples: idx.len(),
+    })
 }
 
 /// How much of a current-step run the initial-acceleration fit uses.
@@ -190,7 +195,11 @@ pub fn inertia_from_coast_down(data: &TestData, m: &MotorConstants) -> Result<In
     check(m)?;
     let b = m.viscous_nm_s_per_rad;
     if b <= 0.0 {
-        return Err(FitError::invalid("friction.viscous_nm_s_per_rad", b, "a coast-down gives J = b·τ: b must be > 0"));
+        return Err(FitError::invalid(
+            "friction.viscous_nm_s_per_rad",
+            b,
+            "a coast-down gives J = b·τ: b must be > 0",
+        ));
     }
     let t = data.require("time", Dimension::Time)?;
     let w: Vec<f64> = match data.find("speed", Dimension::AngularSpeed) {
@@ -237,5 +246,10 @@ pub fn inertia_from_coast_down(data: &TestData, m: &MotorConstants) -> Result<In
     )
     .map_err(|e| not_converged(data, "coast-down inertia", e.0))?;
     let tau = fit.params[1];
-    Ok(InertiaFit { rotor_inertia_kgm2: tau.map(|tau| b * tau), method: "coast_down", intermediate: tau, samples: idx.len() })
+    Ok(InertiaFit {
+        rotor_inertia_kgm2: tau.map(|tau| b * tau),
+        method: "coast_down",
+        intermediate: tau,
+        samples: idx.len(),
+    })
 }

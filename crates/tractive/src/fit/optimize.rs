@@ -118,7 +118,11 @@ pub fn minimise(
             }
         })
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(NonlinearFit { params, rms_residual: (ssr / m as f64).sqrt(), evaluations: report.number_of_evaluations })
+    Ok(NonlinearFit {
+        params,
+        rms_residual: (ssr / m as f64).sqrt(),
+        evaluations: report.number_of_evaluations,
+    })
 }
 
 #[cfg(test)]

@@ -69,7 +69,10 @@ pub fn fit_resistance(data: &TestData, steady: &SteadyOptions) -> Result<Resista
         return Err(FitError::NotConverged {
             file: data.file.clone(),
             routine: "resistance".into(),
-            reason: format!("R = {:.4e} Ω is not positive: check the signs of the voltage and current", r.value),
+            reason: format!(
+                "R = {:.4e} Ω is not positive: check the signs of the voltage and current",
+                r.value
+            ),
         });
     }
     Ok(ResistanceFit { resistance_ohm: r, segments: segments.len(), samples: xs.len() })

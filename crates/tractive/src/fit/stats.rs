@@ -100,7 +100,7 @@ pub fn least_squares(columns: &[Vec<f64>], y: &[f64]) -> Result<LinearFit, Linea
     let svd = a.clone().svd(true, true);
     let smax = svd.singular_values.max();
     let smin = svd.singular_values.min();
-    if !(smin > 1e-12 * smax) {
+    if smin.is_nan() || smin <= 1e-12 * smax {
         return Err(LinearFailure::RankDeficient);
     }
     let x = svd.solve(&b, 0.0).map_err(|_| LinearFailure::RankDeficient)?;

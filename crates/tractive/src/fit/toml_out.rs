@@ -22,7 +22,10 @@ fn comment(e: &Estimate, source: &str) -> String {
     if e.dof == 0 {
         format!("given ({source})")
     } else {
-        format!("± {:.3e} (95 % CI {:.6e} … {:.6e}, {} dof); {source}", e.std_error, e.ci95[0], e.ci95[1], e.dof)
+        format!(
+            "± {:.3e} (95 % CI {:.6e} … {:.6e}, {} dof); {source}",
+            e.std_error, e.ci95[0], e.ci95[1], e.dof
+        )
     }
 }
 
@@ -54,19 +57,30 @@ pub fn motor_section(f: &DcMotorFit, table: &str, header: &str) -> Result<String
         let _ = writeln!(out, "# {h}");
     }
     let _ = writeln!(out, "[{table}]");
-    let _ = writeln!(out, "model = \"permanent_magnet_dc\"  # 002 eq. 9–10: U = L·di/dt + R·i + K·ω, T = K·i");
+    let _ =
+        writeln!(out, "model = \"permanent_magnet_dc\"  # 002 eq. 9–10: U = L·di/dt + R·i + K·ω, T = K·i");
     line(&mut out, "rotor_inertia_kgm2", j);
     for other in f.inertia_estimates.iter().skip(1) {
-        let _ = writeln!(out, "# also: rotor_inertia_kgm2 = {}  # {}", num(other.estimate.value), comment(&other.estimate, &other.source));
+        let _ = writeln!(
+            out,
+            "# also: rotor_inertia_kgm2 = {}  # {}",
+            num(other.estimate.value),
+            comment(&other.estimate, &other.source)
+        );
     }
     line(&mut out, "armature_resistance_ohm", r);
     line(&mut out, "armature_inductance_h", l);
     line(&mut out, "flux_constant_v_s_per_rad", k);
-    let _ = writeln!(out, "\n[{table}.friction]  # T_f = T_c·tanh(ω/ω_s) + d_m·ω, per direction (002 eq. 14, Table 2)");
+    let _ = writeln!(
+        out,
+        "\n[{table}.friction]  # T_f = T_c·tanh(ω/ω_s) + d_m·ω, per direction (002 eq. 14, Table 2)"
+    );
     line(&mut out, "coulomb_torque_nm", tc);
     line(&mut out, "viscous_nm_s_per_rad", dm);
     // The reverse pair goes in together or not at all (the file format's rule).
-    if let (Some(rc), Some(rv)) = (&f.friction.reverse_coulomb_torque_nm, &f.friction.reverse_viscous_nm_s_per_rad) {
+    if let (Some(rc), Some(rv)) =
+        (&f.friction.reverse_coulomb_torque_nm, &f.friction.reverse_viscous_nm_s_per_rad)
+    {
         line(&mut out, "reverse_coulomb_torque_nm", rc);
         line(&mut out, "reverse_viscous_nm_s_per_rad", rv);
     }
@@ -81,8 +95,12 @@ pub fn road_load_section(f: &CoastDownFit, header: &str) -> String {
     }
     let _ = writeln!(out, "[road_load]");
     let _ = writeln!(out, "model = \"coast_down\"  # F = f0 + f1·v + f2·v², m_e·dv/dt = −F while coasting");
-    let src = format!("simulated coast-down fitted by Levenberg-Marquardt, {} samples, RMS residual {:.3e} m/s", f.samples, f.rms_residual_mps);
-    for (k, e) in [("f0_n", &f.f0_n), ("f1_n_per_mps", &f.f1_n_per_mps), ("f2_n_per_mps2", &f.f2_n_per_mps2)] {
+    let src = format!(
+        "simulated coast-down fitted by Levenberg-Marquardt, {} samples, RMS residual {:.3e} m/s",
+        f.samples, f.rms_residual_mps
+    );
+    for (k, e) in [("f0_n", &f.f0_n), ("f1_n_per_mps", &f.f1_n_per_mps), ("f2_n_per_mps2", &f.f2_n_per_mps2)]
+    {
         let _ = writeln!(out, "{k} = {}  # {}", num(e.value), comment(e, &src));
     }
     out
@@ -96,7 +114,10 @@ pub fn flux_section(f: &FluxFit, table: &str, polynomial: bool, header: &str) ->
     }
     let _ = writeln!(out, "[{table}]");
     if polynomial {
-        let _ = writeln!(out, "model = \"polynomial\"  # K = c₁·I_f + c₂·I_f² + …, held beyond max_field_current_a");
+        let _ = writeln!(
+            out,
+            "model = \"polynomial\"  # K = c₁·I_f + c₂·I_f² + …, held beyond max_field_current_a"
+        );
         let cs: Vec<String> = f.coefficients_v_s_per_rad.iter().map(|c| num(c.value)).collect();
         let _ = writeln!(out, "coefficients_v_s_per_rad = [{}]", cs.join(", "));
         for (k, c) in f.coefficients_v_s_per_rad.iter().enumerate() {
