@@ -61,6 +61,8 @@ enum Command {
     Rig(commands::rig::RigArgs),
     /// List the built-in roller-rig presets, or print one as an editable rig file.
     Rigs(commands::rigs::RigsArgs),
+    /// Fit machine, road-load or sensor parameters to test data; write them as vehicle-file sections.
+    Fit(commands::fit::FitArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -99,6 +101,7 @@ fn main() -> ExitCode {
         Command::Cycles(a) => commands::cycles::run(a),
         Command::Rig(a) => commands::rig::run(a),
         Command::Rigs(a) => commands::rigs::run(a),
+        Command::Fit(a) => commands::fit::run(a),
     };
     match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,

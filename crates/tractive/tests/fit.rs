@@ -414,3 +414,15 @@ fn a_fit_that_cannot_converge_says_why() {
     let e = inertia_from_voltage_step(&d, &slow).unwrap_err();
     assert!(e.to_string().contains("did not converge"), "{e}");
 }
+
+#[test]
+fn the_back_emf_interval_covers_the_true_value_95_percent_of_the_time() {
+    // 400 independent records: a 95 % interval should miss about 20 of them (binomial sd 4.4).
+    let misses = (0..400_u64)
+        .filter(|seed| {
+            let d = TestData::from_csv_str(&back_emf(1000 + seed), "emf.csv").unwrap();
+            !tractive::fit::back_emf::fit_back_emf(&d).unwrap().flux_constant_v_s_per_rad.contains(K)
+        })
+        .count();
+    assert!((8..=32).contains(&misses), "{misses} of 400 intervals miss K");
+}
