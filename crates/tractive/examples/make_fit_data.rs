@@ -154,6 +154,37 @@ fn main() {
         &mut n,
     );
 
+    // A 5 V step from rest (002 §4.1.4–4.1.5, Figure 21), 002 eq. 9–10 and 14 integrated by RK4
+    // at 10 µs with the rotor held until K·i exceeds T_c; sampled every 5 ms.
+    let u = 5.0;
+    let f = |i: f64, w: f64| {
+        let t_net = K * i - TC - DM * w;
+        ((u - R * i - K * w) / L, if w <= 0.0 && t_net <= 0.0 { 0.0 } else { t_net / J })
+    };
+    let (mut i, mut w, h) = (0.0_f64, 0.0_f64, 1e-5);
+    let (mut ts, mut us, mut ws) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..=120_000_usize {
+        if k % 500 == 0 {
+            ts.push(k as f64 * h);
+            us.push(u);
+            ws.push(w);
+        }
+        let (a1, b1) = f(i, w);
+        let (a2, b2) = f(i + 0.5 * h * a1, w + 0.5 * h * b1);
+        let (a3, b3) = f(i + 0.5 * h * a2, w + 0.5 * h * b2);
+        let (a4, b4) = f(i + h * a3, w + h * b3);
+        i += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+        w = (w + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)).max(0.0);
+    }
+    write(
+        &dir,
+        "voltage_step.csv",
+        "002 §4.1.5, eq. 18 and 25: a 5 V step from rest, speed sampled every 5 ms.\nSpeed noise σ = 0.35 rad/s (1 % of 35 rad/s), 0.01 rad/s resolution.",
+        "time_s,armature_voltage_v,speed_radps",
+        &[exact(ts, 0.001), exact(us, 0.005), Col { values: ws, sigma: 0.35, quantum: 0.01 }],
+        &mut n,
+    );
+
     // Unpowered coast-down from 300 rad/s (000 eq. 3 with the Coulomb term).
     let t: Vec<f64> = (0..800).map(|k| k as f64 * 0.01).collect();
     let w: Vec<f64> = t.iter().map(|t| (300.0 + TC / DM) * (-t * DM / J).exp() - TC / DM).collect();

@@ -426,3 +426,25 @@ fn the_back_emf_interval_covers_the_true_value_95_percent_of_the_time() {
         .count();
     assert!((8..=32).contains(&misses), "{misses} of 400 intervals miss K");
 }
+
+#[test]
+fn the_calibration_intervals_cover_eq_a1_95_percent_of_the_time() {
+    // 400 noisy draws of eq. A-1 (σ = 0.2 % throttle): each coefficient's interval should miss
+    // about 20 of them.
+    let want = [-2.218747, 25.015076, 4.324469];
+    let mut misses = [0_usize; 3];
+    for seed in 0..400_u64 {
+        let mut n = Noise(5000 + seed);
+        let mut s = "potentiometer_v,throttle_pct\n".to_owned();
+        for k in 0..=20 {
+            let x = 0.2 * k as f64;
+            let _ = writeln!(s, "{x},{:?}", 4.324469 * x * x + 25.015076 * x - 2.218747 + 0.2 * n.gauss());
+        }
+        let d = TestData::from_csv_str(&s, "pot.csv").unwrap();
+        let f = fit_calibration(&d, "potentiometer_v", "throttle_pct", 2).unwrap();
+        for j in 0..3 {
+            misses[j] += usize::from(!f.coefficients[j].contains(want[j]));
+        }
+    }
+    assert!(misses.iter().all(|m| (8..=32).contains(m)), "misses of 400: {misses:?}");
+}

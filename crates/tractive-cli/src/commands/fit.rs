@@ -31,9 +31,11 @@ pub struct FitArgs {
     command: FitCommand,
 }
 
-/// The fits. (`efficiency-map`, from the validation work, joins this enum.)
+/// The fits.
 #[derive(Subcommand)]
 pub enum FitCommand {
+    // `efficiency-map` (issue 10 item 5, `commands/fit_map.rs` on the `validate` branch) joins
+    // here at the merge, as `EfficiencyMap(super::fit_map::…Args)` with its arm in `run` below.
     /// A permanent-magnet DC motor from whichever of its tests are given (002 §4.1): writes a
     /// `[motor]` section (model = "permanent_magnet_dc").
     DcMotor(DcMotorArgs),
