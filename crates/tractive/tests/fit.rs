@@ -295,7 +295,11 @@ fn k_of_if_from_000_table2_replays_the_no_load_speeds_within_10_percent() {
     // R_a(I_a) from 000 Table 1 (V_a, I_a pairs, one row per point).
     let t1 = validation_csv("000-muev-motor/table1.csv");
     let ra = fit_resistance_table(&t1, &SteadyOptions::default()).unwrap();
-    assert!((ra.resistance_ohm[0] - 0.060194175).abs() < 1e-6, "000 Table 1's first R_a");
+    // Every point equals 000 Table 1's printed resistance column (to its 9 printed digits).
+    let printed = t1.require("armature_resistance", tractive::fit::data::Dimension::Resistance).unwrap();
+    for (got, want) in ra.resistance_ohm.iter().zip(printed) {
+        assert!((got - want).abs() < 1e-8, "R_a {got} vs 000 Table 1's {want}");
+    }
     let ra = ArmatureResistance::Table(Table1::new("ra", ra.current_a, ra.resistance_ohm).unwrap());
     let t2 = validation_csv("000-table2-no-load/table2.csv");
     let flux = fit_flux(&t2, &ra, 3).unwrap();
@@ -307,6 +311,24 @@ fn k_of_if_from_000_table2_replays_the_no_load_speeds_within_10_percent() {
     // 000 §III.A: K rises from ≈ 0.097 at 3.2 A to ≈ 0.164 V·s/rad at 17.4 A (the figure sheet).
     within("K(3.2 A)", k_of(3.2), 0.097, 0.05);
     within("K(17.4 A)", k_of(17.4), 0.164, 0.05);
+    // Both written forms load as the [motor.flux] of 000's motor on a bench.
+    let motor_text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/dc/000-muev-motor/motor.toml"),
+    )
+    .unwrap();
+    for polynomial in [true, false] {
+        let flux_toml: toml::Table =
+            toml::from_str(&tractive::fit::toml_out::flux_section(&flux, "motor.flux", polynomial, "test"))
+                .unwrap();
+        let mut motor: toml::Table = toml::from_str(&motor_text).unwrap();
+        motor.insert("flux".into(), flux_toml["motor"]["flux"].clone());
+        let mut bench = toml::Table::new();
+        bench.insert("name".into(), "muev".into());
+        bench.insert("motor".into(), motor.into());
+        bench
+            .insert("bench".into(), toml::from_str::<toml::Table>("load_inertia_kgm2 = 0.0").unwrap().into());
+        Bench::from_toml_str(&toml::to_string(&bench).unwrap(), "bench.toml", None).unwrap();
+    }
     // Replay (000 eq. 4–7 at steady state, no load): V_a = V_f = V, I_f = V/R_f (R_f = 1.35 Ω),
     // K·I_a = T_CF + b·ω (000: T_CF = 0.746694, b = 0.00589), V = R_a(I_a)·I_a + K·ω. Solve I_a by
     // bisection on the voltage balance (its left side rises with I_a).
