@@ -25,6 +25,8 @@
 //!   speed sensor, offline plan and driver sizing;
 //! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
 //!   with driver and VCU), recorder, ledger, summary, range;
+//! - [`fit`]: parameter identification from test CSVs (resistance, inductance, back-EMF,
+//!   friction, inertia, K(I_f), road load, sensor calibration) with 95 % intervals;
 //! - [`presets`]: the documents' vehicles and rigs, embedded;
 //! - [`validate`]: models replayed against measurements, and runs against runs (NRMSE, SNR, R²);
 //! - [`fuzzing`]: the loaders' entry points the fuzz targets and the corpus test share.
@@ -48,6 +50,7 @@ pub mod control;
 pub mod cycle;
 pub mod drive;
 pub mod error;
+pub mod fit;
 pub mod fuzzing;
 pub mod machines;
 pub mod mechanics;
