@@ -308,3 +308,64 @@ mod efficiency_map {
         }
     }
 }
+
+/// A vehicle's pedals replayed through the open-loop driver reproduce its own run: the muev
+/// driven by a throttle/brake record, its speed and battery current recorded, then replayed.
+#[test]
+fn a_vehicle_replayed_with_its_own_pedals_agrees_to_1e_9() {
+    use tractive::control::DriverConfig;
+    use tractive::control::driver::OpenLoopConfig;
+    use tractive::cycle::DriveCycle;
+    use tractive::sim::{RunOptions, run_dynamic};
+    use tractive::vehicle::Vehicle;
+    let dir = tempfile::tempdir().unwrap();
+    let pedals = dir.path().join("pedals.csv");
+    let mut text = String::from("time_s,throttle,brake\n");
+    for k in 0..=200 {
+        let t = f64::from(k) * 0.1;
+        let (th, br) = if t < 8.0 {
+            (0.6, 0.0)
+        } else if t < 14.0 {
+            (0.2, 0.0)
+        } else if t < 16.0 {
+            (0.0, 0.1)
+        } else {
+            (0.3, 0.0)
+        };
+        writeln!(text, "{t:.1},{th},{br}").unwrap();
+    }
+    std::fs::write(&pedals, &text).unwrap();
+    let base = Vehicle::load("muev").unwrap();
+    let mut c = base.config.clone();
+    c.driver = Some(DriverConfig::OpenLoop(OpenLoopConfig { file: pedals.clone() }));
+    let v = Vehicle::from_config(&c, None).unwrap();
+    let time: Vec<f64> = (0..=200).map(|k| f64::from(k) * 0.1).collect();
+    let cycle = DriveCycle::flat("pedals", time.clone(), vec![0.0; time.len()]).unwrap();
+    // The step the replay takes: the drive's allowed step shortened to divide 0.1 s.
+    let allowed =
+        tractive::sim::Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap().recommended_dt_s();
+    let dt = 0.1 / (0.1 / allowed).ceil();
+    let o = RunOptions { record: true, sample_s: Some(0.1), dt_s: Some(dt), ..RunOptions::default() };
+    let s = run_dynamic(&v, &cycle, &o).unwrap().series.unwrap();
+    let (t, speed, current) =
+        (s.column("time_s").unwrap(), s.column("speed_mps").unwrap(), s.column("battery_current_a").unwrap());
+    let mut csv = String::from("time_s,throttle,brake,speed_mps,battery_current_a\n");
+    for (k, line) in text.lines().skip(1).enumerate() {
+        // The recorded row at this sample's time (the recorder may add a last row at the end).
+        let r = t
+            .iter()
+            .position(|x| (x - time[k]).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no row at {}: {:?} … {:?}", time[k], &t[..4], &t[t.len() - 3..]));
+        writeln!(csv, "{line},{:?},{:?}", speed[r], current[r]).unwrap();
+    }
+    let measured_path = dir.path().join("measured.csv");
+    std::fs::write(&measured_path, csv).unwrap();
+    let measured = Measured::from_path(&measured_path).unwrap();
+    let r = replay(&Model::Vehicle(Box::new(base)), &measured).unwrap();
+    assert_eq!(r.inputs, ["throttle", "brake"]);
+    assert!(speed.iter().cloned().fold(0.0, f64::max) > 3.0, "the pedals move the kart");
+    for (name, m) in &r.signals {
+        assert!(m.nrmse < 1e-9, "{name}: {:e}", m.nrmse);
+    }
+    assert_eq!(r.signals.len(), 2);
+}

@@ -192,6 +192,19 @@ impl Measured {
         self.columns.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice())
     }
 
+    /// The sampling interval, s: the mean interval when the rows are uniformly spaced (every
+    /// interval within 10⁻⁹ of it, relative: a logger's fixed rate, free of the rounding of the
+    /// printed times), else the shortest.
+    pub fn sample_interval_s(&self) -> f64 {
+        let n = self.time_s.len();
+        let mean = (self.time_s[n - 1] - self.time_s[0]) / (n - 1) as f64;
+        if self.time_s.windows(2).all(|w| ((w[1] - w[0]) - mean).abs() <= 1e-9 * mean) {
+            mean
+        } else {
+            self.min_interval_s()
+        }
+    }
+
     /// The shortest interval between two rows, s.
     pub fn min_interval_s(&self) -> f64 {
         self.time_s.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min)

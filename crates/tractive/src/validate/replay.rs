@@ -18,8 +18,9 @@
 //!   bench-style `torque_nm` and `speed_radps` are matched to the run's `winding_current_1_a`,
 //!   `winding_current_2_a`, `motor_torque_nm` and `motor_speed_radps`.
 //!
-//! The simulation records every step (bench) or every measured interval (vehicle); its columns
-//! are interpolated linearly onto the measured times ([`super::resample`]).
+//! The simulation records every step (bench) or every measured interval (vehicle, at a step that
+//! divides the shortest measured interval and is no longer than the drive's windings allow); its
+//! columns are interpolated linearly onto the measured times ([`super::resample`]).
 
 use std::path::Path;
 
@@ -29,7 +30,7 @@ use crate::bench::{Bench, BenchInput, BenchOptions, Profile, run_bench};
 use crate::control::DriverConfig;
 use crate::control::driver::OpenLoopConfig;
 use crate::cycle::DriveCycle;
-use crate::sim::{RunOptions, run_dynamic};
+use crate::sim::{Dynamic, RunOptions, run_dynamic};
 use crate::vehicle::Vehicle;
 
 /// The model a measurement is replayed through.
@@ -172,8 +173,13 @@ fn replay_vehicle(vehicle: &Vehicle, measured: &Measured) -> Result<Validation, 
         inputs.push("speed_mps".to_owned());
         vehicle.clone()
     };
-    let opts =
-        RunOptions { record: true, sample_s: Some(measured.min_interval_s()), ..RunOptions::default() };
+    // A step that divides the measured interval, so the recorded rows fall on the measured times.
+    let model = |e: &dyn std::fmt::Display| ValidateError::Model(e.to_string());
+    let parts = vehicle.dynamic_parts().map_err(|e| model(&e))?;
+    let allowed = Dynamic::new(vehicle.clone(), parts, None).map_err(|e| model(&e))?.recommended_dt_s();
+    let interval = measured.sample_interval_s();
+    let dt = interval / (interval / allowed).ceil();
+    let opts = RunOptions { record: true, sample_s: Some(interval), dt_s: Some(dt), ..RunOptions::default() };
     let out = run_dynamic(&vehicle, &cycle, &opts).map_err(|e| ValidateError::Model(e.to_string()))?;
     let series = out.series.expect("recorded");
     let names: Vec<String> = series.columns().map(|(s, _)| s.name.to_owned()).collect();
