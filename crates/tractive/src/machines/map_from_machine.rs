@@ -214,3 +214,45 @@ pub fn motor_section_toml(motor: &super::MotorConfig) -> Result<String, String> 
     }
     toml::to_string(&Section { motor }).map_err(|e| e.to_string())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(w: f64, t: f64, eta: f64) -> SteadyPoint {
+        // Motoring: P_e = T·ω/η; generating: P_e = T·ω·η (T < 0, power returned).
+        let p_m = t * w;
+        SteadyPoint {
+            speed_radps: w,
+            torque_nm: t,
+            electrical_power_w: if t >= 0.0 { p_m / eta } else { p_m * eta },
+        }
+    }
+
+    #[test]
+    fn measured_points_give_their_own_efficiencies() {
+        let parcar = crate::vehicle::Vehicle::load("parcar").unwrap();
+        let mut pts =
+            vec![point(10.0, 1.0, 0.8), point(20.0, 1.0, 0.8), point(10.0, 2.0, 0.5), point(20.0, 2.0, 0.9)];
+        pts.extend([
+            point(10.0, -1.0, 0.7),
+            point(20.0, -1.0, 0.7),
+            point(10.0, -2.0, 0.6),
+            point(20.0, -2.0, 0.6),
+        ]);
+        let m = efficiency_map_from_points(&pts, &parcar.machine).unwrap();
+        let eff = m.map.efficiency.unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(eff[0][0], 0.8) && close(eff[0][1], 0.5) && close(eff[1][1], 0.9), "{eff:?}");
+        let regen = m.regen_map.unwrap().efficiency.unwrap();
+        assert!(close(regen[0][0], 0.7) && close(regen[1][1], 0.6), "{regen:?}");
+        assert_eq!(m.map.torque_nm.unwrap(), vec![1.0, 2.0]);
+        // An efficiency above 1 names its point; a hole in the grid is refused.
+        let mut bad = pts.clone();
+        bad[3].electrical_power_w = 30.0;
+        let e = efficiency_map_from_points(&bad, &parcar.machine).unwrap_err();
+        assert_eq!(e.field(), "points[3].electrical_power_w");
+        let e = efficiency_map_from_points(&pts[..3], &parcar.machine).unwrap_err();
+        assert!(e.to_string().contains("do not fill a grid"), "{e}");
+    }
+}
