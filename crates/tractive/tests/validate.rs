@@ -369,3 +369,53 @@ fn a_vehicle_replayed_with_its_own_pedals_agrees_to_1e_9() {
     }
     assert_eq!(r.signals.len(), 2);
 }
+
+/// A vehicle on the roller rig replayed against its own simulated rig run: ELBA on its rig, the
+/// driver following a measured speed trace, the rig's speed and motor current compared.
+#[test]
+fn a_rig_replayed_against_its_own_run_agrees_to_1e_8() {
+    use tractive::cycle::DriveCycle;
+    use tractive::rig::Rig;
+    use tractive::rig::simulate::{SimulateOptions, simulate};
+    use tractive::vehicle::Vehicle;
+    let vehicle = Vehicle::load("elba").unwrap();
+    let rig = Rig::load("elba-rig").unwrap();
+    let t: Vec<f64> = (0..=30).map(f64::from).collect();
+    let v: Vec<f64> = t
+        .iter()
+        .map(|t| {
+            if *t < 10.0 {
+                0.4 * t
+            } else if *t < 20.0 {
+                4.0
+            } else {
+                4.0 - 0.4 * (t - 20.0)
+            }
+        })
+        .collect();
+    let cycle = DriveCycle::flat("trace", t, v).unwrap();
+    let sim = simulate(
+        &vehicle,
+        &rig,
+        &cycle,
+        &SimulateOptions { causes: false, record: true, ..SimulateOptions::default() },
+    )
+    .unwrap();
+    let col = |n: &str| &sim.columns[sim.names.iter().position(|c| *c == n).unwrap()];
+    let (time, speed, rig_speed, current) =
+        (col("time_s"), col("cycle_speed_mps"), col("rig_speed_mps"), col("current_a"));
+    let mut csv = String::from("time_s,speed_mps,rig_speed_mps,current_a\n");
+    for k in 0..time.len() {
+        // Times as a logger prints them (the record's 29.900000000000002 as 29.9).
+        writeln!(csv, "{:.6},{:?},{:?},{:?}", time[k], speed[k], rig_speed[k], current[k]).unwrap();
+    }
+    let measured = Measured::from_csv_str(&csv, "rig.csv").unwrap();
+    let r = replay(&Model::Rig(Box::new(vehicle), Box::new(rig)), &measured).unwrap();
+    assert_eq!(r.inputs, ["speed_mps"]);
+    assert_eq!(r.signals.len(), 2);
+    // The trace rebuilt from the 0.1 s record is the cycle's own piecewise-linear trace up to the
+    // rounding of the recorded times.
+    for (name, m) in &r.signals {
+        assert!(m.nrmse < 1e-8, "{name}: {:e}", m.nrmse);
+    }
+}

@@ -1,5 +1,6 @@
-//! `tractive validate`: a model replayed against a measurement (`--machine` a bench file, or
-//! `--vehicle` a vehicle file or preset, with `--input measured.csv`), or two run folders
+//! `tractive validate`: a model replayed against a measurement (`--machine` a bench file,
+//! `--vehicle` a vehicle file or preset, `--vehicle` with `--rig` the vehicle on a roller rig,
+//! with `--input measured.csv`), or two run folders
 //! against each other (`--reference DIR_A --candidate DIR_B`), signal by signal: NRMSE (002
 //! eq. 24), RMSE, largest error, mean % error, SNR (003), R² (`tractive::validate`,
 //! docs/validate.md). `--plot DIR` draws an overlay per signal, `--out DIR` writes
@@ -10,6 +11,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use tractive::bench::Bench;
 use tractive::output;
+use tractive::rig::Rig;
 use tractive::validate::{Measured, Model, RunFolder, Validation, compare_runs, replay};
 use tractive::vehicle::Vehicle;
 
@@ -32,9 +34,13 @@ pub struct ValidateArgs {
     #[arg(long, conflicts_with_all = ["vehicle", "reference", "candidate"], requires = "input")]
     machine: Option<PathBuf>,
     /// A vehicle file or preset, replayed in the dynamic mode with the measured pedals
-    /// (`throttle`, `brake`) or speed trace (`speed_mps`).
+    /// (`throttle`, `brake`) or speed trace (`speed_mps`); with --rig, the vehicle on the rig.
     #[arg(long, conflicts_with_all = ["machine", "reference", "candidate"], requires = "input")]
     vehicle: Option<String>,
+    /// A rig file or preset (docs/rig-file.md): the --vehicle on the roller rig, its driver
+    /// following the measured `speed_mps`.
+    #[arg(long, requires_all = ["vehicle", "input"])]
+    rig: Option<String>,
     /// The measured CSV: `time_s` and the signals by name with their units (docs/validate.md).
     #[arg(long)]
     input: Option<PathBuf>,
@@ -69,7 +75,13 @@ pub fn run(a: ValidateArgs) -> Result<(), CliError> {
         let measured = Measured::from_path(path).map_err(input)?;
         let model = match (&a.machine, &a.vehicle) {
             (Some(m), _) => Model::Machine(Box::new(Bench::from_path(m).map_err(input)?)),
-            (None, Some(v)) => Model::Vehicle(Box::new(Vehicle::load(v).map_err(input)?)),
+            (None, Some(v)) => {
+                let vehicle = Box::new(Vehicle::load(v).map_err(input)?);
+                match &a.rig {
+                    Some(r) => Model::Rig(vehicle, Box::new(Rig::load(r).map_err(input)?)),
+                    None => Model::Vehicle(vehicle),
+                }
+            }
             (None, None) => return Err(CliError::Input("give --machine FILE or --vehicle FILE".into())),
         };
         Job::Replay(model, measured)

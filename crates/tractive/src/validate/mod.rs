@@ -5,7 +5,8 @@
 //! - [`measured`]: the measured CSV (`time_s` and signals by name with their units, made SI);
 //! - [`replay`]: the measured inputs through the model — a machine alone on a bench (its
 //!   voltages, load torque, torque or current references, zero-order hold) or a vehicle (its
-//!   pedals replayed open-loop, or its speed trace followed by the driver) — and every measured
+//!   pedals replayed open-loop, or its speed trace followed by the driver), or a vehicle on a
+//!   roller rig (its speed trace followed on the rig) — and every measured
 //!   output compared with the simulated one on the measured time base;
 //! - [`runs`]: two run folders (`tractive run --out`, `tractive bench --out`) compared column by
 //!   column with the same metrics.

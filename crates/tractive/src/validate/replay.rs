@@ -17,6 +17,8 @@
 //!   `soc`, `motor_torque_nm`, …); a DC machine's `armature_current_a` and `field_current_a`, a
 //!   bench-style `torque_nm` and `speed_radps` are matched to the run's `winding_current_1_a`,
 //!   `winding_current_2_a`, `motor_torque_nm` and `motor_speed_radps`.
+//! - **A vehicle on a roller rig** ([`Model::Rig`]): the driver follows the measured `speed_mps`
+//!   on the rig (`crate::rig::simulate`); the rig's columns are the outputs.
 //!
 //! The simulation records every step (bench) or every measured interval (vehicle, at a step that
 //! divides the shortest measured interval and is no longer than the drive's windings allow); its
@@ -30,6 +32,8 @@ use crate::bench::{Bench, BenchInput, BenchOptions, Profile, run_bench};
 use crate::control::DriverConfig;
 use crate::control::driver::OpenLoopConfig;
 use crate::cycle::DriveCycle;
+use crate::rig::Rig;
+use crate::rig::simulate::{SimulateOptions, simulate};
 use crate::sim::{Dynamic, RunOptions, run_dynamic};
 use crate::vehicle::Vehicle;
 
@@ -40,6 +44,10 @@ pub enum Model {
     Machine(Box<Bench>),
     /// A vehicle on the road (dynamic mode).
     Vehicle(Box<Vehicle>),
+    /// A vehicle on a roller rig (`crate::rig::simulate`): the driver follows the measured
+    /// `speed_mps`; the rig's columns (`rig_speed_mps`, `measured_speed_mps`, `current_a`,
+    /// `force_applied_n`, `motor_torque_rig_nm`, …) are the outputs.
+    Rig(Box<Vehicle>, Box<Rig>),
 }
 
 /// Replays `measured` through `model` and compares its outputs.
@@ -47,6 +55,7 @@ pub fn replay(model: &Model, measured: &Measured) -> Result<Validation, Validate
     match model {
         Model::Machine(b) => replay_machine(b, measured),
         Model::Vehicle(v) => replay_vehicle(v, measured),
+        Model::Rig(v, r) => replay_rig(v, r, measured),
     }
 }
 
@@ -190,4 +199,40 @@ fn replay_vehicle(vehicle: &Vehicle, measured: &Measured) -> Result<Validation, 
     Validation::compare("vehicle", vehicle.name.clone(), measured, inputs, &outputs, &sim_time, &|n| {
         series.column(n).map(<[f64]>::to_vec)
     })
+}
+
+fn replay_rig(vehicle: &Vehicle, rig: &Rig, measured: &Measured) -> Result<Validation, ValidateError> {
+    let speed = measured.column("speed_mps").ok_or_else(|| {
+        ValidateError::input(
+            &measured.source,
+            None,
+            None,
+            "missing column `speed_mps`: the trace the driver follows on the rig",
+        )
+    })?;
+    let t0 = measured.time_s[0];
+    // The rig records at the start of each step (`rig::simulate`): the trace is held one sampling
+    // interval past the last sample, so that sample is simulated too.
+    let mut time: Vec<f64> = measured.time_s.iter().map(|t| t - t0).collect();
+    let mut trace: Vec<f64> = speed.iter().map(|v| v.max(0.0)).collect();
+    time.push(time[time.len() - 1] + measured.sample_interval_s());
+    trace.push(trace[trace.len() - 1]);
+    let cycle = DriveCycle::flat(format!("measured {}", measured.source), time, trace)
+        .map_err(|e| ValidateError::input(&measured.source, None, Some("speed_mps"), e.to_string()))?;
+    let o = SimulateOptions { causes: false, record: true, ..SimulateOptions::default() };
+    let sim = simulate(vehicle, rig, &cycle, &o).map_err(|e| ValidateError::Model(e.to_string()))?;
+    let names: Vec<String> = sim.names.iter().map(|n| (*n).to_owned()).collect();
+    let inputs = vec!["speed_mps".to_owned()];
+    let outputs = match_outputs(measured, &inputs, &names, |_| None)?;
+    let t = names.iter().position(|n| n == "time_s").expect("the rig records time_s");
+    let sim_time: Vec<f64> = sim.columns[t].iter().map(|x| x + t0).collect();
+    Validation::compare(
+        "rig",
+        format!("{} on {}", vehicle.name, rig.name),
+        measured,
+        inputs,
+        &outputs,
+        &sim_time,
+        &|n| names.iter().position(|c| c == n).map(|i| sim.columns[i].clone()),
+    )
 }
