@@ -308,3 +308,114 @@ mod efficiency_map {
         }
     }
 }
+
+/// A vehicle's pedals replayed through the open-loop driver reproduce its own run: the muev
+/// driven by a throttle/brake record, its speed and battery current recorded, then replayed.
+#[test]
+fn a_vehicle_replayed_with_its_own_pedals_agrees_to_1e_9() {
+    use tractive::control::DriverConfig;
+    use tractive::control::driver::OpenLoopConfig;
+    use tractive::cycle::DriveCycle;
+    use tractive::sim::{RunOptions, run_dynamic};
+    use tractive::vehicle::Vehicle;
+    let dir = tempfile::tempdir().unwrap();
+    let pedals = dir.path().join("pedals.csv");
+    let mut text = String::from("time_s,throttle,brake\n");
+    for k in 0..=200 {
+        let t = f64::from(k) * 0.1;
+        let (th, br) = if t < 8.0 {
+            (0.6, 0.0)
+        } else if t < 14.0 {
+            (0.2, 0.0)
+        } else if t < 16.0 {
+            (0.0, 0.1)
+        } else {
+            (0.3, 0.0)
+        };
+        writeln!(text, "{t:.1},{th},{br}").unwrap();
+    }
+    std::fs::write(&pedals, &text).unwrap();
+    let base = Vehicle::load("muev").unwrap();
+    let mut c = base.config.clone();
+    c.driver = Some(DriverConfig::OpenLoop(OpenLoopConfig { file: pedals.clone() }));
+    let v = Vehicle::from_config(&c, None).unwrap();
+    let time: Vec<f64> = (0..=200).map(|k| f64::from(k) * 0.1).collect();
+    let cycle = DriveCycle::flat("pedals", time.clone(), vec![0.0; time.len()]).unwrap();
+    // The step the replay takes: the drive's allowed step shortened to divide 0.1 s.
+    let allowed =
+        tractive::sim::Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap().recommended_dt_s();
+    let dt = 0.1 / (0.1 / allowed).ceil();
+    let o = RunOptions { record: true, sample_s: Some(0.1), dt_s: Some(dt), ..RunOptions::default() };
+    let s = run_dynamic(&v, &cycle, &o).unwrap().series.unwrap();
+    let (t, speed, current) =
+        (s.column("time_s").unwrap(), s.column("speed_mps").unwrap(), s.column("battery_current_a").unwrap());
+    let mut csv = String::from("time_s,throttle,brake,speed_mps,battery_current_a\n");
+    for (k, line) in text.lines().skip(1).enumerate() {
+        // The recorded row at this sample's time (the recorder may add a last row at the end).
+        let r = t
+            .iter()
+            .position(|x| (x - time[k]).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no row at {}: {:?} … {:?}", time[k], &t[..4], &t[t.len() - 3..]));
+        writeln!(csv, "{line},{:?},{:?}", speed[r], current[r]).unwrap();
+    }
+    let measured_path = dir.path().join("measured.csv");
+    std::fs::write(&measured_path, csv).unwrap();
+    let measured = Measured::from_path(&measured_path).unwrap();
+    let r = replay(&Model::Vehicle(Box::new(base)), &measured).unwrap();
+    assert_eq!(r.inputs, ["throttle", "brake"]);
+    assert!(speed.iter().cloned().fold(0.0, f64::max) > 3.0, "the pedals move the kart");
+    for (name, m) in &r.signals {
+        assert!(m.nrmse < 1e-9, "{name}: {:e}", m.nrmse);
+    }
+    assert_eq!(r.signals.len(), 2);
+}
+
+/// A vehicle on the roller rig replayed against its own simulated rig run: ELBA on its rig, the
+/// driver following a measured speed trace, the rig's speed and motor current compared.
+#[test]
+fn a_rig_replayed_against_its_own_run_agrees_to_1e_8() {
+    use tractive::cycle::DriveCycle;
+    use tractive::rig::Rig;
+    use tractive::rig::simulate::{SimulateOptions, simulate};
+    use tractive::vehicle::Vehicle;
+    let vehicle = Vehicle::load("elba").unwrap();
+    let rig = Rig::load("elba-rig").unwrap();
+    let t: Vec<f64> = (0..=30).map(f64::from).collect();
+    let v: Vec<f64> = t
+        .iter()
+        .map(|t| {
+            if *t < 10.0 {
+                0.4 * t
+            } else if *t < 20.0 {
+                4.0
+            } else {
+                4.0 - 0.4 * (t - 20.0)
+            }
+        })
+        .collect();
+    let cycle = DriveCycle::flat("trace", t, v).unwrap();
+    let sim = simulate(
+        &vehicle,
+        &rig,
+        &cycle,
+        &SimulateOptions { causes: false, record: true, ..SimulateOptions::default() },
+    )
+    .unwrap();
+    let col = |n: &str| &sim.columns[sim.names.iter().position(|c| *c == n).unwrap()];
+    let (time, speed, rig_speed, current) =
+        (col("time_s"), col("cycle_speed_mps"), col("rig_speed_mps"), col("current_a"));
+    let mut csv = String::from("time_s,speed_mps,rig_speed_mps,current_a\n");
+    for k in 0..time.len() {
+        // Times as a logger prints them (the record's 29.900000000000002 as 29.9).
+        writeln!(csv, "{:.6},{:?},{:?},{:?}", time[k], speed[k], rig_speed[k], current[k]).unwrap();
+    }
+    let measured = Measured::from_csv_str(&csv, "rig.csv").unwrap();
+    let r = replay(&Model::Rig(Box::new(vehicle), Box::new(rig)), &measured).unwrap();
+    assert_eq!(r.inputs, ["speed_mps"]);
+    assert_eq!(r.signals.len(), 2);
+    // The trace rebuilt from the 0.1 s record is the cycle's own piecewise-linear trace up to the
+    // rounding of the recorded times.
+    for (name, m) in &r.signals {
+        assert!(m.nrmse < 1e-8, "{name}: {:e}", m.nrmse);
+    }
+}
