@@ -1165,12 +1165,12 @@ fn parcar_field_is_weakened_above_001s_2000_rpm_base_speed() {
     // 001 §II.C: below the 2000 rpm base speed the field is fixed at 10 A; above it the field is
     // weakened (Fig. 3: constant power). The controller holds the back-EMF at its base-speed
     // value, K(I_f)·ω = K(10 A)·ω_b, so with 001's K = K_m·I_f^α (eq. 3; the preset's K_m =
-    // 0.0307, α = 0.7) I_f = 10 A·(2000 rpm/n)^(1/0.7), whatever the torque, and
+    // 0.03098, α = 0.7) I_f = 10 A·(2000 rpm/n)^(1/0.7), whatever the torque, and
     // i_a = (T + T_f)/K. Before the correction the field stayed at 10 A up to ≈ 2500 rpm.
     let v = tractive::vehicle::Vehicle::load("parcar").unwrap();
     let (m, lim) = parcar_machine(&v);
     assert!((radps_to_rpm(lim.base_speed_radps) - 2000.0).abs() < 1e-9);
-    let k = |i_f: f64| 0.0307 * i_f.powf(0.7);
+    let k = |i_f: f64| 0.03098 * i_f.powf(0.7);
     let friction = |w: f64| 0.3 * w.tanh() + 0.001 * w;
     let mut last = f64::INFINITY;
     for rpm in [1500.0, 2000.0, 2100.0, 2200.0, 2500.0, 3000.0, 3500.0, 4000.0] {
