@@ -249,12 +249,6 @@ impl MotorController {
                 "only a separately excited machine has a field supply of its own: leave the table out",
             );
         }
-        if c.alltrax.is_some() && c.speed_governor.is_some() {
-            return refuse(
-                "speed_governor",
-                "000's Alltrax duty law sets the duties from the pedal and takes no torque request to govern: leave the table out",
-            );
-        }
         let alltrax = match &c.alltrax {
             Some(_) if family != Family::SeparatelyExcited => {
                 return refuse(
@@ -266,6 +260,12 @@ impl MotorController {
             Some(a) => Some(Box::new(Alltrax::from_config(a, "motor_controller.alltrax")?)),
             None => None,
         };
+        if alltrax.is_some() && controller.speed_governor.is_some() {
+            return refuse(
+                "speed_governor",
+                "000's Alltrax duty law sets the duties from the pedal and takes no torque request to govern: leave the table out",
+            );
+        }
         Ok(Self { alltrax, ..controller })
     }
 }
