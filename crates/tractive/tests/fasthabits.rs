@@ -66,11 +66,11 @@ fn adhesion_caps_the_quasi_static_wheel_force_at_mu_phi_m_g() {
     let (s, ts) = quasi_static(&build(&c), &cycle);
     let f = ts.column("force_wheel_n").unwrap();
     let mut capped = 0;
-    for k in 1..ts.len() {
-        assert!(f[k] <= f_adh * (1.0 + 1e-9), "row {k}: {} N above F_adh = {f_adh} N", f[k]);
+    for (k, &fk) in f.iter().enumerate().skip(1) {
+        assert!(fk <= f_adh * (1.0 + 1e-9), "row {k}: {fk} N above F_adh = {f_adh} N");
         if flagged(&ts, k, Limits::ADHESION) {
             capped += 1;
-            assert!((f[k] / f_adh - 1.0).abs() < 1e-6, "row {k}: {} N, F_adh {f_adh} N", f[k]);
+            assert!((fk / f_adh - 1.0).abs() < 1e-6, "row {k}: {fk} N, F_adh {f_adh} N");
         }
     }
     assert!(capped >= 5, "{capped} rows at the adhesion limit");
