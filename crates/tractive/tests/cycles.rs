@@ -17,7 +17,13 @@ fn shared(file: &str) -> Option<PathBuf> {
     if p.exists() {
         Some(p)
     } else {
-        eprintln!("skipping: reference file {} not present", p.display());
+        // Straight to stderr, past the test harness's capture, so the skip shows in every run
+        // (the file is check-only data, not committable: ../shared/data/cycles/SOURCES.md).
+        std::io::Write::write_all(
+            &mut std::io::stderr(),
+            format!("SKIPPED: reference file {} not present\n", p.display()).as_bytes(),
+        )
+        .expect("stderr");
         None
     }
 }
