@@ -55,10 +55,21 @@ fn sigint_and_sigterm_during_the_simulation_and_the_writes_leave_nothing_partial
     // steps, a row a second); 3000 UDDS laps quasi-statically are 4.1 M rows, written as they come.
     let dynamic: &[&str] =
         &["run", "--mode", "dynamic", "--vehicle", "muev", "--cycle", "udds", "--out", "res"];
-    let long_write: &[&str] = &["run", "--no-range", "--cycle", "udds", "--repeat", "3000", "--out", "res"];
+    // The i3 with 2000 strings: one string would be empty after 13 laps and stop the run.
+    let big = tractive::presets::vehicle_toml("bmw-i3").unwrap().replacen(
+        "strings_in_parallel = 1",
+        "strings_in_parallel = 2000",
+        1,
+    );
+    let files_dir = tempfile::tempdir().unwrap();
+    let big_path = files_dir.path().join("big.toml");
+    std::fs::write(&big_path, big).unwrap();
+    let big_path = big_path.to_string_lossy().into_owned();
+    let long_write: &[&str] =
+        &["run", "--no-range", "--vehicle", &big_path, "--cycle", "udds", "--repeat", "3000", "--out", "res"];
     for (signal, code) in [("INT", 130), ("TERM", 143)] {
         for (phase, args) in [("simulation", dynamic), ("writes", long_write)] {
-            let child =
+            let mut child =
                 bin().current_dir(d).args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
             let started = Instant::now();
             match phase {
@@ -67,6 +78,10 @@ fn sigint_and_sigterm_during_the_simulation_and_the_writes_leave_nothing_partial
                 // Once megabytes of rows have reached the staged files.
                 _ => {
                     while staged_bytes(d) < 20_000_000 {
+                        if let Some(status) = child.try_wait().unwrap() {
+                            let o = child.wait_with_output().unwrap();
+                            panic!("the run ended first ({status}): {}", String::from_utf8_lossy(&o.stderr));
+                        }
                         assert!(started.elapsed() < Duration::from_secs(120), "no rows were written");
                         std::thread::sleep(Duration::from_millis(10));
                     }
