@@ -555,3 +555,38 @@ fn a_dynamic_run_prints_its_step() {
     // The MUEV's windings allow 0.318 ms (docs/machines-dc.md and the README round it to 0.32).
     assert!(first.ends_with("(dynamic, step 0.318 ms)"), "{first}");
 }
+
+/// 10 million rows to Parquet stay within 500 MB (4.6 GB before the rows streamed). Release only:
+/// `cargo test --release -p tractive-cli --test hardening ten_million`.
+#[cfg(target_os = "linux")]
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release build only")]
+fn ten_million_rows_to_parquet_stay_within_500_mb() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // An i3 with 2000 strings, so the battery lasts the 7299 laps.
+    let (car, _) = edited(d, "bmw-i3", "strings_in_parallel = 1", "strings_in_parallel = 2000");
+    let mut child = bin()
+        .current_dir(d)
+        .args(["run", "--no-range", "--vehicle", &path(&car), "--cycle", "udds", "--repeat", "7299"])
+        .args(["--format", "parquet", "--out", "res"])
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    // The child's high-water mark, read until it exits (VmHWM only grows).
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak_kb = 0u64;
+    while child.try_wait().unwrap().is_none() {
+        if let Ok(s) = std::fs::read_to_string(&status_file)
+            && let Some(line) = s.lines().find(|l| l.starts_with("VmHWM:"))
+        {
+            peak_kb = peak_kb.max(line.split_whitespace().nth(1).unwrap().parse().unwrap());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(child.wait().unwrap().success());
+    let rows = tractive::cycle::DriveCycle::builtin("udds").unwrap().len() * 7299 - 7298;
+    assert!(rows > 9_990_000, "{rows}");
+    assert!(peak_kb > 0 && peak_kb < 500_000, "peak RSS {peak_kb} kB for {rows} rows");
+    eprintln!("peak RSS {peak_kb} kB for {rows} rows");
+}
