@@ -298,8 +298,7 @@ fn empty_binary_and_folder_files() {
 fn comma_decimals() {
     for (kind, from, key, dotted) in toml_keys() {
         let (t, line) = edit(&kind.good(), from, &format!("{key} = 12,5"));
-        let e = refused(kind, Some(&t), Some(line), &[]);
-        assert!(e.contains(dotted) || e.contains(key), "{e}");
+        refused(kind, Some(&t), Some(line), &[dotted, "decimal comma", "`12.5`"]);
     }
     for (kind, head, column) in CSVS {
         refused(

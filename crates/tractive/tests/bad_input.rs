@@ -287,8 +287,8 @@ fn comma_decimals_in_toml_are_refused_at_the_key() {
     let d = Dir::new();
     for (kind, text, from, key, dotted) in toml_keys() {
         let (t, line) = edit(&text, from, &format!("{key} = 12,5"));
-        let e = d.refused(kind, t.as_bytes(), Some(line), &[]);
-        assert!(e.contains(dotted) || e.contains(key), "{kind:?}: {e}");
+        let _ = key;
+        d.refused(kind, t.as_bytes(), Some(line), &[dotted, "`12,5` looks like a decimal comma", "`12.5`"]);
     }
 }
 

@@ -167,6 +167,15 @@ pub(super) fn fold_names(text: &str) -> Option<String> {
     bytes.map(|b| String::from_utf8(b).unwrap_or_else(|_| text.to_owned()))
 }
 
+/// At a comma at byte `offset` between digits (`12,5`): the digits before and after it.
+fn decimal_comma_at(text: &str, offset: usize) -> Option<(&str, &str)> {
+    let (before, after) = (text.get(..offset)?, text.get(offset..)?.strip_prefix(',')?);
+    let start = before.trim_end_matches(|c: char| c.is_ascii_digit()).len();
+    let end = after.find(|c: char| !c.is_ascii_digit()).unwrap_or(after.len());
+    let (whole, fraction) = (&before[start..], &after[..end]);
+    (!whole.is_empty() && !fraction.is_empty()).then_some((whole, fraction))
+}
+
 /// The quoted string that starts at byte `offset`, without its quotes.
 fn quoted_at(text: &str, offset: usize) -> Option<&str> {
     let rest = text.get(offset..)?;
@@ -385,6 +394,16 @@ pub(super) fn describe(text: &str, offset: Option<usize>, message: &str) -> (Str
         };
         return (format!("{}: {m}", k.path), None);
     }
+    if message.starts_with("unexpected key or value")
+        && let (Some(k), Some(o)) = (&key, offset)
+        && let Some((whole, fraction)) = decimal_comma_at(text, o)
+    {
+        let m = format!(
+            "{}: `{whole},{fraction}` looks like a decimal comma; write decimals with a decimal point (`{whole}.{fraction}`)",
+            k.path
+        );
+        return (m, None);
+    }
     match key {
         Some(k) if !at_table => (format!("{}: {message}", k.path), None),
         _ => (message.to_owned(), None),
@@ -446,6 +465,19 @@ mod tests {
         let t = "[motor]\nmodel = # no value\nx = 1\n";
         let _ = describe(t, Some(0), "invalid type: integer `1`, expected f64");
         let _ = describe(t, Some(0), "unknown field `y`, expected one of `x`");
+    }
+
+    #[test]
+    fn a_decimal_comma_is_named_as_one() {
+        let t = "[body]\ncurb_mass_kg = 12,5\n";
+        let m = describe(t, Some(t.find(',').unwrap()), "unexpected key or value, expected newline, `#`");
+        assert_eq!(
+            m.0,
+            "body.curb_mass_kg: `12,5` looks like a decimal comma; write decimals with a decimal point (`12.5`)"
+        );
+        let t = "[body]\nx = [1, 2]\ny = 1,\n";
+        let m = describe(t, Some(t.rfind(',').unwrap()), "unexpected key or value, expected newline, `#`");
+        assert_eq!(m.0, "body.y: unexpected key or value, expected newline, `#`");
     }
 
     #[test]
