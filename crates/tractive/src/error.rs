@@ -106,6 +106,12 @@ pub fn is_blank(text: &str) -> bool {
     text.trim_start_matches('\u{feff}').trim().is_empty()
 }
 
+/// The fields of a CSV row that count against the header's columns: all but trailing empty ones
+/// (`0,0,` from a spreadsheet that pads rows is two fields).
+pub(crate) fn counted_fields(fields: &[&str]) -> usize {
+    fields.iter().rposition(|f| !f.trim().is_empty()).map_or(0, |i| i + 1)
+}
+
 /// For a CSV row split at commas into more `fields` than the header's `headers`: the message
 /// naming the row's problem, and the 0-based column it is in when that is clear. A number
 /// written with a decimal comma (`12,5`) splits into two fields; where exactly one pair of
@@ -117,6 +123,7 @@ pub(crate) fn extra_fields(fields: &[&str], headers: &[&str]) -> (Option<usize>,
         !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit())
     };
     let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let fields = &fields[..counted_fields(fields)];
     let f: Vec<String> = fields.iter().map(|s| unquoted(s)).collect();
     // A quoted `"12,5"` split by a reader that takes no quotes: its opening and closing quotes
     // mark the pair; else every pair of a whole number and digits is a candidate.

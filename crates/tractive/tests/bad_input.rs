@@ -425,8 +425,13 @@ fn comma_decimals_in_csv_are_refused_with_row_and_column() {
         let text = format!("{header}\n{first}\n1,\"0,5\"\n");
         d.refused(kind, text.as_bytes(), Some(3), &[column, "0,5", "decimal point"]);
     }
-    // A trailing comma on every line (the header too) is no decimal comma.
+    // A trailing comma on every line (the header too), or rows padded with empty fields, is no
+    // decimal comma.
     d.load(Kind::Cycle, b"time_s,speed_kmh,\n0,0,\n1,3.6,\n").unwrap();
+    for (kind, header, first, second) in CSVS {
+        let padded = format!("{header}\n{first},\n{second},,\n");
+        d.load(kind, padded.as_bytes()).unwrap_or_else(|e| panic!("{kind:?}: {e}"));
+    }
 }
 
 #[test]

@@ -194,11 +194,13 @@ impl Profile {
         let mut values: Vec<Vec<f64>> = vec![Vec::new(); kinds.len()];
         for (line, row) in lines {
             let cells: Vec<&str> = row.split(',').map(str::trim).collect();
-            if cells.len() > names.len() {
+            let counted = crate::error::counted_fields(&cells);
+            if counted > names.len() {
                 let header: Vec<&str> = names.iter().map(String::as_str).collect();
                 let (column, message) = crate::error::extra_fields(&cells, &header);
                 return Err(err(Some(line), column.map(|c| header[c]), message));
             }
+            let cells = &cells[..counted.max(cells.len().min(names.len()))];
             if cells.len() != names.len() {
                 return Err(err(
                     Some(line),

@@ -319,8 +319,8 @@ pub(crate) fn read_columns<R: Read>(
         let (line, text) = item?;
         last_line = line;
         let record = split_fields(file, line, text)?;
-        if record.len() > header.len() {
-            let fields: Vec<&str> = record.iter().collect();
+        let fields: Vec<&str> = record.iter().collect();
+        if crate::error::counted_fields(&fields) > header.len() {
             let names: Vec<&str> = header.iter().collect();
             let (column, message) = crate::error::extra_fields(&fields, &names);
             let column = column.map(|c| (c + 1, names[c].to_owned()));

@@ -193,7 +193,7 @@ impl OpenLoop {
         for (line, text) in lines {
             last_line = line;
             let fields: Vec<&str> = text.split(',').map(field).collect();
-            if fields.len() > header_names.len() {
+            if crate::error::counted_fields(&fields) > header_names.len() {
                 let (column, message) = crate::error::extra_fields(&fields, &header_names);
                 return Err(match column {
                     Some(c) => PedalTraceError::Field {
