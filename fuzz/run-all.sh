@@ -2,10 +2,11 @@
 # Fuzzes every target (or the ones named) for SECONDS each, one at a time, at the lowest CPU
 # priority. Each run reads the committed corpus fuzz/corpus/<target>/ and grows its working
 # corpus fuzz/corpus-raw/<target>/ (not committed; kept between runs). After the run the working
-# corpus is minimised into fuzz/corpus/<target>/ (a greedy set cover of the edges: tens of
-# files), and any crash input is copied to fuzz/regressions/<target>/, where the stable corpus
-# test (crates/tractive/tests/fuzz_corpus.rs) replays it. Logs: fuzz/logs/<target>.log.
-# Needs nightly and cargo-fuzz (`cargo install cargo-fuzz`). Exit status 1 if a target crashed.
+# corpus is minimised into fuzz/corpus/<target>/ (a greedy set cover of the edges, then at most
+# MAX_FILES of them, default 60, the largest), and any crash input is copied to
+# fuzz/regressions/<target>/, where the stable corpus test (crates/tractive/tests/fuzz_corpus.rs)
+# replays it. Logs: fuzz/logs/<target>.log. Needs nightly and cargo-fuzz (`cargo install
+# cargo-fuzz`). Exit status 1 if a target crashed.
 #
 # Usage: fuzz/run-all.sh [SECONDS] [TARGET...]     (default 1800 s, all five targets)
 set -uo pipefail
@@ -34,6 +35,9 @@ for t in "${targets[@]}"; do
     nice -n 19 cargo +nightly fuzz run "$t" "$min" "corpus-raw/$t" "corpus/$t" -- \
         -set_cover_merge=1 -use_counters=0 -use_cmp=0 >>"logs/$t.log" 2>&1 &&
         rm -rf "corpus/$t" && mv "$min" "corpus/$t"
+    # Keep the committed corpus small: at most MAX_FILES (default 60), the largest (the most
+    # complete files, which reach validation rather than a first syntax error).
+    ls -S "corpus/$t" | tail -n +$((${MAX_FILES:-60} + 1)) | sed "s|^|corpus/$t/|" | xargs -r rm -f
     echo "   $t: committed corpus $(ls "corpus/$t" | wc -l) files, $(du -sk "corpus/$t" | cut -f1) KiB"
 done
 exit $status
