@@ -142,6 +142,8 @@ pub struct Dynamic {
     /// The ledger at the last recorded row, for the interval means of the next.
     mark: RecordMark,
     scratch: Eval,
+    /// Pedals given from outside (an FMU's inputs) in place of the driver's, when set.
+    given_pedals: Option<DriverOutput>,
 }
 
 /// Time and ledger at the last recorded row (or the start): a row's powers are the ledger's
@@ -205,6 +207,7 @@ impl Dynamic {
             last: LastStep::default(),
             mark: RecordMark::default(),
             scratch: Eval::default(),
+            given_pedals: None,
             vehicle,
         };
         // The limits the drive starts with, until the VCU's first update.
@@ -324,7 +327,10 @@ impl Dynamic {
             max_traction_force_n: (t_max * n * veh.driveline.efficiency_motoring / r).max(1e-9),
             max_brake_force_n: veh.brakes.max_force_n - t_min * n / (veh.driveline.efficiency_regen * r),
         };
-        let (ds, pedals) = self.driver.update(&self.driver_state, &inputs, hold_s);
+        let (ds, pedals) = match self.given_pedals {
+            Some(p) => (self.driver_state, p),
+            None => self.driver.update(&self.driver_state, &inputs, hold_s),
+        };
         self.driver_state = ds;
         self.pedals = pedals;
         self.dyn_stats.reversals = self.dyn_stats.reversals.record(&pedals);
@@ -350,6 +356,31 @@ impl Dynamic {
         self.set(w.torque_min, t_min);
         self.set(w.bus_power_max, ((max_dis - aux_w) * 0.999).max(0.0));
         self.set(w.bus_power_min, ((max_chg + aux_w) * 0.999).max(0.0));
+    }
+
+    /// Pedals from outside (an FMU's `throttle` and `brake` inputs, each in [0, 1]) in place of
+    /// the driver's from the next vehicle-control update on; `None` gives them back to the driver.
+    pub fn set_pedals(&mut self, pedals: Option<DriverOutput>) {
+        self.given_pedals = pedals;
+    }
+
+    /// As [`Self::step`] without building the record: several steps between two records (an
+    /// FMU's micro-steps inside one communication step), whose powers [`Self::record`] then
+    /// gives as the means over all of them.
+    pub fn advance_unrecorded(
+        &mut self,
+        v_ref: f64,
+        v_preview: f64,
+        v_ref_end: f64,
+        grade_rad: f64,
+        dt_s: f64,
+    ) -> Result<(), PlantError> {
+        self.advance(v_ref, || v_preview, v_ref_end, grade_rad, dt_s)
+    }
+
+    /// The record of the steps since the last record (as [`Self::step`] returns it).
+    pub fn record(&mut self) -> &StepRecord {
+        self.finish_record()
     }
 
     /// As [`Self::step`] without building the record (the hot loop between recorded samples).
