@@ -61,6 +61,8 @@ enum Command {
     Rig(commands::rig::RigArgs),
     /// List the built-in roller-rig presets, or print one as an editable rig file.
     Rigs(commands::rigs::RigsArgs),
+    /// Pack a vehicle or bench file into an FMI 2.0 or 3.0 co-simulation FMU.
+    Fmu(commands::fmu::FmuArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -99,6 +101,7 @@ fn main() -> ExitCode {
         Command::Cycles(a) => commands::cycles::run(a),
         Command::Rig(a) => commands::rig::run(a),
         Command::Rigs(a) => commands::rigs::run(a),
+        Command::Fmu(a) => commands::fmu::run(a),
     };
     match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,

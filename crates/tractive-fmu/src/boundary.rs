@@ -1,6 +1,9 @@
 //! The C boundary: instance handles are checked against the live ones (a null, freed or foreign
 //! pointer is refused, not dereferenced), and every call runs under `catch_unwind`, so a panic
 //! inside becomes an error status with a logged message and never unwinds into the importer.
+//! The functions taking raw pointers are safe to call with any pointer: each is checked against
+//! the registry of live handles before it is dereferenced (hence the `clippy` allowance).
+#![allow(clippy::not_unsafe_ptr_arg_deref)]
 
 use std::collections::HashSet;
 use std::panic::{AssertUnwindSafe, catch_unwind};

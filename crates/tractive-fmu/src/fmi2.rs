@@ -1,7 +1,7 @@
 //! The FMI 2.0 co-simulation C functions (`fmi2Functions.h`), over [`crate::instance`]. Every
 //! function checks its instance handle and pointers, runs under `catch_unwind`
-//! ([`crate::boundary`]) and logs why it returns `fmi2Error`. Model-exchange functions are not
-//! exported: the model description declares co-simulation only.
+//! ([`crate::boundary`]) and logs why it returns `fmi2Error`. Model-exchange functions are
+//! exported only to answer `fmi2Error`: the model description declares co-simulation only.
 #![allow(non_snake_case)]
 
 use std::ffi::{c_char, c_void};
@@ -565,6 +565,33 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: i32, value: *m
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetStringStatus(c: Component, _kind: i32, _value: *mut *const c_char) -> Fmi2Status {
     boundary::with(c, |inst| inst.error("fmi2GetStringStatus: no string status")) as i32
+}
+
+/// Model-exchange functions: this FMU is for co-simulation only (a logged error).
+macro_rules! not_offered {
+    ($($name:ident($($arg:ident: $t:ty),*);)*) => {$(
+        #[doc = concat!("`", stringify!($name), "`: co-simulation only.")]
+        #[unsafe(no_mangle)]
+        pub extern "C" fn $name(c: Component, $($arg: $t),*) -> Fmi2Status {
+            $(let _ = $arg;)*
+            boundary::with(c, |inst| {
+                inst.error(concat!(stringify!($name), ": this FMU is for co-simulation only (no model exchange)"))
+            }) as i32
+        }
+    )*};
+}
+
+not_offered! {
+    fmi2EnterEventMode();
+    fmi2NewDiscreteStates(info: *mut c_void);
+    fmi2EnterContinuousTimeMode();
+    fmi2CompletedIntegratorStep(no_set_prior: Fmi2Boolean, enter_event_mode: *mut Fmi2Boolean, terminate: *mut Fmi2Boolean);
+    fmi2SetTime(time: f64);
+    fmi2SetContinuousStates(x: *const f64, n: usize);
+    fmi2GetDerivatives(dx: *mut f64, n: usize);
+    fmi2GetEventIndicators(z: *mut f64, n: usize);
+    fmi2GetContinuousStates(x: *mut f64, n: usize);
+    fmi2GetNominalsOfContinuousStates(nominals: *mut f64, n: usize);
 }
 
 #[cfg(test)]

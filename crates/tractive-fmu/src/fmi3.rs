@@ -627,19 +627,34 @@ pub extern "C" fn fmi3ExitConfigurationMode(i: Fmi3Instance) -> Fmi3Status {
         as i32
 }
 
-/// Clock interval and shift functions: no clocks.
-macro_rules! no_clocks {
-    ($($name:ident($($arg:ident: $t:ty),*);)*) => {$(
-        #[doc = concat!("`", stringify!($name), "`: this FMU has no clocks.")]
+/// Functions of what this FMU does not offer: a logged error naming why.
+macro_rules! not_offered {
+    ($why:literal; $($name:ident($($arg:ident: $t:ty),*);)*) => {$(
+        #[doc = concat!("`", stringify!($name), "`: ", $why, ".")]
         #[unsafe(no_mangle)]
         pub extern "C" fn $name(i: Fmi3Instance, $($arg: $t),*) -> Fmi3Status {
             $(let _ = $arg;)*
-            boundary::with(i, |inst| inst.error(concat!(stringify!($name), ": this FMU has no clocks"))) as i32
+            boundary::with(i, |inst| inst.error(concat!(stringify!($name), ": ", $why))) as i32
         }
     )*};
 }
 
-no_clocks! {
+not_offered! {
+    "this FMU is for co-simulation only (no model exchange)";
+    fmi3EnterContinuousTimeMode();
+    fmi3CompletedIntegratorStep(no_set_prior: bool, enter_event_mode: *mut bool, terminate: *mut bool);
+    fmi3SetTime(time: f64);
+    fmi3SetContinuousStates(x: *const f64, n: usize);
+    fmi3GetContinuousStateDerivatives(dx: *mut f64, n: usize);
+    fmi3GetEventIndicators(z: *mut f64, n: usize);
+    fmi3GetContinuousStates(x: *mut f64, n: usize);
+    fmi3GetNominalsOfContinuousStates(nominals: *mut f64, n: usize);
+    fmi3GetNumberOfEventIndicators(n: *mut usize);
+    fmi3GetNumberOfContinuousStates(n: *mut usize);
+}
+
+not_offered! {
+    "this FMU has no clocks";
     fmi3GetIntervalDecimal(vr: *const u32, nvr: usize, intervals: *mut f64, qualifiers: *mut i32);
     fmi3GetIntervalFraction(vr: *const u32, nvr: usize, counters: *mut u64, resolutions: *mut u64, qualifiers: *mut i32);
     fmi3GetShiftDecimal(vr: *const u32, nvr: usize, shifts: *mut f64);
@@ -713,10 +728,10 @@ pub unsafe extern "C" fn fmi3DoStep(
         *term = false;
         *early = false;
         // SAFETY: checked non-null.
-        if let Some(t) = unsafe { last_successful_time.as_mut() } {
-            if let Ok(Scalar::Real(now)) = inst.get(0, call) {
-                *t = now;
-            }
+        if let (Some(t), Ok(Scalar::Real(now))) =
+            (unsafe { last_successful_time.as_mut() }, inst.get(0, call))
+        {
+            *t = now;
         }
         inst.status(r)
     }) as i32

@@ -198,10 +198,10 @@ impl Instance {
         if !start_s.is_finite() {
             return Err(format!("{call}: start time {start_s} is not a finite number"));
         }
-        if let Some(stop) = stop_s {
-            if !(stop >= start_s) {
-                return Err(format!("{call}: stop time {stop} s before the start time {start_s} s"));
-            }
+        if let Some(stop) = stop_s
+            && (stop.is_nan() || stop < start_s)
+        {
+            return Err(format!("{call}: stop time {stop} s before the start time {start_s} s"));
         }
         self.start_s = start_s;
         self.time_s = start_s;
@@ -266,7 +266,7 @@ impl Instance {
     /// `doStep(t, h)`.
     pub fn do_step(&mut self, t_s: f64, h_s: f64, call: &str) -> Result<(), String> {
         self.expect(&[Mode::Step], call)?;
-        if !(h_s > 0.0) || !h_s.is_finite() {
+        if h_s.is_nan() || h_s <= 0.0 || !h_s.is_finite() {
             return Err(format!("{call}: the communication step {h_s} s must be a positive number"));
         }
         if (t_s - self.time_s).abs() > time_tolerance(self.time_s) {
@@ -276,10 +276,10 @@ impl Instance {
             ));
         }
         let end = self.time_s + h_s;
-        if let Some(stop) = self.stop_s {
-            if end > stop + time_tolerance(stop) {
-                return Err(format!("{call}: a step to {end} s goes past the stop time {stop} s"));
-            }
+        if let Some(stop) = self.stop_s
+            && end > stop + time_tolerance(stop)
+        {
+            return Err(format!("{call}: a step to {end} s goes past the stop time {stop} s"));
         }
         let max_step = match self.values[self.spec.max_step_vr] {
             Scalar::Real(h) => h,
@@ -372,10 +372,10 @@ impl Instance {
             if !r.is_finite() {
                 return Err(format!("{call}: `{}` = {r} is not a finite number", v.name));
             }
-            if let Some((lo, hi)) = v.range {
-                if !(lo..=hi).contains(&r) {
-                    return Err(format!("{call}: `{}` = {r} is outside its range [{lo}, {hi}]", v.name));
-                }
+            if let Some((lo, hi)) = v.range
+                && !(lo..=hi).contains(&r)
+            {
+                return Err(format!("{call}: `{}` = {r} is outside its range [{lo}, {hi}]", v.name));
             }
         }
         Ok(k)

@@ -2,6 +2,7 @@
 pub mod bench;
 pub mod compare;
 pub mod cycles;
+pub mod fmu;
 pub mod report_args;
 pub mod rig;
 pub mod rig_report;
