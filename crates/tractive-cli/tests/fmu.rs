@@ -151,13 +151,13 @@ fn compare(fmu: &[(String, Vec<f64>)], run: &[(String, Vec<f64>)], every: usize,
     worst
 }
 
+/// The cycle's speed at `x`: linear inside `[t_i, t_{i+1})` (so `v_i` itself at `t_i`), held
+/// outside.
 fn lerp(t: &[f64], v: &[f64], x: f64) -> f64 {
-    if x <= t[0] {
-        return v[0];
-    }
-    match t.iter().position(|&ti| ti >= x) {
-        None => v[v.len() - 1],
-        Some(i) => v[i - 1] + (v[i] - v[i - 1]) * (x - t[i - 1]) / (t[i] - t[i - 1]),
+    match t.partition_point(|&ti| ti <= x) {
+        0 => v[0],
+        k if k == t.len() => v[k - 1],
+        k => v[k - 1] + (x - t[k - 1]) / (t[k] - t[k - 1]) * (v[k] - v[k - 1]),
     }
 }
 
@@ -395,4 +395,39 @@ fn fmpy_replays_open_loop_pedals_as_tractive_run_does() {
         ],
     );
     compare(&read_csv(&d.join("fmu3.csv")), &run, MICRO as usize, "open-loop pedals, FMI 3");
+}
+
+#[test]
+fn bad_fmu_requests_are_refused_and_write_nothing() {
+    let dir = tempfile::tempdir_in(tmp()).unwrap();
+    let out = dir.path().join("x.fmu");
+    let refused = |args: &[&str], env: Option<&str>, code: i32, says: &str| {
+        let mut cmd = tractive();
+        cmd.arg("fmu").args(args);
+        if let Some(lib) = env {
+            cmd.env("TRACTIVE_FMU_LIB", lib);
+        }
+        let o = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    };
+    let o = out.to_str().unwrap();
+    refused(&["--vehicle", "nope", "-o", o], None, 2, "no such preset or file");
+    refused(&["--vehicle", "muev", "-o", &o.replace(".fmu", ".zip")], None, 2, "ends in .fmu");
+    refused(&["--vehicle", "muev", "-o", o], Some("/nowhere/lib.so"), 1, "TRACTIVE_FMU_LIB=/nowhere/lib.so");
+    let car = dir.path().join("car.toml");
+    let muev = tractive::presets::vehicle_toml("muev").unwrap();
+    std::fs::write(&car, muev.replace("curb_mass_kg = 180.0", "curb_mass_kg = -1.0")).unwrap();
+    refused(&["--vehicle", car.to_str().unwrap(), "-o", o], None, 2, "curb_mass_kg");
+    std::fs::write(&car, format!("{muev}\n[driver]\nmodel = \"open_loop\"\nfile = \"pedals.csv\"\n"))
+        .unwrap();
+    std::fs::write(dir.path().join("pedals.csv"), "time_s,throttle\n0,0\n1,1\n").unwrap();
+    refused(
+        &["--vehicle", car.to_str().unwrap(), "--driver", "builtin", "-o", o],
+        None,
+        2,
+        "--driver open-loop",
+    );
 }
