@@ -66,6 +66,8 @@ enum Command {
     Validate(commands::validate::ValidateArgs),
     /// Fit machine, road-load or sensor parameters to test data; write them as vehicle-file sections.
     Fit(commands::fit::FitArgs),
+    /// Pack a vehicle or bench file into an FMI 2.0 or 3.0 co-simulation FMU.
+    Fmu(commands::fmu::FmuArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -106,6 +108,7 @@ fn main() -> ExitCode {
         Command::Rigs(a) => commands::rigs::run(a),
         Command::Validate(a) => commands::validate::run(a),
         Command::Fit(a) => commands::fit::run(a),
+        Command::Fmu(a) => commands::fmu::run(a),
     };
     match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,6 +4,7 @@ pub mod compare;
 pub mod cycles;
 pub mod fit;
 pub mod fit_map;
+pub mod fmu;
 pub mod report_args;
 pub mod rig;
 pub mod rig_report;
