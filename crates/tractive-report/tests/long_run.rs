@@ -1,4 +1,6 @@
-//! A ten-hour run (UDDS driven 27 times back to back, 36 990 samples): the report stays under
+//! A ten-hour run (UDDS driven 27 times back to back, 36 990 samples, by an i3 with two strings
+//! in parallel so that its pack lasts the 324 km: a run stops when the battery is empty): the
+//! report stays under
 //! 20 MB and is rendered in under 2 s, in debug and release builds alike (a debug build took
 //! 0.23 s here). It prints the figures; the browser test measures the page's own drawing time.
 
@@ -7,6 +9,7 @@ mod common;
 use std::time::Instant;
 
 use common::{Run, embedded};
+use tractive::vehicle::Vehicle;
 use tractive_report::render_report;
 
 const MAX_BYTES: usize = 20 * 1024 * 1024;
@@ -14,7 +17,9 @@ const MAX_SECONDS: f64 = 2.0;
 
 #[test]
 fn ten_hour_report_is_small_and_fast() {
-    let run = Run::new("bmw-i3", "udds", 27);
+    let text = tractive::presets::vehicle_toml("bmw-i3").unwrap();
+    let text = text.replace("strings_in_parallel = 1 ", "strings_in_parallel = 2 ");
+    let run = Run::of(Vehicle::from_toml_str(&text, "bmw-i3 ×2 strings", None).unwrap(), "udds", 27);
     let hours = run.summary.duration_s / 3600.0;
     assert!(hours > 10.0, "{hours} h");
     let started = Instant::now();

@@ -23,7 +23,11 @@ pub struct Run {
 impl Run {
     /// `vehicle` over the built-in `cycle` repeated `repeat` times, recorded.
     pub fn new(vehicle: &str, cycle: &str, repeat: usize) -> Self {
-        let vehicle = Vehicle::load(vehicle).unwrap();
+        Self::of(Vehicle::load(vehicle).unwrap(), cycle, repeat)
+    }
+
+    /// [`Run::new`] of a vehicle already loaded.
+    pub fn of(vehicle: Vehicle, cycle: &str, repeat: usize) -> Self {
         let mut cycle = DriveCycle::builtin(cycle).unwrap();
         if repeat > 1 {
             cycle = cycle.repeated(repeat).unwrap();

@@ -63,7 +63,7 @@ pub const VEHICLE: &[Plausible] = &[
     r("converter.efficiency", 0.3, 1.0, "a resistor controller to ideal"),
     // Motor (map, constant efficiency, DC and PMSM machines).
     r("motor.efficiency", 0.3, 1.0, "a small brushed motor to ideal"),
-    r("map.efficiency", 0.05, 1.0, "a map's corner at low load"),
+    r("map.efficiency", 0.01, 1.0, "a map's corner at low load (a tabulated machine's floor)"),
     r("map.speed_rpm", 0.0, 50_000.0, "as max_speed_rpm"),
     r("map.torque_nm", 0.0, 20_000.0, "as max_torque_nm"),
     r("max_torque_nm", 0.05, 20_000.0, "a hub motor of a toy to a bus's central motor"),
@@ -101,6 +101,8 @@ pub const VEHICLE: &[Plausible] = &[
     r("max_armature_current_a", 0.1, 10_000.0, "a scooter controller to a bus's"),
     r("max_field_current_a", 0.01, 1_000.0, "a wound field's"),
     r("motor_controller.max_speed_rpm", 100.0, 50_000.0, "as the motor's"),
+    r("speed_governor.proportional_band_rpm", 1.0, 5_000.0, "a tight limiter to a soft droop"),
+    r("speed_governor.integral_time_s", 0.01, 100.0, "a drive's speed loop to a vehicle's"),
     r("current_loop_bandwidth_hz", 1.0, 20_000.0, "below the switching frequency"),
     r("switching_frequency_hz", 100.0, 200_000.0, "an IGBT bus drive to a GaN stage"),
     r("switch_resistance_ohm", 0.0, 10.0, "a device's slope resistance"),
