@@ -101,6 +101,9 @@ pub struct DriveControlState {
     pub current_limit: CurrentLimitState,
     /// The speed governor's integrator (fraction of the envelope, [0, 1]).
     pub governor_integral: f64,
+    /// The last references were backed off to the bus limits (flagged as battery-limited until
+    /// the next references).
+    pub reference_bus_limited: bool,
 }
 
 /// Steps per carrier period the dynamic mode takes with a switched chopper (the gate is held
@@ -202,6 +205,15 @@ pub enum Drive {
         /// `[converter]`, applied to the inverter's DC power as in the quasi-static mode.
         converter: Converter,
     },
+}
+
+/// What the bus can give and take, as a drive's controller sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BusLimits {
+    /// DC power `(max discharge, max charge)`, W, both ≥ 0.
+    pub power_w: (f64, f64),
+    /// Store current `(max discharge, max charge)`, A, both ≥ 0.
+    pub current_a: (f64, f64),
 }
 
 /// The bus current of a converter of efficiency η delivering `i` (A) downstream.
@@ -499,7 +511,9 @@ impl Drive {
     #[allow(clippy::too_many_arguments)]
     /// One control step of `dt_s`: the commands for `req` at speed ω and bus voltage, within the
     /// torque envelope `(max, min)` ([`Self::torque_limits_nm`], as the VCU last saw it) and the
-    /// DC power the bus can deliver and take (`(max discharge, max charge)`, W, both ≥ 0).
+    /// DC power the bus can deliver and take (`(max discharge, max charge)`, W, both ≥ 0) and
+    /// the bus current the store can carry (`(max discharge, max charge)`, A, both ≥ 0; a DC
+    /// chopper holds its bus current within it, the other drives within the power limits).
     #[inline]
     pub fn control(
         &self,
@@ -510,6 +524,7 @@ impl Drive {
         bus_voltage_v: f64,
         torque_limits_nm: (f64, f64),
         dc_power_limits_w: (f64, f64),
+        bus_current_limits_a: (f64, f64),
         dt_s: f64,
     ) -> (DriveControlState, DriveCommand) {
         let (max, min) = torque_limits_nm;
@@ -529,7 +544,7 @@ impl Drive {
                 t,
                 speed_radps,
                 bus_voltage_v,
-                dc_power_limits_w,
+                BusLimits { power_w: dc_power_limits_w, current_a: bus_current_limits_a },
                 dt_s,
             ),
             Drive::Pmsm { q, current_controller, converter } => pmsm::control(

@@ -487,10 +487,11 @@ fn drive_config_errors_name_the_key() {
 #[test]
 fn a_bus_with_no_power_to_spare_gives_zero_torque() {
     // An auxiliary load beyond what the battery can deliver leaves the drives no discharge power:
-    // even zero torque (a PMSM field weakening at 30 m/s, a DC field at 8 m/s) draws some, so the
-    // references fall back to zero torque — the least the drive can draw — instead of failing.
+    // even zero torque (a PMSM field weakening at 30 m/s) draws some, so the references fall back
+    // to zero torque — the least the drive can draw — instead of failing. (A DC drive's choppers
+    // are held off by the battery's bus-current limit: `dc_choppers_are_held_off_without_power`.)
     let pmsm = std::fs::read_to_string(example("bmw-i3-pmsm.toml")).unwrap();
-    for (text, speed) in [(pmsm.as_str(), 30.0), (vehicle_toml("muev").unwrap(), 8.0)] {
+    for (text, speed) in [(pmsm.as_str(), 30.0)] {
         let text = format!("{text}\n[[auxiliary]]\nname = \"load bank\"\npower_w = 1.0e6\n");
         let v = Vehicle::from_toml_str(&text, "loaded", None).unwrap();
         let mut sim = dynamic(&v);
@@ -503,6 +504,27 @@ fn a_bus_with_no_power_to_spare_gives_zero_torque() {
         let worst = late.iter().fold(0.0f64, |a, t| a.max(t.abs()));
         eprintln!("{}: motor torque over 1–2 s: mean {mean:.3e}, largest {worst:.3} N·m", v.name);
         assert!(mean.abs() < 0.05 && worst < 0.5, "{mean} {worst}");
+    }
+}
+
+#[test]
+fn dc_choppers_are_held_off_without_power() {
+    // The same load bank on `muev` at 8 m/s: the battery can give the choppers no current, so
+    // both duties are held at zero (flagged battery-limited) and the motor carries only its
+    // friction, at most 000 eq. 1's `T_CF + b·ω` at the starting speed (the kart slows).
+    let text =
+        format!("{}\n[[auxiliary]]\nname = \"load bank\"\npower_w = 1.0e6\n", vehicle_toml("muev").unwrap());
+    let v = Vehicle::from_toml_str(&text, "loaded", None).unwrap();
+    let mut sim = dynamic(&v);
+    let dt = sim.recommended_dt_s();
+    let mut rows = Rows::default();
+    sim.run(&cruise(8.0, 2), &DynamicOptions::new(dt, 0.1).unwrap(), &mut rows).unwrap();
+    let w0 = 8.0 * 4.0 / 0.2032;
+    let friction = 0.746694 + 0.00589 * w0;
+    for r in rows.0.iter().filter(|r| r.time_s > 1.0) {
+        assert_eq!((r.duty_1, r.duty_2), (0.0, 0.0), "t = {}", r.time_s);
+        assert!(r.limits.contains(tractive::sim::Limits::BATTERY), "t = {}", r.time_s);
+        assert!(r.motor_torque_nm <= 0.0 && r.motor_torque_nm >= -friction * 1.001, "{}", r.motor_torque_nm);
     }
 }
 
@@ -534,7 +556,8 @@ fn pmsm_current_loops_recover_from_saturation_in_field_weakening() {
         let req = DriveRequest { torque_nm: torque, ..DriveRequest::default() };
         for k in 0..steps {
             let limits = drive.torque_limits_nm(w, bus);
-            let (ns, cmd) = drive.control(&s, &x, &req, w, bus, limits, (1e9, 1e9), dt);
+            let (ns, cmd) =
+                drive.control(&s, &x, &req, w, bus, limits, (1e9, 1e9), (f64::INFINITY, f64::INFINITY), dt);
             s = ns;
             rk4(&mut x, &|x| drive.evaluate(x, &cmd, w, bus).dx, dt);
             let e = (x[0] - s.current_ref_a[0]).abs().max((x[1] - s.current_ref_a[1]).abs());

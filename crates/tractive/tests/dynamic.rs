@@ -202,3 +202,49 @@ fn adaptive_solvers_agree_with_the_fixed_step_rk4() {
         assert!(s.audit_residual_fraction < 5e-3);
     }
 }
+
+/// A full-throttle launch from rest on `muev` under torque control (the preset's own drive): the
+/// pack's 300 A discharge limit (`battery.max_discharge_current_a`, 000 §III.D.2) holds from the
+/// first millisecond, while the field is still rising, and the steps at it are flagged. The 1 %
+/// tolerance is the one-step-ahead limiter's prediction error (R_a(i_a) and the pack's sag move
+/// within a control step). Before the fix the launch drew 554.6 A with no flag.
+#[test]
+fn muev_launch_holds_the_packs_current_limit_and_flags_it() {
+    use tractive::sim::{Limits, Recorder, StepRecord};
+    struct Rows(Vec<StepRecord>);
+    impl Recorder for Rows {
+        fn record(&mut self, s: &StepRecord) {
+            self.0.push(*s);
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("pedals.csv"), "time_s,throttle\n0,1\n3,1\n").unwrap();
+    let text = tractive::presets::vehicle_toml("muev").unwrap().to_owned()
+        + "\n[driver]\nmodel = \"open_loop\"\nfile = \"pedals.csv\"\n";
+    let v = Vehicle::from_toml_str(&text, "muev launch", Some(dir.path())).unwrap();
+    let cycle = DriveCycle::new("pedal", vec![0.0, 1.0, 2.0, 3.0], vec![0.0; 4], vec![0.0; 4]).unwrap();
+    let mut sim = Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
+    let dt = sim.recommended_dt_s();
+    let mut rows = Rows(Vec::new());
+    sim.run(&cycle, &DynamicOptions::new(dt, dt).unwrap(), &mut rows).unwrap();
+    let s = sim.summary(&cycle);
+    let limit_a = 300.0;
+    eprintln!(
+        "muev launch: peak {:.1} A, battery-limited {:.3} s, dt {dt}",
+        s.peak_discharge_current_a, s.battery_limited_s
+    );
+    assert!(s.peak_discharge_current_a <= limit_a * 1.01, "peak {} A", s.peak_discharge_current_a);
+    for r in &rows.0 {
+        if r.battery_current_a > limit_a {
+            assert!(
+                r.limits.contains(Limits::BATTERY),
+                "t = {} s: {} A unflagged",
+                r.time_s,
+                r.battery_current_a
+            );
+        }
+    }
+    // The launch is battery-limited throughout: the references are backed off to the pack's power
+    // while the field rises, then the pack is held at its current limit.
+    assert!(s.battery_limited_s > 2.5, "{}", s.battery_limited_s);
+}

@@ -265,6 +265,13 @@ impl Pack {
         self.affine_for(s, true).charge_capability_w()
     }
 
+    /// The `(discharge, charge)` current the pack can carry now, A (both ≥ 0): the discharge
+    /// current at [`Self::max_discharge_power_w`] (its current limit, or less at the voltage floor
+    /// or the P(I) peak) and the charge current limit (or the taper's).
+    pub fn max_currents_a(&self, s: &PackState) -> (f64, f64) {
+        (self.affine(s).discharge_capability().0, self.affine_for(s, true).max_charge_current_a)
+    }
+
     /// Turns a terminal power demand (discharge positive) into current and voltage, in closed
     /// form. A demand beyond the limits is limited to the nearest feasible power and flagged.
     #[inline]

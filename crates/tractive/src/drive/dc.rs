@@ -10,7 +10,16 @@
 //!   bus power `P_e/η_c` the battery can deliver (or take) and whose armature current the
 //!   controller allows now; PI current loops with the steady-state voltage as feed-forward set the
 //!   duties every step. Gains by pole–zero cancellation, `k_p = L·ω_c`, `k_i = R·ω_c`
-//!   (ω_c = 2π·bandwidth); conditional-integration anti-windup when a duty saturates.
+//!   (ω_c = 2π·bandwidth); conditional-integration anti-windup when a duty saturates. The loops'
+//!   duties are then lowered, as the Alltrax path's, to the choppers' bus current the battery
+//!   allows, `η_c·min(I_max, P_max/V_bus)` (its current limit and its power limit at the bus
+//!   voltage; [`crate::control::alltrax::limit_duties`], the field served first): the power limit
+//!   alone lets the pack settle past its maximum-power point, and with the field still rising the
+//!   references' steady state does not bound the armature loop's transient — on `muev`'s
+//!   full-throttle launch the pack gave 554.6 A against its 300 A limit, unflagged (regression test
+//!   `muev_launch_holds_the_packs_current_limit_and_flags_it` in `tests/dynamic.rs`). Either
+//!   back-off (references to the bus power, duties to the bus current) flags `Limits::BATTERY`.
+//!   The charge current of a regenerating armature is bounded by the power limit only.
 //! - **000's Alltrax DC-X** (`[motor_controller.alltrax]`, [`crate::control::alltrax`]): armature
 //!   duty from the throttle look-up (000 Table 5), field duty from the armature-current polynomial
 //!   of the throttle band (000 Table 6), both lowered every step by the controller's current-limit
@@ -48,8 +57,8 @@
 //! power, no stored energy) with a derivative that cannot push it further down.
 
 use super::{
-    BusDemand, BusState, DriveCommand, DriveControlState, DriveEval, DriveRequest, feasible_fraction,
-    filter_bus_voltage, ramped, reference_due, set_references, through,
+    BusDemand, BusLimits, BusState, DriveCommand, DriveControlState, DriveEval, DriveRequest,
+    feasible_fraction, filter_bus_voltage, ramped, reference_due, set_references, through,
 };
 use crate::control::alltrax::{Alltrax, DutyLimits, WindingPrediction, limit_duties};
 use crate::control::speed_governor::SpeedGovernor;
@@ -161,8 +170,9 @@ pub fn allowed_armature_current_a(d: &DcDrive<'_>, s: &DriveControlState) -> f64
 
 #[allow(clippy::too_many_arguments)]
 /// Current references `(i_ref, v_ff, torque)` for torque `t` at ω, bus voltage `v_ref`, armature
-/// current limit `i_max` and the bus power limits; `previous_torque_nm`, the last references'
-/// torque, seeds the back-off search.
+/// current limit `i_max` and the bus power limits, and whether those limits backed it off (the
+/// request feasible for the machine but not for the bus); `previous_torque_nm`, the last
+/// references' torque, seeds the back-off search.
 fn references(
     d: &DcDrive<'_>,
     t: f64,
@@ -172,7 +182,7 @@ fn references(
     x: &[f64; 2],
     dc_power_limits_w: (f64, f64),
     previous_torque_nm: f64,
-) -> ([f64; 2], [f64; 2], f64) {
+) -> (([f64; 2], [f64; 2], f64), bool) {
     let mut limits = d.q.limits;
     limits.max_voltage_v = v_ref;
     limits.max_armature_current_a = i_max;
@@ -187,7 +197,7 @@ fn references(
         && let Some(o) = op(t)
         && super::within_bus_limits(p_dc(&o), dc_power_limits_w)
     {
-        return refs(o, t);
+        return (refs(o, t), false);
     }
     // Backed off, searched from the last reference's share of this request (the torque moves
     // little in 1 ms). The operating point of the largest fraction found feasible is kept, so the
@@ -211,12 +221,18 @@ fn references(
         Some((g, o)) if g == f => Some(o),
         _ => op(f * t),
     };
-    match chosen {
+    let r = match chosen {
         Some(o) => refs(o, f * t),
         // Not even zero torque is reachable (back-EMF above the bus even with the weakest field):
         // no armature current; the field holds.
         None => ([0.0, x[1]], [0.0, 0.0], 0.0),
-    }
+    };
+    // Bus-limited when a little more torque (1 % of the request) is within the machine's reach
+    // but not the bus's.
+    let bus_limited = f < 1.0
+        && op((f + 0.01).min(1.0) * t)
+            .is_some_and(|o| !super::within_bus_limits(p_dc(&o), dc_power_limits_w));
+    (r, bus_limited)
 }
 
 /// Current references `(i_ref, v_ff, torque)` for commanded currents `c` (A: armature, field —
@@ -262,11 +278,16 @@ pub fn control(
     torque_nm: f64,
     speed_radps: f64,
     bus_voltage_v: f64,
-    dc_power_limits_w: (f64, f64),
+    bus: BusLimits,
     dt_s: f64,
 ) -> (DriveControlState, DriveCommand) {
+    let dc_power_limits_w = bus.power_w;
     let q = d.q;
     let v_bus = bus_voltage_v.max(1e-3);
+    // The choppers' bus current the battery allows: its current limit, and its power limit at the
+    // bus voltage (which alone would let the pack settle past its maximum-power point at a higher
+    // current), through the converter.
+    let max_chopper_bus_current_a = d.converter.efficiency * bus.current_a.0.min(dc_power_limits_w.0 / v_bus);
     let mut next = *s;
     filter_bus_voltage(&mut next, v_bus, dt_s);
     if let Some(l) = &d.controller.current_limit {
@@ -292,7 +313,7 @@ pub fn control(
         let limits = DutyLimits {
             max_armature_current_a: i_max,
             max_field_current_a: q.controller.max_field_current_a,
-            max_chopper_bus_current_a: d.converter.efficiency * dc_power_limits_w.0 / v_bus,
+            max_chopper_bus_current_a,
         };
         let ld = limit_duties(law, &winding(0, o.back_emf_v), &winding(1, 0.0), &limits, v_bus, dt_s);
         let mut flags = Limits::default();
@@ -334,8 +355,8 @@ pub fn control(
     next.since_reference_s = since;
     if due {
         let v_ref = next.bus_voltage_filtered_v;
-        let (i_ref, v_ff, t) = match req.current_ref_a {
-            Some(c) => current_references(d, c, speed_radps, i_max, x),
+        let ((i_ref, v_ff, t), bus_limited) = match req.current_ref_a {
+            Some(c) => (current_references(d, c, speed_radps, i_max, x), false),
             None => references(
                 d,
                 torque_nm,
@@ -348,6 +369,10 @@ pub fn control(
             ),
         };
         set_references(&mut next, i_ref, v_ff, t);
+        next.reference_bus_limited = bus_limited;
+    }
+    if next.reference_bus_limited {
+        flags |= Limits::BATTERY;
     }
     let (i_ref, v_ff) = ramped(&next);
     // The thermal limit moves between references too.
@@ -356,14 +381,44 @@ pub fn control(
     let wc = 2.0 * std::f64::consts::PI * d.controller.current_loop_bandwidth_hz;
     let loops = if has_field_supply(&q.machine) { 2 } else { 1 };
     let mut duty = [0.0; 2];
+    let mut err = [0.0; 2];
     for k in 0..loops {
         let e = i_ref[k] - x[k];
+        err[k] = e;
         let raw = (v_ff[k] + l[k] * wc * e + next.integral[k]) / v_bus;
         duty[k] = raw.clamp(0.0, 1.0);
         let winding_up = (raw > 1.0 && e > 0.0) || (raw < 0.0 && e < 0.0);
         if !winding_up {
             next.integral[k] += r[k] * wc * e * dt_s;
         }
+    }
+    // The battery's current limit on the loops' duties, as the Alltrax path applies it
+    // (`control::alltrax::limit_duties`, the field served first): while the field rises the
+    // armature loop would otherwise draw its full current at a high duty.
+    let xc = conducting(d.armature_chopper, x);
+    let emf = dc_eval(&q.machine, &xc, [duty[0] * v_bus, duty[1] * v_bus], speed_radps).1.back_emf_v;
+    let (rc, lc) = dc_circuits(&q.machine, &xc);
+    let winding = |k: usize, emf: f64| WindingPrediction {
+        current_a: xc[k],
+        resistance_ohm: rc[k],
+        time_constant_s: lc[k] / rc[k],
+        back_emf_v: emf,
+    };
+    let only_bus = DutyLimits {
+        max_armature_current_a: f64::INFINITY,
+        max_field_current_a: f64::INFINITY,
+        max_chopper_bus_current_a,
+    };
+    let ld = limit_duties((duty[0], duty[1]), &winding(0, emf), &winding(1, 0.0), &only_bus, v_bus, dt_s);
+    if ld.battery_limited {
+        flags |= Limits::BATTERY;
+        for (k, lowered) in [ld.armature, ld.field].into_iter().enumerate().take(loops) {
+            // A loop held below its duty by the battery does not integrate further up.
+            if lowered < duty[k] && err[k] > 0.0 {
+                next.integral[k] -= r[k] * wc * err[k] * dt_s;
+            }
+        }
+        duty = [ld.armature, ld.field];
     }
     (next, DriveCommand { torque_nm: next.reference_torque_nm, duty, limits: flags, ..base })
 }

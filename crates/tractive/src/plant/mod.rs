@@ -469,6 +469,19 @@ impl Plant {
         }
     }
 
+    /// The store's `(max discharge, max charge)` current at its present state, A (an ideal
+    /// source: unlimited): what the drives' converters must keep their bus current within.
+    pub fn store_current_limits_a(&self) -> (f64, f64) {
+        match &self.parts.bus {
+            Some(b) => match &b.store {
+                Store::Pack(p) => p.max_currents_a(&p.state_at_soc(self.x[b.offset])),
+                Store::Dynamic(st) => st.max_currents_a(&StoreState::read(&self.x[b.offset..b.offset + 3])),
+                Store::Ideal { .. } => (f64::INFINITY, f64::INFINITY),
+            },
+            None => (0.0, 0.0),
+        }
+    }
+
     /// The auxiliary loads' power at time `t`, W.
     pub fn auxiliary_power_w(&self, time_s: f64) -> f64 {
         self.parts.bus.as_ref().map_or(0.0, |b| b.auxiliaries.power_w(time_s))
@@ -608,6 +621,9 @@ impl Plant {
     #[inline]
     fn control(&mut self, aux: f64, h_s: f64) {
         let mut auto_power = None;
+        // The store's current limits bind every converter's bus current (the power limits do not
+        // bound the current: past the pack's maximum-power point a power is drawn at a higher one).
+        let current_limits = self.store_current_limits_a();
         for k in 0..self.parts.drives.len() {
             let w = self.drive_speed_radps(k);
             let d = &self.parts.drives[k];
@@ -656,6 +672,7 @@ impl Plant {
                 self.bus_voltage_v,
                 torque_limits,
                 power_limits,
+                current_limits,
                 h_s,
             );
             let d = &mut self.parts.drives[k];

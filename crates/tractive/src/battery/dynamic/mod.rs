@@ -315,6 +315,13 @@ impl DynamicPack {
         (p, limit)
     }
 
+    /// The `(discharge, charge)` current the pack can carry at `s`, A (both ≥ 0): the discharge
+    /// current at [`Self::max_discharge_power_w`] and the charge current limit.
+    pub fn max_currents_a(&self, s: &StoreState) -> (f64, f64) {
+        let a = self.affine(s);
+        (a.discharge_capability().0, a.max_charge_current_a)
+    }
+
     /// The most terminal power the pack can take in at `s` (magnitude), W (≥ 0).
     pub fn max_charge_power_w(&self, s: &StoreState) -> f64 {
         self.affine(s).charge_capability_w()
