@@ -409,8 +409,10 @@ pub fn control(
         max_field_current_a: f64::INFINITY,
         max_chopper_bus_current_a,
     };
+    // Only while the armature draws (a regenerating armature's bus current is negative: lowering
+    // its duty would drive more current back, not less).
     let ld = limit_duties((duty[0], duty[1]), &winding(0, emf), &winding(1, 0.0), &only_bus, v_bus, dt_s);
-    if ld.battery_limited {
+    if xc[0] > 0.0 && ld.battery_limited {
         flags |= Limits::BATTERY;
         for (k, lowered) in [ld.armature, ld.field].into_iter().enumerate().take(loops) {
             // A loop held below its duty by the battery does not integrate further up.
