@@ -522,7 +522,9 @@ fn dc_choppers_are_held_off_without_power() {
     let w0 = 8.0 * 4.0 / 0.2032;
     let friction = 0.746694 + 0.00589 * w0;
     for r in rows.0.iter().filter(|r| r.time_s > 1.0) {
-        assert_eq!((r.duty_1, r.duty_2), (0.0, 0.0), "t = {}", r.time_s);
+        // The field chopper off; the armature may only regenerate (its bus current ≤ 0).
+        assert_eq!(r.duty_2, 0.0, "t = {}", r.time_s);
+        assert!(r.duty_1 == 0.0 || r.winding_current_1_a <= 0.0, "t = {}", r.time_s);
         assert!(r.limits.contains(tractive::sim::Limits::BATTERY), "t = {}", r.time_s);
         assert!(r.motor_torque_nm <= 0.0 && r.motor_torque_nm >= -friction * 1.001, "{}", r.motor_torque_nm);
     }

@@ -412,7 +412,10 @@ pub fn control(
     // Only while the armature draws (a regenerating armature's bus current is negative: lowering
     // its duty would drive more current back, not less).
     let ld = limit_duties((duty[0], duty[1]), &winding(0, emf), &winding(1, 0.0), &only_bus, v_bus, dt_s);
-    if xc[0] > 0.0 && ld.battery_limited {
+    if ld.battery_limited && xc[0] <= 0.0 && ld.field < duty[1] {
+        flags |= Limits::BATTERY;
+        duty[1] = ld.field;
+    } else if xc[0] > 0.0 && ld.battery_limited {
         flags |= Limits::BATTERY;
         for (k, lowered) in [ld.armature, ld.field].into_iter().enumerate().take(loops) {
             // A loop held below its duty by the battery does not integrate further up.
