@@ -491,20 +491,19 @@ fn a_bus_with_no_power_to_spare_gives_zero_torque() {
     // to zero torque — the least the drive can draw — instead of failing. (A DC drive's choppers
     // are held off by the battery's bus-current limit: `dc_choppers_are_held_off_without_power`.)
     let pmsm = std::fs::read_to_string(example("bmw-i3-pmsm.toml")).unwrap();
-    for (text, speed) in [(pmsm.as_str(), 30.0)] {
-        let text = format!("{text}\n[[auxiliary]]\nname = \"load bank\"\npower_w = 1.0e6\n");
-        let v = Vehicle::from_toml_str(&text, "loaded", None).unwrap();
-        let mut sim = dynamic(&v);
-        let dt = sim.recommended_dt_s();
-        let mut rows = Rows::default();
-        sim.run(&cruise(speed, 2), &DynamicOptions::new(dt, 0.1).unwrap(), &mut rows).unwrap();
-        // The second second: the drive's transients from zero current have died down.
-        let late: Vec<f64> = rows.0.iter().filter(|r| r.time_s > 1.0).map(|r| r.motor_torque_nm).collect();
-        let mean = late.iter().sum::<f64>() / late.len() as f64;
-        let worst = late.iter().fold(0.0f64, |a, t| a.max(t.abs()));
-        eprintln!("{}: motor torque over 1–2 s: mean {mean:.3e}, largest {worst:.3} N·m", v.name);
-        assert!(mean.abs() < 0.05 && worst < 0.5, "{mean} {worst}");
-    }
+    let speed = 30.0;
+    let text = format!("{pmsm}\n[[auxiliary]]\nname = \"load bank\"\npower_w = 1.0e6\n");
+    let v = Vehicle::from_toml_str(&text, "loaded", None).unwrap();
+    let mut sim = dynamic(&v);
+    let dt = sim.recommended_dt_s();
+    let mut rows = Rows::default();
+    sim.run(&cruise(speed, 2), &DynamicOptions::new(dt, 0.1).unwrap(), &mut rows).unwrap();
+    // The second second: the drive's transients from zero current have died down.
+    let late: Vec<f64> = rows.0.iter().filter(|r| r.time_s > 1.0).map(|r| r.motor_torque_nm).collect();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    let worst = late.iter().fold(0.0f64, |a, t| a.max(t.abs()));
+    eprintln!("{}: motor torque over 1–2 s: mean {mean:.3e}, largest {worst:.3} N·m", v.name);
+    assert!(mean.abs() < 0.05 && worst < 0.5, "{mean} {worst}");
 }
 
 #[test]
