@@ -416,12 +416,34 @@ fn sigint_and_sigterm_leave_the_folder_as_it_was() {
     let o = tractive_in(d, &["run", "--no-range", "--out", "res"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let earlier = std::fs::read_to_string(d.join("res/summary.json")).unwrap();
+    // The i3 with eight strings, so that its pack lasts the 1199 km (one string is empty after
+    // 209 km, and the run would stop there before the signal comes).
+    let big = tractive::presets::vehicle_toml("bmw-i3").unwrap().replacen(
+        "strings_in_parallel = 1",
+        "strings_in_parallel = 8",
+        1,
+    );
+    let files_dir = tempfile::tempdir().unwrap();
+    let big_path = files_dir.path().join("big.toml");
+    std::fs::write(&big_path, big).unwrap();
+    let big_path = big_path.to_string_lossy().into_owned();
     for (signal, code) in [("INT", 130), ("TERM", 143)] {
         for writing in [false, true] {
-            // UDDS × 100: seconds of simulation, then seconds of writing 137 000 rows.
+            // UDDS × 100: seconds of simulation, its 137 000 rows written as they come.
             let child = bin()
                 .current_dir(d)
-                .args(["run", "--no-range", "--cycle", "udds", "--repeat", "100", "--out", "res"])
+                .args([
+                    "run",
+                    "--no-range",
+                    "--vehicle",
+                    &big_path,
+                    "--cycle",
+                    "udds",
+                    "--repeat",
+                    "100",
+                    "--out",
+                    "res",
+                ])
                 .stdout(Stdio::null())
                 .stderr(Stdio::piped())
                 .spawn()
