@@ -579,7 +579,7 @@ fn a_dynamic_run_prints_its_step() {
 }
 
 /// 10 million rows to Parquet stay within 500 MB (4.6 GB before the rows streamed). Release only:
-/// `cargo test --release -p tractive-cli --test hardening ten_million`.
+/// `cargo test --release -p tractive-cli --test integration hardening::ten_million`.
 #[cfg(target_os = "linux")]
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release build only")]

@@ -3,7 +3,7 @@
 //! whole), no staging or temporary file beside it, exits 130 or 143 and says where it stopped.
 //!
 //! Release only — a debug build's runs are too slow to hit both phases in seconds
-//! (`hardening.rs` has the debug-build variant): `cargo test --release -p tractive-cli --test signals`.
+//! (`hardening.rs` has the debug-build variant): `cargo test --release -p tractive-cli --test integration signals::`.
 #![cfg(unix)]
 
 use std::path::Path;
@@ -39,7 +39,7 @@ fn staged_bytes(d: &Path) -> u64 {
 #[test]
 #[cfg_attr(
     debug_assertions,
-    ignore = "release build only: cargo test --release -p tractive-cli --test signals"
+    ignore = "release build only: cargo test --release -p tractive-cli --test integration signals::"
 )]
 fn sigint_and_sigterm_during_the_simulation_and_the_writes_leave_nothing_partial() {
     let dir = tempfile::tempdir().unwrap();

@@ -2,7 +2,7 @@
 //! the bench's time-series file exactly, the summary carries the bench's keys, and the plot files
 //! are written.
 
-mod common;
+use crate::common;
 
 use common::{check_against_csv, has_row};
 use tractive::bench::{Bench, BenchOptions, Profile, run_bench};

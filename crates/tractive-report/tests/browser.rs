@@ -9,7 +9,7 @@
 //! The screenshot goes to `<target>/tmp/tractive-report/report-screenshot.png`; with
 //! `TRACTIVE_UPDATE_SCREENSHOT=1` it is also copied to `docs/report-screenshot.png`.
 
-mod common;
+use crate::common;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};

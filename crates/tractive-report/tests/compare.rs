@@ -2,7 +2,7 @@
 //! section, figure and difference is there, each mode has its own energy flow, and the plot files
 //! are written.
 
-mod common;
+use crate::common;
 
 use common::{Compare, between, check_against_csv, embedded, floats, has_row, table_rows, unescape};
 use tractive_report::{

@@ -4,7 +4,7 @@
 //! 20 MB and is rendered in under 2 s, in debug and release builds alike (a debug build took
 //! 0.23 s here). It prints the figures; the browser test measures the page's own drawing time.
 
-mod common;
+use crate::common;
 
 use std::time::Instant;
 

@@ -1,7 +1,7 @@
 //! The report's numbers are the run's numbers; every section and plot is there; the plot files are
 //! real SVG and PNG images.
 
-mod common;
+use crate::common;
 
 use common::{Run, between, check_against_csv, floats, has_row, indices, table_rows, unescape};
 use tractive::units::J_PER_KWH;

@@ -3,7 +3,7 @@
 //! recommended RK4 step, recorded every second). `tests/snapshots/summaries.json` holds the
 //! figures as they were committed; every numeric figure must match to 1e-9 relative (1e-12
 //! absolute near zero). A commit that moves a figure on purpose regenerates the file with
-//! `TRACTIVE_UPDATE_SNAPSHOT=1 cargo test --release -p tractive --test snapshot` and says in its
+//! `TRACTIVE_UPDATE_SNAPSHOT=1 cargo test --release -p tractive --test integration snapshot::` and says in its
 //! message which correction moved it and why.
 //!
 //! The dynamic half takes minutes in a debug build, so debug builds check the quasi-static half
