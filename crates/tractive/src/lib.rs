@@ -28,6 +28,7 @@
 //! - [`fit`]: parameter identification from test CSVs (resistance, inductance, back-EMF,
 //!   friction, inertia, K(I_f), road load, sensor calibration) with 95 % intervals;
 //! - [`presets`]: the documents' vehicles and rigs, embedded;
+//! - [`xil`]: scaled motor-in-the-loop testing (004): the XiL bench file, dimensionless scaling;
 //! - [`validate`]: models replayed against measurements, and runs against runs (NRMSE, SNR, R²);
 //! - [`fuzzing`]: the loaders' entry points the fuzz targets and the corpus test share.
 //!
@@ -66,3 +67,4 @@ pub mod table;
 pub mod units;
 pub mod validate;
 pub mod vehicle;
+pub mod xil;

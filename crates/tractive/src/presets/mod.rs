@@ -75,3 +75,27 @@ pub const RIGS: &[RigPreset] = &[RigPreset {
 pub fn rig_toml(name: &str) -> Option<&'static str> {
     RIGS.iter().find(|p| p.name == name).map(|p| p.toml)
 }
+
+/// An embedded XiL bench file (`docs/xil.md`, "Bench file").
+#[derive(Debug, Clone, Copy)]
+pub struct XilBenchPreset {
+    /// Name used on the command line.
+    pub name: &'static str,
+    /// One line on what it is.
+    pub description: &'static str,
+    /// The TOML text.
+    pub toml: &'static str,
+}
+
+/// All XiL bench presets.
+pub const XIL_BENCHES: &[XilBenchPreset] = &[XilBenchPreset {
+    name: "bench-pmsm",
+    description: "004's downscaled motor-in-the-loop bench: two 170 W PMSMs on a spider coupling, 37.3 V DC bus (document 004)",
+    toml: include_str!("bench_pmsm.toml"),
+}];
+
+/// The XiL bench preset called `name`, in any case, surrounding spaces ignored.
+pub fn xil_bench(name: &str) -> Option<&'static XilBenchPreset> {
+    let name = name.trim();
+    XIL_BENCHES.iter().find(|p| p.name.eq_ignore_ascii_case(name))
+}
