@@ -155,3 +155,154 @@ fn bad_bench_files_name_file_line_key_and_range() {
         other => panic!("{other:?}"),
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Scaling (004 §5, Table 2, Fig. 10)
+
+use tractive::cycle::DriveCycle;
+use tractive::vehicle::Vehicle;
+use tractive::xil::scale::{self, ScaleFactors, bench_envelope_pi2, map_point, vehicle_envelope_pi2};
+
+const RPM: f64 = std::f64::consts::PI / 30.0;
+/// 004 Table 2, EV motor: 11.6 krpm, 270 N·m, 75 kW.
+const EV: (f64, f64, f64) = (11_600.0 * RPM, 270.0, 75_000.0);
+/// 004 Table 2, bench PMSM without friction: 6 krpm, 279 mN·m, 171.7 W.
+const PMSM: (f64, f64, f64) = (6_000.0 * RPM, 0.279, 171.7);
+/// 004 Table 2, bench PMSM with friction: 263 mN·m, 151.2 W.
+const PMSM_F: (f64, f64) = (0.263, 151.2);
+
+fn i3_and_bench() -> (Vehicle, XilBench) {
+    (Vehicle::load("bmw-i3").unwrap(), XilBench::load("bench-pmsm").unwrap())
+}
+
+/// 004 §5: "τ̃_max/τ_max = 1.03 × 10⁻³ and ω̃_max/ω_max = 0.517", within ±1 %.
+#[test]
+fn table_2_scale_factors() {
+    let (v, b) = i3_and_bench();
+    let s = scale::scale(&v, &b, &[]).unwrap();
+    assert!(rel(s.factors.torque_scale, 1.03e-3) < 0.01, "{}", s.factors.torque_scale);
+    assert!(rel(s.factors.speed_scale, 0.517) < 0.01, "{}", s.factors.speed_scale);
+    // The power of an operating point scales by both; the rated powers' ratio is another figure.
+    assert!(rel(s.factors.power_scale, 1.03e-3 * 0.517) < 0.01, "{}", s.factors.power_scale);
+    assert!(rel(s.factors.max_power_ratio, PMSM.2 / EV.2) < 1e-9);
+    // π3 of both machines, from 004 Table 2's figures.
+    assert!(rel(s.factors.vehicle_pi3, EV.2 / (EV.0 * EV.1)) < 1e-9);
+    assert!(rel(s.factors.bench_pi3, PMSM.2 / (PMSM.0 * PMSM.1)) < 1e-9);
+    // The with-friction column: 263 mN·m, and 151.2 W at the rated speed.
+    assert!(rel(s.bench_with_friction.max_torque_nm, PMSM_F.0) < 0.01);
+    assert!(rel(s.bench_with_friction.power_at_max_speed_w, PMSM_F.1) < 0.01);
+    // Its largest power is at the base speed ω_b = 171.7 W/279 mN·m: 0.4 % above Table 2's 151.2 W.
+    let w_b = PMSM.2 / PMSM.1;
+    assert!(rel(s.bench_with_friction.max_power_speed_radps, w_b) < 1e-9);
+    assert!(rel(s.bench_with_friction.max_power_w, PMSM_F.1) < 0.01);
+}
+
+/// Torque limit to the base speed π1 = π3, power limit `π2 = π3/π1` above (both machines);
+/// with friction the bench's curve lies `τ_f(ω̃)/τ̃_max` lower.
+#[test]
+fn envelopes_in_closed_form() {
+    let (v, b) = i3_and_bench();
+    let (pi3_ev, pi3_b) = (EV.2 / (EV.0 * EV.1), PMSM.2 / (PMSM.0 * PMSM.1));
+    for k in 0..=100 {
+        let x = k as f64 / 100.0;
+        let ev = if x <= pi3_ev { 1.0 } else { pi3_ev / x };
+        assert!((vehicle_envelope_pi2(&v, x) - ev).abs() < 1e-9, "EV at π1 = {x}");
+        let pm = if x <= pi3_b { 1.0 } else { pi3_b / x };
+        assert!((bench_envelope_pi2(&b, x, false) - pm).abs() < 1e-9, "bench at π1 = {x}");
+    }
+    // With friction, at the two ends: Table 2's 263 mN·m over 279, and 151.2 W at ω̃_max.
+    assert!((bench_envelope_pi2(&b, 1e-9, true) - PMSM_F.0 / PMSM.1).abs() < 1e-3);
+    assert!((bench_envelope_pi2(&b, 1.0, true) - PMSM_F.1 / PMSM.0 / PMSM.1).abs() < 1e-3);
+    // 004 §5: "a small area (at low speed and high torque) … where the curve of the surrogate
+    // PMSM with friction is located below the one of the EV motor".
+    assert!(bench_envelope_pi2(&b, 0.1, true) < vehicle_envelope_pi2(&v, 0.1));
+    assert!(bench_envelope_pi2(&b, 0.5, true) > vehicle_envelope_pi2(&v, 0.5));
+    // The sampled curves hold both base speeds.
+    let e = scale::Envelopes::sample(&v, &b, 200);
+    assert!(e.pi1.iter().any(|&x| (x - pi3_ev).abs() < 1e-12));
+    assert!(e.pi1.iter().any(|&x| (x - pi3_b).abs() < 1e-12));
+}
+
+/// A point's overload, checked against 004's figures: the electromagnetic torque `τ̃ + τ̃_f` within
+/// the rated torque (motoring, friction adds; braking, it helps).
+#[test]
+fn points_on_the_bench() {
+    let (v, b) = i3_and_bench();
+    let ev = scale::vehicle_rating(&v);
+    let f = ScaleFactors::new(&ev, &b.rating);
+    let w = 0.1 * EV.0;
+    // Low speed, 97 % of 270 N·m: the bench with friction gives 263/279 = 94.3 %: overload.
+    let p = map_point(&b, &f, &ev, w, 0.97 * EV.1);
+    assert!(p.overload);
+    assert!((p.pi1 - 0.1).abs() < 1e-12 && (p.pi2 - 0.97).abs() < 1e-12);
+    assert!(rel(p.bench_speed_radps, 0.1 * PMSM.0) < 1e-9);
+    assert!(rel(p.bench_torque_nm, 0.97 * PMSM.1) < 1e-9);
+    assert!(!map_point(&b, &f, &ev, w, 0.90 * EV.1).overload);
+    // Braking at 97 %: the friction takes part of it.
+    assert!(!map_point(&b, &f, &ev, w, -0.97 * EV.1).overload);
+    // Beyond the rated speed.
+    assert!(map_point(&b, &f, &ev, 1.01 * EV.0, 0.0).overload);
+}
+
+/// 004's bench friction law (eq. 5) from Table 2's columns, computed here from the document.
+fn friction_004(w: f64) -> f64 {
+    let t0 = PMSM.1 - PMSM_F.0;
+    let kf = ((PMSM.2 - PMSM_F.1) / PMSM.0 - t0) / PMSM.0;
+    if w == 0.0 { 0.0 } else { w.signum() * (t0 + kf * w.abs()) }
+}
+
+/// Whether a vehicle operating point fits the bench, from 004's figures alone.
+fn fits_004(w_ev: f64, t_ev: f64) -> bool {
+    let (w, t) = (w_ev * PMSM.0 / EV.0, t_ev * PMSM.1 / EV.1);
+    let limit = if w.abs() * PMSM.1 > PMSM.2 { PMSM.2 / w.abs() } else { PMSM.1 };
+    w.abs() <= PMSM.0 * (1.0 + 1e-9) && (t + friction_004(w)).abs() <= limit * (1.0 + 1e-6)
+}
+
+/// Acceptance: every NEDC (and WLTC class 3b) point lies inside the scaled envelope or is listed
+/// as overload; 004 §5 finds none in overload ("no point falls in that region and an important
+/// margin can even be seen").
+#[test]
+fn every_cycle_point_is_inside_or_listed() {
+    let (v, b) = i3_and_bench();
+    let cycles = [DriveCycle::builtin("nedc").unwrap(), DriveCycle::builtin("wltc3b").unwrap()];
+    let s = scale::scale(&v, &b, &cycles).unwrap();
+    for c in &s.cycles {
+        assert_eq!(c.points + 1, cycles.iter().find(|x| x.name() == c.cycle).unwrap().time_s().len());
+        for p in &c.mapped {
+            let listed = c.overload.iter().any(|o| o.time_s == p.time_s);
+            assert!(fits_004(p.motor_speed_radps, p.motor_torque_nm) != listed, "{}: {p:?}", c.cycle);
+        }
+        assert_eq!(c.points_outside_envelope, 0, "{}", c.cycle);
+        assert_eq!(c.points_outside_envelope_fraction, 0.0);
+        assert!(c.min_margin_pi2 > 0.3, "{}: margin {}", c.cycle, c.min_margin_pi2);
+        assert!(c.max_pi2 > 0.05 && c.min_pi2 < -0.05, "{c:?}");
+    }
+    assert_eq!(s.points_outside_envelope_fraction, 0.0);
+}
+
+/// A launch harder than the bench can follow: the overload steps are listed, with their share of
+/// the points and of the time.
+#[test]
+fn overload_is_listed_with_its_share_of_points_and_time() {
+    let (v, b) = i3_and_bench();
+    // 0 → 40 km/h in 2 s (5.6 m/s², beyond the i3's 270 N·m at low speed), then cruise.
+    let t: Vec<f64> = (0..=20).map(|k| 0.5 * f64::from(k)).collect();
+    let speed: Vec<f64> = t.iter().map(|&t| (40.0 / 3.6) * (t / 2.0).min(1.0)).collect();
+    let cycle = DriveCycle::flat("launch", t, speed).unwrap();
+    let s = scale::scale(&v, &b, &[cycle]).unwrap();
+    let c = &s.cycles[0];
+    assert_eq!(c.points, 20);
+    let expected: Vec<f64> = c
+        .mapped
+        .iter()
+        .filter(|p| !fits_004(p.motor_speed_radps, p.motor_torque_nm))
+        .map(|p| p.time_s)
+        .collect();
+    assert_eq!(expected, vec![0.5, 1.0, 1.5, 2.0], "{:?}", c.mapped);
+    assert_eq!(c.overload.iter().map(|p| p.time_s).collect::<Vec<_>>(), expected);
+    assert!(c.overload.iter().all(|p| p.pi2 > PMSM_F.0 / PMSM.1 && p.overload));
+    assert!((c.points_outside_envelope_fraction - 4.0 / 20.0).abs() < 1e-12);
+    assert!((c.time_outside_envelope_s - 2.0).abs() < 1e-12);
+    assert!((c.time_outside_envelope_fraction - 2.0 / 10.0).abs() < 1e-12);
+    assert!(c.min_margin_pi2 < 0.0);
+}

@@ -106,7 +106,7 @@ pub struct SpeedLoopConfig {
 }
 
 /// The motor under test's continuous ratings, SI.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Rating {
     /// τ_max, N·m.
     pub max_torque_nm: f64,
@@ -291,6 +291,15 @@ impl XilBench {
             if speed_radps == 0.0 { 0.0 } else { speed_radps.signum() * t0 + k * speed_radps }
         };
         law(&self.friction) + law(&self.motor.pmsm.friction) + law(&self.load.pmsm.friction)
+    }
+
+    /// `(τ_f0, K_f)` of the whole shaft line for ω > 0 (`[friction]` plus the machines'), N·m and
+    /// N·m·s/rad.
+    pub fn friction_coefficients(&self) -> (f64, f64) {
+        [&self.friction, &self.motor.pmsm.friction, &self.load.pmsm.friction]
+            .iter()
+            .map(|f| f.coefficients(1.0))
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
     }
 
     /// Parses and validates TOML text; `source` names it in errors.

@@ -52,5 +52,6 @@
 //! bench; see `docs/xil.md`.
 
 pub mod config;
-
+pub mod scale;
 pub use config::{BenchMachine, Rating, XilBench, XilBenchConfig};
+pub use scale::{CycleScaling, Envelopes, MappedPoint, ScaleFactors, Scaling, WithFriction, scale};
