@@ -25,7 +25,8 @@
 //! (`compare.rs`). For `bench`, [`BenchView`] borrows a bench run: [`write_bench_plots`],
 //! [`render_bench_report`]/[`write_bench_report`] (`bench.rs`: one figure per unit of the
 //! bench's recorded columns). A later command (`rig plan`, `validate`) builds its own [`Report`] from the
-//! same blocks, reusing [`sections`] and [`run_figures::Columns`].
+//! same blocks, reusing [`sections`] and [`run_figures::Columns`]. `tractive xil scale --plot`
+//! draws 004 Fig. 10 ([`xil_scale`]).
 #![deny(missing_docs)]
 
 pub mod bench;
@@ -39,6 +40,7 @@ pub mod run_figures;
 pub mod sections;
 pub mod tables;
 pub mod validate;
+pub mod xil_scale;
 
 use std::path::{Path, PathBuf};
 
@@ -55,6 +57,7 @@ pub use html::{Block, Report, Section, Table};
 pub use sections::{about_section, cycle_csv, cycle_statistics_section, definitions_section, plots_note};
 pub use tables::{format_number, headline_table, key_table, keys_table, summary_table};
 pub use validate::{validation_figures, write_validation_plots};
+pub use xil_scale::{ImageFormat, write_xil_scale_plot, xil_scale_figure};
 
 use plot::Drawable;
 use tractive::cycle::{CycleStats, DriveCycle};

@@ -12,3 +12,6 @@ pub mod rigs;
 pub mod run;
 pub mod validate;
 pub mod vehicles;
+pub mod xil;
+pub mod xil_benches;
+pub mod xil_scale;

@@ -266,9 +266,10 @@ pub fn map_cycle(
             ..map_point(bench, factors, &rating, w[k], tq[k])
         })
         .collect();
-    let duration_s: f64 = mapped.iter().map(|p| p.duration_s).sum();
+    let duration_s = mapped.iter().fold(0.0, |a, p| a + p.duration_s);
     let overload: Vec<MappedPoint> = mapped.iter().filter(|p| p.overload).copied().collect();
-    let time_outside_envelope_s: f64 = overload.iter().map(|p| p.duration_s).sum();
+    // Folded from +0.0: an empty `sum()` of f64 is −0.0.
+    let time_outside_envelope_s = overload.iter().fold(0.0, |a, p| a + p.duration_s);
     let fold = |f: fn(&MappedPoint) -> f64, init: f64, pick: fn(f64, f64) -> f64| {
         mapped.iter().map(f).fold(init, pick)
     };
@@ -337,8 +338,8 @@ pub fn scale(vehicle: &Vehicle, bench: &XilBench, cycles: &[DriveCycle]) -> Resu
         cycles.iter().map(|c| map_cycle(vehicle, bench, &factors, c)).collect::<Result<_, _>>()?;
     let points: usize = cycles.iter().map(|c| c.points).sum();
     let outside: usize = cycles.iter().map(|c| c.points_outside_envelope).sum();
-    let duration: f64 = cycles.iter().map(|c| c.duration_s).sum();
-    let time_outside: f64 = cycles.iter().map(|c| c.time_outside_envelope_s).sum();
+    let duration = cycles.iter().fold(0.0, |a, c| a + c.duration_s);
+    let time_outside = cycles.iter().fold(0.0, |a, c| a + c.time_outside_envelope_s);
     Ok(Scaling {
         vehicle: vehicle.name.clone(),
         bench: bench.name.clone(),

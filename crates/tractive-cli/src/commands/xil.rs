@@ -1,0 +1,32 @@
+//! `tractive xil …`: scaled motor-in-the-loop testing (document 004, issue 11). One file per
+//! subcommand (`xil_scale.rs`, `xil_benches.rs`); a new one is a variant here and a file.
+
+use clap::{Args, Subcommand};
+
+use super::{xil_benches, xil_scale};
+use crate::CliError;
+
+/// Arguments of `tractive xil`.
+#[derive(Args)]
+pub struct XilArgs {
+    #[command(subcommand)]
+    action: XilAction,
+}
+
+#[derive(Subcommand)]
+enum XilAction {
+    /// Scale the vehicle's traction motor onto a bench's motor under test (004 §5): the scale
+    /// factors, both envelopes on normalised axes, each cycle's operating points on the bench and
+    /// the overload (points and time outside the bench's continuous envelope).
+    Scale(xil_scale::ScaleArgs),
+    /// List the built-in XiL bench presets, or print one as an editable bench file.
+    Benches(xil_benches::BenchesArgs),
+}
+
+/// Runs the command.
+pub fn run(a: XilArgs) -> Result<(), CliError> {
+    match a.action {
+        XilAction::Scale(s) => xil_scale::run(s),
+        XilAction::Benches(b) => xil_benches::run(b),
+    }
+}
