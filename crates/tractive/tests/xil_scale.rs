@@ -148,6 +148,21 @@ fn bad_bench_files_name_file_line_key_and_range() {
     let e = refused(&text);
     assert!(e.starts_with("bench.toml:"), "{e}");
     let _ = line;
+    // A folder, a binary file, a missing file: named by path.
+    let dir = std::env::temp_dir().join(format!("xil-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let e = XilBench::from_path(&dir).unwrap_err().to_string();
+    assert!(e.contains("is a folder"), "{e}");
+    let bin = dir.join("bench.toml");
+    std::fs::write(&bin, b"\x89PNG\r\n\x1a\n\0\0\xff\xfe").unwrap();
+    let e = XilBench::from_path(&bin).unwrap_err().to_string();
+    assert!(e.contains("not UTF-8 text"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+    let e = XilBench::load("no/such/bench.toml").unwrap_err().to_string();
+    assert!(e.starts_with("no/such/bench.toml: cannot read"), "{e}");
+    // A byte-order mark and CRLF line endings load; model names in any case.
+    let crlf = format!("\u{feff}{}", t.replace('\n', "\r\n").replace("model = \"pmsm\"", "model = \"PMSM\""));
+    assert!(XilBench::from_toml_str(&crlf, "bench.toml", None).is_ok());
     // Empty file, unknown preset.
     assert!(refused("  \n").contains("the file is empty"));
     match XilBench::load("no-such-bench") {
@@ -161,7 +176,9 @@ fn bad_bench_files_name_file_line_key_and_range() {
 
 use tractive::cycle::DriveCycle;
 use tractive::vehicle::Vehicle;
-use tractive::xil::scale::{self, ScaleFactors, bench_envelope_pi2, map_point, vehicle_envelope_pi2};
+use tractive::xil::scale::{
+    self, BenchCurve, ScaleFactors, bench_envelope_pi2, map_point, vehicle_envelope_pi2,
+};
 
 const RPM: f64 = std::f64::consts::PI / 30.0;
 /// 004 Table 2, EV motor: 11.6 krpm, 270 N·m, 75 kW.
@@ -208,15 +225,20 @@ fn envelopes_in_closed_form() {
         let ev = if x <= pi3_ev { 1.0 } else { pi3_ev / x };
         assert!((vehicle_envelope_pi2(&v, x) - ev).abs() < 1e-9, "EV at π1 = {x}");
         let pm = if x <= pi3_b { 1.0 } else { pi3_b / x };
-        assert!((bench_envelope_pi2(&b, x, false) - pm).abs() < 1e-9, "bench at π1 = {x}");
+        assert!(
+            (bench_envelope_pi2(&b, x, BenchCurve::WithoutFriction) - pm).abs() < 1e-9,
+            "bench at π1 = {x}"
+        );
     }
     // With friction, at the two ends: Table 2's 263 mN·m over 279, and 151.2 W at ω̃_max.
-    assert!((bench_envelope_pi2(&b, 1e-9, true) - PMSM_F.0 / PMSM.1).abs() < 1e-3);
-    assert!((bench_envelope_pi2(&b, 1.0, true) - PMSM_F.1 / PMSM.0 / PMSM.1).abs() < 1e-3);
+    assert!((bench_envelope_pi2(&b, 1e-9, BenchCurve::WithFriction) - PMSM_F.0 / PMSM.1).abs() < 1e-3);
+    assert!(
+        (bench_envelope_pi2(&b, 1.0, BenchCurve::WithFriction) - PMSM_F.1 / PMSM.0 / PMSM.1).abs() < 1e-3
+    );
     // 004 §5: "a small area (at low speed and high torque) … where the curve of the surrogate
     // PMSM with friction is located below the one of the EV motor".
-    assert!(bench_envelope_pi2(&b, 0.1, true) < vehicle_envelope_pi2(&v, 0.1));
-    assert!(bench_envelope_pi2(&b, 0.5, true) > vehicle_envelope_pi2(&v, 0.5));
+    assert!(bench_envelope_pi2(&b, 0.1, BenchCurve::WithFriction) < vehicle_envelope_pi2(&v, 0.1));
+    assert!(bench_envelope_pi2(&b, 0.5, BenchCurve::WithFriction) > vehicle_envelope_pi2(&v, 0.5));
     // The sampled curves hold both base speeds.
     let e = scale::Envelopes::sample(&v, &b, 200);
     assert!(e.pi1.iter().any(|&x| (x - pi3_ev).abs() < 1e-12));

@@ -115,7 +115,7 @@ fn print_tables(s: &Scaling) -> Result<(), CliError> {
         ],
         vec!["P̃_max/P_max".into(), format!("{:.4e}", f.max_power_ratio), String::new()],
     ];
-    out!("{}", render(&["scale factor", "value", "004 Table 2"], &rows))?;
+    out!("{}", render(&["scale factor", "value", "004 Table 2 (i3 on its 170 W bench)"], &rows))?;
     outln!()?;
     let rows: Vec<Vec<String>> = s
         .cycles

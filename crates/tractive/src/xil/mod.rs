@@ -54,4 +54,6 @@
 pub mod config;
 pub mod scale;
 pub use config::{BenchMachine, Rating, XilBench, XilBenchConfig};
-pub use scale::{CycleScaling, Envelopes, MappedPoint, ScaleFactors, Scaling, WithFriction, scale};
+pub use scale::{
+    BenchCurve, CycleScaling, Envelopes, MappedPoint, ScaleFactors, Scaling, WithFriction, scale,
+};

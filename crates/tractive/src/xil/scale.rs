@@ -79,11 +79,23 @@ pub fn vehicle_envelope_pi2(vehicle: &Vehicle, pi1: f64) -> f64 {
     vehicle.machine.max_motoring_torque_nm(pi1 * r.max_speed_radps) / r.max_torque_nm
 }
 
-/// The bench's normalised envelope: `π2̃_max` at `π1`, without or with its friction (motoring).
-pub fn bench_envelope_pi2(bench: &XilBench, pi1: f64, with_friction: bool) -> f64 {
+/// Which of the bench's two curves (004 Fig. 10).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BenchCurve {
+    /// The rated torque alone ("PMSM motor (w/o friction)").
+    WithoutFriction,
+    /// The rated torque less the bench's friction ("PMSM motor (w/ friction)").
+    WithFriction,
+}
+
+/// The bench's normalised envelope: `π2̃_max` at `π1` on `curve` (motoring).
+pub fn bench_envelope_pi2(bench: &XilBench, pi1: f64, curve: BenchCurve) -> f64 {
     let r = &bench.rating;
     let w = pi1 * r.max_speed_radps;
-    let f = if with_friction { bench.friction_torque_nm(w) } else { 0.0 };
+    let f = match curve {
+        BenchCurve::WithoutFriction => 0.0,
+        BenchCurve::WithFriction => bench.friction_torque_nm(w),
+    };
     (r.torque_at_nm(w) - f) / r.max_torque_nm
 }
 
@@ -150,8 +162,11 @@ impl Envelopes {
         pi1.dedup();
         Self {
             vehicle: pi1.iter().map(|&x| vehicle_envelope_pi2(vehicle, x)).collect(),
-            bench: pi1.iter().map(|&x| bench_envelope_pi2(bench, x, false)).collect(),
-            bench_with_friction: pi1.iter().map(|&x| bench_envelope_pi2(bench, x, true)).collect(),
+            bench: pi1.iter().map(|&x| bench_envelope_pi2(bench, x, BenchCurve::WithoutFriction)).collect(),
+            bench_with_friction: pi1
+                .iter()
+                .map(|&x| bench_envelope_pi2(bench, x, BenchCurve::WithFriction))
+                .collect(),
             pi1,
         }
     }
