@@ -177,6 +177,38 @@ fn parcar_peak_power() -> Measured {
     ]
 }
 
+/// The i3 scaled onto 004's bench, with the NEDC mapped.
+fn i3_on_bench_pmsm() -> (tractive::xil::XilBench, tractive::xil::Scaling) {
+    use tractive::xil::{XilBench, scale};
+    let v = Vehicle::load("bmw-i3").unwrap();
+    let b = XilBench::load("bench-pmsm").unwrap();
+    let s = scale::scale(&v, &b, &[DriveCycle::builtin("nedc").unwrap()]).unwrap();
+    (b, s)
+}
+
+/// 004 §5, Table 2: the torque scale factor τ̃_max/τ_max.
+fn xil_torque_scale() -> Measured {
+    let (b, s) = i3_on_bench_pmsm();
+    let model = b.motor.machine.max_motoring_torque_nm(0.0) / s.vehicle_rating.max_torque_nm;
+    vec![
+        ("ratings (`xil scale`)".into(), s.factors.torque_scale, ""),
+        ("the bench motor's own standstill torque on its bus, over 270 N·m".into(), model, ""),
+    ]
+}
+
+/// 004 §5, Table 2: the speed scale factor ω̃_max/ω_max.
+fn xil_speed_scale() -> Measured {
+    let (_, s) = i3_on_bench_pmsm();
+    vec![
+        ("ratings (`xil scale`)".into(), s.factors.speed_scale, ""),
+        (
+            "NEDC steps outside the bench's envelope with friction".into(),
+            s.cycles[0].points_outside_envelope_fraction,
+            "",
+        ),
+    ]
+}
+
 /// 000 Fig. 15: the SOC drop in 10 s at full throttle, Alltrax law and torque control.
 fn muev_fig15() -> Measured {
     let alltrax = std::fs::read_to_string(root().join("../../examples/vehicles/muev-alltrax.toml")).unwrap();
@@ -304,6 +336,8 @@ fn measure(case: &Case, dir: &Path) -> Measured {
         "muev_table2_currents" => muev_table2_currents(case, dir),
         "muev_top_speed" => muev_top_speed(),
         "bmw_i3_nedc" => bmw_i3_nedc(),
+        "xil_torque_scale" => xil_torque_scale(),
+        "xil_speed_scale" => xil_speed_scale(),
         other => panic!("{}: no measure `{other}`", dir.display()),
     }
 }
