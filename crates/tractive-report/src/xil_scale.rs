@@ -66,3 +66,16 @@ pub fn write_xil_scale_plot(s: &Scaling, path: &Path, format: ImageFormat) -> Re
         ImageFormat::Png => write_png(&f, path),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_format_is_the_extension_in_any_case() {
+        assert_eq!(ImageFormat::of(Path::new("fig10.SVG")), Some(ImageFormat::Svg));
+        assert_eq!(ImageFormat::of(Path::new("out/fig10.png")), Some(ImageFormat::Png));
+        assert_eq!(ImageFormat::of(Path::new("fig10.txt")), None);
+        assert_eq!(ImageFormat::of(Path::new("fig10")), None);
+    }
+}
