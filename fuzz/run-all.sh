@@ -15,7 +15,7 @@ unset CARGO_TARGET_DIR # the fuzz build (nightly, sanitizer flags) keeps its own
 secs=${1:-1800}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(vehicle_toml cycle_csv measurement_csv bench_toml rig_toml)
+[ ${#targets[@]} -eq 0 ] && targets=(vehicle_toml cycle_csv measurement_csv bench_toml rig_toml xil_bench_toml)
 mkdir -p logs
 nice -n 19 cargo +nightly fuzz build || exit 2
 status=0

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 c=fuzz/corpus
-mkdir -p "$c"/{vehicle_toml,cycle_csv,measurement_csv,bench_toml,rig_toml}
+mkdir -p "$c"/{vehicle_toml,cycle_csv,measurement_csv,bench_toml,rig_toml,xil_bench_toml}
 
 seed() { # target name file [head-lines]
     local t=$1 n=$2 f=$3 lines=${4:-}
@@ -14,7 +14,11 @@ seed() { # target name file [head-lines]
     sed 's/$/\r/' "$c/$t/$n" > "$c/$t/$n.crlf"
 }
 for f in crates/tractive/src/presets/*.toml examples/vehicles/*.toml; do
-    case $f in *rig*) seed rig_toml "$(basename "$f")" "$f";; *) seed vehicle_toml "$(basename "$f")" "$f";; esac
+    case $f in
+        *rig*) seed rig_toml "$(basename "$f")" "$f";;
+        */presets/bench_*) seed xil_bench_toml "$(basename "$f")" "$f";;
+        *) seed vehicle_toml "$(basename "$f")" "$f";;
+    esac
 done
 for f in crates/tractive/data/cycles/*.csv; do seed cycle_csv "$(basename "$f")" "$f" 30; done
 for f in examples/bench/*.csv; do seed measurement_csv "$(basename "$f")" "$f" 30; done
@@ -29,3 +33,7 @@ r=crates/tractive/src/presets/elba_rig.toml
 sed -e 's/^motor_sprocket_teeth.*/ratio = 2.0/' -e '/^roller_sprocket_teeth/d' "$r" > "$c/rig_toml/chain-ratio.toml"
 sed -e 's/^model = "given"/model = "hollow_cylinder"/' -e 's/^inertia_kgm2 = .*/mass_kg = 2.5\ninner_radius_m = 0.02/' "$r" > "$c/rig_toml/hollow-roller.toml"
 { cat "$r"; printf '\n[contact.slip]\nslip_stiffness = 15.0\nadhesion_coefficient = 0.7\nspeed_floor_mps = 0.5\n'; } > "$c/rig_toml/slip.toml"
+x=crates/tractive/src/presets/bench_pmsm.toml
+sed 's/^torque_constant_nm_per_a = 0.04533 .*/back_emf_line_rms_v_per_krpm = 4.75/' "$x" > "$c/xil_bench_toml/ke-reading.toml"
+sed '/^\[coupling\]/,/^damping_nm_s_per_rad/d' "$x" > "$c/xil_bench_toml/no-coupling.toml"
+sed 's/^voltage_v = 37.3.*/voltage_v = nan/' "$x" > "$c/xil_bench_toml/nan-bus.toml"

@@ -16,18 +16,20 @@ use crate::control::driver::OpenLoop;
 use crate::cycle::{DriveCycle, GradeProfile};
 use crate::rig::Rig;
 use crate::vehicle::Vehicle;
+use crate::xil::XilBench;
 
 /// A fuzz target's entry point: runs one input.
 pub type Entry = fn(&[u8]);
 
 /// The fuzz targets, by name: the name of the folder of each one's corpus and the function
 /// that runs one input.
-pub const TARGETS: [(&str, Entry); 5] = [
+pub const TARGETS: [(&str, Entry); 6] = [
     ("vehicle_toml", vehicle_toml),
     ("cycle_csv", cycle_csv),
     ("measurement_csv", measurement_csv),
     ("bench_toml", bench_toml),
     ("rig_toml", rig_toml),
+    ("xil_bench_toml", xil_bench_toml),
 ];
 
 /// Whether the input names a special file that reading would block on or never finish.
@@ -99,6 +101,14 @@ pub fn measurement_csv(data: &[u8]) {
 pub fn bench_toml(data: &[u8]) {
     let Some(text) = toml_text(data) else { return };
     if let Err(e) = Bench::from_toml_str(text, "fuzz.toml", Some(Path::new("fuzz-no-such-dir"))) {
+        rendered(&e);
+    }
+}
+
+/// An XiL bench file (`XilBench::from_toml_str`, as `XilBench::from_path` calls it).
+pub fn xil_bench_toml(data: &[u8]) {
+    let Some(text) = toml_text(data) else { return };
+    if let Err(e) = XilBench::from_toml_str(text, "fuzz.toml", Some(Path::new("fuzz-no-such-dir"))) {
         rendered(&e);
     }
 }
