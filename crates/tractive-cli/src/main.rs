@@ -68,6 +68,8 @@ enum Command {
     Fit(commands::fit::FitArgs),
     /// Pack a vehicle or bench file into an FMI 2.0 or 3.0 co-simulation FMU.
     Fmu(commands::fmu::FmuArgs),
+    /// Top speed, acceleration, gradeability and range against the file's [requirements].
+    Perf(commands::perf::PerfArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -109,6 +111,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => commands::validate::run(a),
         Command::Fit(a) => commands::fit::run(a),
         Command::Fmu(a) => commands::fmu::run(a),
+        Command::Perf(a) => commands::perf::run(a),
     };
     match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,

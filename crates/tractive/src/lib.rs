@@ -57,6 +57,7 @@ pub mod mechanics;
 pub(crate) mod numeric;
 pub mod output;
 pub mod params;
+pub mod perf;
 pub mod plant;
 pub mod power;
 pub mod presets;

@@ -150,6 +150,17 @@ pub const VEHICLE: &[Plausible] = &[
     r("power_w", 0.0, 1.0e6, "a light to a 1 MW load bank on a test bus"),
     r("time_s", 0.0, 1.0e7, "a schedule's time (four months)"),
     r("regen_fraction", 0.0, 1.0, "a share"),
+    // Requirements (`[requirements]`: checked by `perf`, held by `optimize`; not simulated).
+    r("requirements.passengers", 1.0, 200.0, "a single seat to a full bus"),
+    r("requirements.payload_kg", 0.0, 40_000.0, "as payload_mass_kg"),
+    r("requirements.top_speed_kmh_min", 1.0, 500.0, "a vehicle speed"),
+    r("requirements.range_km_min", 0.1, 100_000.0, "a test lap to a lifetime"),
+    r("requirements.range_soc_cutoff", 0.0, 0.99, "a state of charge below full"),
+    r("acceleration.from_kmh", 0.0, 500.0, "a vehicle speed"),
+    r("acceleration.to_kmh", 1.0, 500.0, "a vehicle speed"),
+    r("acceleration.time_s_max", 0.1, 3_600.0, "a sprint to an hour"),
+    r("gradeability.speed_kmh", 0.0, 500.0, "a vehicle speed (0: start-off)"),
+    r("gradeability.grade_pct_min", 0.0, 100.0, "flat to 45°"),
 ];
 
 /// The rule for a key path (indices left out), if any: the one whose dotted suffix has most

@@ -10,6 +10,7 @@ pub mod body;
 pub mod brakes;
 pub mod driveline;
 pub mod environment;
+pub mod requirements;
 pub mod road_load;
 
 use std::path::Path;
@@ -31,6 +32,7 @@ pub use body::{Body, BodyConfig, RotatingInertiaConfig};
 pub use brakes::{Brakes, BrakesConfig};
 pub use driveline::{Driveline, DrivelineConfig};
 pub use environment::{AirConfig, Environment, EnvironmentConfig};
+pub use requirements::{Requirements, RequirementsConfig};
 pub use road_load::{GradeForce, RoadForces, RoadLoad, RoadLoadConfig, RollingConfig};
 
 /// A vehicle file, as written.
@@ -76,6 +78,10 @@ pub struct VehicleConfig {
     /// `[vcu]`, dynamic mode only (default: all braking regenerative within the limits).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vcu: Option<VcuConfig>,
+    /// `[requirements]`: what `tractive perf` checks and `tractive optimize` holds; never an
+    /// input to a simulation (`vehicle/requirements.rs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub requirements: Option<RequirementsConfig>,
 }
 
 /// A validated vehicle: everything a simulation needs, SI units. `Clone + Send + Sync`.
@@ -111,6 +117,8 @@ pub struct Vehicle {
     pub regen: RegenPolicy,
     /// Auxiliary loads on the battery bus.
     pub auxiliaries: Auxiliaries,
+    /// `[requirements]` (none: an empty set); read by `perf` and `optimize` only.
+    pub requirements: Requirements,
     /// The file it came from, for reports and `vehicles show`.
     pub config: VehicleConfig,
     /// The folder of the file, for the relative paths in it.
@@ -152,6 +160,12 @@ impl Vehicle {
             store: crate::battery::dynamic_store(&c.battery)?,
             regen: RegenPolicy::from_config(&c.regen)?,
             auxiliaries: Auxiliaries::from_config(&c.auxiliary)?,
+            requirements: c
+                .requirements
+                .as_ref()
+                .map(Requirements::from_config)
+                .transpose()?
+                .unwrap_or_default(),
             config: c.clone(),
             base_dir: base_dir.map(Path::to_path_buf),
         };
