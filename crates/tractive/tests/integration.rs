@@ -19,6 +19,7 @@ mod dynamics_parts;
 mod fasthabits;
 mod fit;
 mod fuzz_corpus;
+mod perf;
 mod plant_parts;
 mod pmsm;
 mod preset_docs;
