@@ -25,6 +25,9 @@
 //!   speed sensor, offline plan and driver sizing;
 //! - [`sim`]: the quasi-static (backward) simulation, the dynamic vehicle on the road (a plant
 //!   with driver and VCU), recorder, ledger, summary, range;
+//! - [`perf`]: top speed, acceleration, gradeability and range against the vehicle file's
+//!   `[requirements]`; [`optimize`]: keys of the file chosen to minimise Wh/km or a cost subject to
+//!   them (argmin);
 //! - [`fit`]: parameter identification from test CSVs (resistance, inductance, back-EMF,
 //!   friction, inertia, K(I_f), road load, sensor calibration) with 95 % intervals;
 //! - [`presets`]: the documents' vehicles and rigs, embedded;
@@ -55,6 +58,7 @@ pub mod fuzzing;
 pub mod machines;
 pub mod mechanics;
 pub(crate) mod numeric;
+pub mod optimize;
 pub mod output;
 pub mod params;
 pub mod perf;

@@ -248,6 +248,14 @@ impl Requirements {
         })
     }
 
+    /// How many checks the requirements make (top speed, range, each acceleration and grade).
+    pub fn count(&self) -> usize {
+        usize::from(self.top_speed_mps_min.is_some())
+            + usize::from(self.range.is_some())
+            + self.acceleration.len()
+            + self.gradeability.len()
+    }
+
     /// Whether no requirement is stated (a payload alone is none).
     pub fn is_empty(&self) -> bool {
         self.top_speed_mps_min.is_none()
