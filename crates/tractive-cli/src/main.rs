@@ -70,6 +70,8 @@ enum Command {
     Fmu(commands::fmu::FmuArgs),
     /// Top speed, acceleration, gradeability and range against the file's [requirements].
     Perf(commands::perf::PerfArgs),
+    /// Choose keys of the vehicle file to minimise Wh/km or a cost under its [requirements].
+    Optimize(commands::optimize::OptimizeArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -112,6 +114,7 @@ fn main() -> ExitCode {
         Command::Fit(a) => commands::fit::run(a),
         Command::Fmu(a) => commands::fmu::run(a),
         Command::Perf(a) => commands::perf::run(a),
+        Command::Optimize(a) => commands::optimize::run(a),
     };
     match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,

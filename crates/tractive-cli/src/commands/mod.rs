@@ -5,6 +5,7 @@ pub mod cycles;
 pub mod fit;
 pub mod fit_map;
 pub mod fmu;
+pub mod optimize;
 pub mod perf;
 pub mod report_args;
 pub mod rig;
