@@ -326,3 +326,98 @@ fn requirements_move_no_simulated_figure() {
         assert_eq!(a, b, "{name}");
     }
 }
+
+/// A constructed design problem with an analytic optimum: the i3 with a constant-efficiency
+/// motor far from its power limit, so at 10 km/h the wheel force is `T·N·η/r` and the
+/// requirement "30 % at 10 km/h" is `T·N ≥ K`, `K = r·F/η` with `F = m·g·(sin θ + C_rr(v)·cos θ)
+/// + ½·ρ·C_d·A·v²`. Minimising `N + c·T` on that hyperbola gives `N* = √(c·K)`, `T* = √(K/c)`.
+fn constructed() -> (Vehicle, f64) {
+    let mut t = preset("bmw-i3");
+    let mut motor = toml::Table::new();
+    motor.insert("model".into(), "constant_efficiency".into());
+    motor.insert("max_torque_nm".into(), toml::Value::Float(270.0));
+    motor.insert("max_power_w".into(), toml::Value::Float(1.5e6));
+    motor.insert("max_speed_rpm".into(), toml::Value::Float(11600.0));
+    motor.insert("rotor_inertia_kgm2".into(), toml::Value::Float(0.04));
+    motor.insert("efficiency".into(), toml::Value::Float(0.9));
+    t.insert("motor".into(), toml::Value::Table(motor));
+    let mut g = toml::Table::new();
+    g.insert("speed_kmh".into(), toml::Value::Float(10.0));
+    g.insert("grade_pct_min".into(), toml::Value::Float(30.0));
+    let mut req = toml::Table::new();
+    req.insert("gradeability".into(), toml::Value::Array(vec![toml::Value::Table(g)]));
+    t.insert("requirements".into(), toml::Value::Table(req));
+    let veh = vehicle_from(&t);
+    let (grav, rho) = (veh.environment.gravity_mps2, veh.environment.air_density_kg_m3);
+    let v = kmh_to_mps(10.0);
+    let theta = 0.3_f64.atan();
+    let mass = num(&t, "body.curb_mass_kg") + num(&t, "body.payload_mass_kg");
+    let c_rr = num(&t, "road_load.rolling.a") + num(&t, "road_load.rolling.b_s_per_m") * v;
+    let f = mass * grav * (theta.sin() + c_rr * theta.cos())
+        + 0.5 * rho * num(&t, "road_load.drag_coefficient") * num(&t, "road_load.frontal_area_m2") * v * v;
+    let k = num(&t, "body.wheel_radius_m") * f / num(&t, "driveline.efficiency_motoring");
+    (veh, k)
+}
+
+#[test]
+fn optimize_finds_the_analytic_optimum_of_a_constructed_case() {
+    use tractive::optimize::{Method, Objective, Problem, optimize};
+    let (veh, k) = constructed();
+    let c = 0.01;
+    let (n_star, t_star) = ((c * k).sqrt(), (k / c).sqrt());
+    let cost_star = n_star + c * t_star;
+    let problem = Problem::new(
+        veh.clone(),
+        &[("driveline.gear_ratio".into(), 1.0, 12.0), ("motor.max_torque_nm".into(), 100.0, 800.0)],
+        Objective::Cost {
+            per_key: vec![("driveline.gear_ratio".into(), 1.0), ("motor.max_torque_nm".into(), c)],
+            per_wh_per_km: 0.0,
+        },
+        None,
+    )
+    .unwrap();
+    let out = optimize(&problem, Method::ParticleSwarm { particles: 16, iterations: 60, seed: 7 }).unwrap();
+    let (n, t) = (out.best.values[0], out.best.values[1]);
+    assert!(out.best.feasible, "{out:?}");
+    // On the constraint (T·N ≥ K, within the penalty's pull) and at the optimum's cost to 0.5 %.
+    assert!(t * n >= k * (1.0 - 1e-9), "T·N = {} < K = {k}", t * n);
+    assert!(
+        out.best.objective <= cost_star * 1.005,
+        "{} vs {cost_star} (N = {n}, T = {t})",
+        out.best.objective
+    );
+    assert!(
+        (n - n_star).abs() < 0.05 * n_star && (t - t_star).abs() < 0.05 * t_star,
+        "N {n} vs {n_star}, T {t} vs {t_star}"
+    );
+
+    // Nelder–Mead on the one-key version: the least gear ratio meeting the grade, N = K/270.
+    let problem = Problem::new(
+        veh,
+        &[("driveline.gear_ratio".into(), 1.0, 12.0)],
+        Objective::Cost { per_key: vec![("driveline.gear_ratio".into(), 1.0)], per_wh_per_km: 0.0 },
+        None,
+    )
+    .unwrap();
+    let out = optimize(&problem, Method::NelderMead { iterations: 200 }).unwrap();
+    let n = out.best.values[0];
+    assert!(out.best.feasible && (n - k / 270.0).abs() < 1e-3 * k / 270.0, "N {n} vs {}", k / 270.0);
+}
+
+#[test]
+fn optimize_refuses_bad_problems_by_key() {
+    use tractive::optimize::{Objective, Problem};
+    let (veh, _) = constructed();
+    let field = |vary: &[(String, f64, f64)], obj: Objective| {
+        Problem::new(veh.clone(), vary, obj, None).unwrap_err().field().to_owned()
+    };
+    assert_eq!(field(&[("driveline.gear".into(), 1.0, 2.0)], Objective::WhPerKm), "driveline.gear");
+    assert_eq!(
+        field(&[("driveline.gear_ratio".into(), 3.0, 2.0)], Objective::WhPerKm),
+        "driveline.gear_ratio"
+    );
+    // Wh/km needs a cycle; a cost key must be varied.
+    assert_eq!(field(&[("driveline.gear_ratio".into(), 1.0, 2.0)], Objective::WhPerKm), "--cycle");
+    let obj = Objective::Cost { per_key: vec![("motor.max_torque_nm".into(), 1.0)], per_wh_per_km: 0.0 };
+    assert_eq!(field(&[("driveline.gear_ratio".into(), 1.0, 2.0)], obj), "motor.max_torque_nm");
+}
