@@ -11,6 +11,7 @@ mod cli;
 mod fit;
 mod fmu;
 mod hardening;
+mod perf;
 mod report;
 mod rig;
 mod signals;

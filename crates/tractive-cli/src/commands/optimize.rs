@@ -82,7 +82,9 @@ fn number(flag: &str, text: &str, whole: &str) -> Result<f64, CliError> {
 
 /// `key=min:max`.
 pub fn vary_arg(text: &str) -> Result<(String, f64, f64), CliError> {
-    let bad = || CliError::Input(format!("`--vary` = {text:?}: expected KEY=MIN:MAX, e.g. driveline.gear_ratio=3:8"));
+    let bad = || {
+        CliError::Input(format!("`--vary` = {text:?}: expected KEY=MIN:MAX, e.g. driveline.gear_ratio=3:8"))
+    };
     let (key, range) = text.split_once('=').ok_or_else(bad)?;
     let (a, b) = range.split_once(':').ok_or_else(bad)?;
     let (min, max) = (number("--vary", a, text)?, number("--vary", b, text)?);
@@ -103,9 +105,11 @@ fn objective(a: &OptimizeArgs) -> Result<Objective, CliError> {
         Minimize::Cost => {
             let (mut per_key, mut per_wh) = (Vec::new(), 0.0);
             for c in &a.cost {
-                let (k, v) = c
-                    .split_once('=')
-                    .ok_or_else(|| CliError::Input(format!("`--cost` = {c:?}: expected KEY=C, e.g. battery.strings_in_parallel=400")))?;
+                let (k, v) = c.split_once('=').ok_or_else(|| {
+                    CliError::Input(format!(
+                        "`--cost` = {c:?}: expected KEY=C, e.g. battery.strings_in_parallel=400"
+                    ))
+                })?;
                 let v = number("--cost", v, c)?;
                 if k.trim() == "wh_per_km" {
                     per_wh = v;
@@ -132,18 +136,24 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
         (None, None) => None,
     };
     if a.particles < 2 || a.particles > 1000 {
-        return Err(CliError::Input(format!("`--particles` = {} is out of range; allowed: [2, 1000]", a.particles)));
+        return Err(CliError::Input(format!(
+            "`--particles` = {} is out of range; allowed: [2, 1000]",
+            a.particles
+        )));
     }
     if a.iterations.is_some_and(|n| n == 0 || n > 100_000) {
         return Err(CliError::Input("`--iterations` is out of range; allowed: [1, 100000]".into()));
     }
     let method = match a.method {
-        MethodName::Pso => {
-            Method::ParticleSwarm { particles: a.particles, iterations: a.iterations.unwrap_or(40), seed: a.seed }
-        }
+        MethodName::Pso => Method::ParticleSwarm {
+            particles: a.particles,
+            iterations: a.iterations.unwrap_or(40),
+            seed: a.seed,
+        },
         MethodName::NelderMead => Method::NelderMead { iterations: a.iterations.unwrap_or(200) },
     };
-    let problem = Problem::new(vehicle, &vary, objective, cycle).map_err(|e| CliError::Input(e.to_string()))?;
+    let problem =
+        Problem::new(vehicle, &vary, objective, cycle).map_err(|e| CliError::Input(e.to_string()))?;
     let outcome = optimize::optimize(&problem, method).map_err(|e| CliError::Input(e.to_string()))?;
     if a.json {
         let json = serde_json::to_string_pretty(&outcome).map_err(|e| CliError::Other(e.to_string()))?;
@@ -162,7 +172,13 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
             .variables
             .iter()
             .zip(&b.values)
-            .map(|(v, x)| vec![v.key.clone(), format!("{}", Number(*x)), format!("[{}, {}]", Number(v.min), Number(v.max))])
+            .map(|(v, x)| {
+                vec![
+                    v.key.clone(),
+                    format!("{}", Number(*x)),
+                    format!("[{}, {}]", Number(v.min), Number(v.max)),
+                ]
+            })
             .collect();
         rows.push(vec![outcome.objective.to_owned(), format!("{:.4}", b.objective), String::new()]);
         if let (Some(w), "cost") = (b.wh_per_km, outcome.objective) {
