@@ -268,18 +268,18 @@ pub struct Outcome {
 /// The cost function argmin minimises: the penalised objective on the unit box, cached.
 struct Penalised<'a> {
     problem: &'a Problem,
-    cache: RefCell<HashMap<Vec<u64>, (f64, Option<Evaluation>)>>,
+    cache: RefCell<HashMap<Vec<u64>, f64>>,
     error: RefCell<Option<ParamError>>,
 }
 
 impl Penalised<'_> {
     fn penalised(&self, x: &[f64]) -> f64 {
         let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
-        if let Some((c, _)) = self.cache.borrow().get(&key) {
+        if let Some(c) = self.cache.borrow().get(&key) {
             return *c;
         }
         let n_checks = self.problem.vehicle.requirements.count();
-        let (cost, eval) = match self.problem.evaluate(x) {
+        let cost = match self.problem.evaluate(x) {
             Ok(e) if e.feasible => {
                 if !(e.objective.is_finite() && e.objective.abs() < PENALTY) {
                     self.error.borrow_mut().get_or_insert(ParamError::invalid(
@@ -290,12 +290,12 @@ impl Penalised<'_> {
                         ),
                     ));
                 }
-                (e.objective, Some(e))
+                e.objective
             }
-            Ok(e) => (PENALTY * (1.0 + e.checks.iter().map(Check::violation).sum::<f64>()), Some(e)),
-            Err(_) => (PENALTY * (2.0 + n_checks as f64), None),
+            Ok(e) => PENALTY * (1.0 + e.checks.iter().map(Check::violation).sum::<f64>()),
+            Err(_) => PENALTY * (2.0 + n_checks as f64),
         };
-        self.cache.borrow_mut().insert(key, (cost, eval));
+        self.cache.borrow_mut().insert(key, cost);
         cost
     }
 }
