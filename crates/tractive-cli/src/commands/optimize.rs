@@ -5,7 +5,7 @@
 
 use clap::{Args, ValueEnum};
 use tractive::cycle::DriveCycle;
-use tractive::optimize::{self, Method, Objective, Problem};
+use tractive::optimize::{self, KeyKind, Method, Objective, Problem};
 use tractive::params::Number;
 use tractive::vehicle::Vehicle;
 
@@ -175,7 +175,10 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
             .map(|(v, x)| {
                 vec![
                     v.key.clone(),
-                    format!("{}", Number(*x)),
+                    match v.kind {
+                        KeyKind::Integer => format!("{x:.0}"),
+                        KeyKind::Real => format!("{x:.4}"),
+                    },
                     format!("[{}, {}]", Number(v.min), Number(v.max)),
                 ]
             })
