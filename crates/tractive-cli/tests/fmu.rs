@@ -4,14 +4,21 @@
 //! and battery current of `tractive run --mode dynamic` at the same step to 1e-9 relative — the
 //! built-in driver on UDDS, and open-loop pedals from a CSV against the library's pedal replay.
 //!
-//! Bit for bit, in fact: the communication step is 1 s, on the cycle's and the pedal trace's own
-//! samples, and the internal step 2⁻¹² s, so every time is exact in binary and the FMU's input
-//! `u + u̇·(τ − t)` (FMPy's input derivatives) is the library's own interpolation to the last bit.
-//! That is why the built-in driver here looks 1 s ahead (`preview_s = 1`, the muev's default
-//! gains otherwise): its look-ahead reference then bends on the same grid. With a 0.1 s
-//! look-ahead the two differ in the last bits, and the field chopper's saturation (muev's duty
-//! swings between 0 and 1 near 30 s of UDDS) grows that to ~1e-6 in the battery current for a
-//! moment.
+//! Bit for bit, in fact, in two ways. With FMPy's interpolated inputs (FMI 2's input
+//! derivatives) on a binary grid: 1 s communication steps on the cycle's and the pedal trace's own
+//! samples, 2⁻¹² s internal steps, and the built-in driver looking 1 s ahead (`preview_s = 1`), so
+//! every time is exact in binary and the FMU's `u + u̇·(τ − t)` is the library's own interpolation
+//! to the last bit. And at communication steps that are not binary fractions (0.1 s, 0.05 s), the
+//! muev's own driver (0.1 s look-ahead), with FMPy holding its inputs over each step (FMI's
+//! default, and FMI 3's only way) and `tractive run` reading the same held trace: the FMU's
+//! micro-steps lie on the run's `k·dt` grid (`tractive-fmu/src/model.rs`, `Grid`).
+//!
+//! What is not asserted, and why: FMPy's *interpolated* inputs at a 0.1 s step are the cycle to
+//! within an ulp but not to the bit (`u + u̇·(τ − t)` against the cycle's `y₀ + f·(y₁ − y₀)`), and
+//! the muev's drive turns an ulp into a jump where its loops sit at the duty clamp (near 30 s of
+//! UDDS): 1.6e-9 of the largest speed, 8.7e-7 of the largest battery current there — while
+//! `tractive run` against itself with the cycle's speeds one ulp up differs by 3.8e-10 and
+//! 2.1e-7 at the same instant (`docs/fmu.md`).
 //!
 //! Without python3 or the registry the test says so and returns; with `TRACTIVE_REQUIRE_FMPY`
 //! set (`.ci/run` sets it) that is a failure. Debug builds simulate UDDS's first 60 s, release
@@ -104,6 +111,12 @@ fn python_run(py: &Path, script: &str, args: &[&Path]) -> String {
 /// A CSV's columns by header name.
 fn read_csv(path: &Path) -> Vec<(String, Vec<f64>)> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    read_csv_text(&text)
+}
+
+/// A CSV text's columns by header name.
+fn read_csv_text(text: &str) -> Vec<(String, Vec<f64>)> {
+    let path = Path::new("(text)");
     let mut lines = text.lines();
     let mut cols: Vec<(String, Vec<f64>)> = lines
         .next()
@@ -227,9 +240,10 @@ fn fmpy_validates_the_fmus() {
     }
 }
 
-#[test]
-fn fmpy_simulates_the_builtin_driver_as_tractive_run_does() {
-    let Some(py) = fmpy_or_skip("fmpy_simulates_the_builtin_driver_as_tractive_run_does") else { return };
+/// The muev with the built-in driver on UDDS: FMPy's `simulate_fmu` at communication steps of
+/// `comm_s` of `micro` internal steps against `tractive run --mode dynamic` at that internal step; the vehicle file
+/// `car`, whose driver looks `preview_s` ahead. Returns the largest relative difference.
+fn builtin_driver_case(py: &Path, comm_s: f64, micro: u32, car: &str, preview_s: f64) -> f64 {
     let dir = tempfile::tempdir_in(tmp()).unwrap();
     let d = dir.path();
     let udds = tractive::cycle::DriveCycle::load("udds").unwrap();
@@ -237,34 +251,34 @@ fn fmpy_simulates_the_builtin_driver_as_tractive_run_does() {
     // The run's cycle is UDDS up to `end`, held after it (the driver's look-ahead sees that too).
     let kept = udds.time_s().iter().take_while(|t| **t <= end).count();
     let (t, v) = (&udds.time_s()[..kept], &udds.speed_mps()[..kept]);
-    // The cycle for the run, and the FMU's inputs on the communication grid.
+    // The cycle for the run, and the FMU's inputs on the communication grid (which holds the
+    // cycle's rows and theirs shifted by the look-ahead, so FMPy's linear inputs are the cycle).
     let mut cycle = String::from("time_s,speed_mps\n");
     for (ti, vi) in t.iter().zip(v) {
         cycle += &format!("{ti:?},{vi:?}\n");
     }
     std::fs::write(d.join("cycle.csv"), cycle).unwrap();
-    let n = (end / COMM_S).round() as u32;
+    let n = (end / comm_s).round() as u32;
     let mut table = String::from("time,speed_ref_mps,speed_ref_preview_mps,grade_rad\n");
     for k in 0..=n {
-        let tk = f64::from(k) * COMM_S;
-        // The driver looks 1 s ahead.
-        table += &format!("{tk:?},{:?},{:?},0.0\n", lerp(t, v, tk), lerp(t, v, tk + 1.0));
+        let tk = f64::from(k) * comm_s;
+        table += &format!("{tk:?},{:?},{:?},0.0\n", lerp(t, v, tk), lerp(t, v, tk + preview_s));
     }
     std::fs::write(d.join("inputs.csv"), table).unwrap();
-    let dt = COMM_S / f64::from(MICRO);
+    let dt = comm_s / f64::from(micro);
     let step = format!("{dt:?}");
-    let car = d.join("car.toml");
-    std::fs::write(&car, muev_with_one_second_look_ahead()).unwrap();
-    let f = fmu(d, "muev.fmu", &["--vehicle", car.to_str().unwrap(), "--driver", "builtin"]);
+    let car_file = d.join("car.toml");
+    std::fs::write(&car_file, car).unwrap();
+    let f = fmu(d, "muev.fmu", &["--vehicle", car_file.to_str().unwrap(), "--driver", "builtin"]);
     python_run(
-        &py,
+        py,
         SIMULATE,
         &[
             &f,
             &d.join("inputs.csv"),
             &d.join("fmu.csv"),
             Path::new(&format!("{end:?}")),
-            Path::new(&format!("{COMM_S:?}")),
+            Path::new(&format!("{comm_s:?}")),
             Path::new("1"),
             Path::new(&step),
         ],
@@ -272,19 +286,183 @@ fn fmpy_simulates_the_builtin_driver_as_tractive_run_does() {
     run_ok(
         tractive()
             .args(["run", "--mode", "dynamic", "--format", "csv", "--vehicle"])
-            .arg(&car)
+            .arg(&car_file)
             .arg("--cycle")
             .arg(d.join("cycle.csv"))
-            .args(["--dt", &step, "--sample", &format!("{COMM_S:?}"), "--out"])
+            .args(["--dt", &step, "--sample", &format!("{comm_s:?}"), "--out"])
             .arg(d.join("run")),
     );
-    let worst = compare(
+    compare(
         &read_csv(&d.join("fmu.csv")),
         &read_csv(&d.join("run/timeseries.csv")),
         1,
-        "built-in driver, UDDS",
+        &format!("built-in driver, UDDS, {comm_s} s communication steps"),
+    )
+}
+
+#[test]
+fn fmpy_simulates_the_builtin_driver_as_tractive_run_does() {
+    let Some(py) = fmpy_or_skip("fmpy_simulates_the_builtin_driver_as_tractive_run_does") else { return };
+    // On a binary grid (1 s steps, the driver looking 1 s ahead) every interpolated input is the
+    // library's own value to the last bit.
+    let worst = builtin_driver_case(&py, COMM_S, MICRO, &muev_with_one_second_look_ahead(), 1.0);
+    assert_eq!(worst, 0.0, "bit for bit on a binary grid");
+}
+
+/// `n + 1` communication points `k·comm_s`.
+fn grid(comm_s: f64, end: f64) -> Vec<f64> {
+    (0..=(end / comm_s).round() as u32).map(|k| f64::from(k) * comm_s).collect()
+}
+
+/// Values `y[m]` held over `[t[m], t[m+1])` as a table `tractive` interpolates linearly: flat
+/// from `t[m] − h/4` to `t[m+1] − 3h/4`, a ramp a half micro-step long between (no micro-step
+/// starts there), so every micro-step `t[m] + j·h` reads `y[m]` exactly.
+fn held_rows(t: &[f64], cols: &[Vec<f64>], h: f64) -> Vec<(f64, Vec<f64>)> {
+    let at = |m: usize| cols.iter().map(|c| c[m]).collect::<Vec<_>>();
+    let mut rows = vec![(t[0], at(0))];
+    for (m, tm) in t.iter().enumerate().skip(1) {
+        rows.push((tm - 0.75 * h, at(m - 1)));
+        rows.push((tm - 0.25 * h, at(m)));
+    }
+    rows.push((t[t.len() - 1], at(t.len() - 1)));
+    rows
+}
+
+fn table(header: &str, rows: impl IntoIterator<Item = (f64, Vec<f64>)>) -> String {
+    let mut s = format!("{header}\n");
+    for (t, ys) in rows {
+        s += &format!("{t:?}");
+        for y in ys {
+            s += &format!(",{y:?}");
+        }
+        s += "\n";
+    }
+    s
+}
+
+/// FMPy holding its inputs over each communication step (no input derivatives: FMI's default,
+/// FMI 3's only way) against `tractive run` on the same held trace: the muev with its own
+/// driver (0.1 s look-ahead) on UDDS sampled every `comm_s` — bit for bit, because the FMU's
+/// micro-steps lie on the run's `k·dt` grid (`model.rs`, `Grid`) and every input is the same
+/// number on both sides. Returns the largest relative difference.
+fn held_builtin_driver_case(py: &Path, comm_s: f64, micro: u32, fmi: &str) -> f64 {
+    let dir = tempfile::tempdir_in(tmp()).unwrap();
+    let d = dir.path();
+    let udds = tractive::cycle::DriveCycle::load("udds").unwrap();
+    let end = duration_s();
+    let t = grid(comm_s, end);
+    let v: Vec<f64> = t.iter().map(|x| lerp(udds.time_s(), udds.speed_mps(), *x)).collect();
+    let h = comm_s / f64::from(micro);
+    // The driver looks 0.1 s, `ahead` communication steps, forward.
+    let ahead = (0.1 / comm_s).round() as usize;
+    let preview: Vec<f64> = (0..t.len()).map(|m| v[(m + ahead).min(t.len() - 1)]).collect();
+    std::fs::write(
+        d.join("cycle.csv"),
+        table("time_s,speed_mps", held_rows(&t, std::slice::from_ref(&v), h)),
+    )
+    .unwrap();
+    let zeros = vec![0.0; t.len()];
+    std::fs::write(
+        d.join("inputs.csv"),
+        table(
+            "time,speed_ref_mps,speed_ref_preview_mps,grade_rad",
+            t.iter().enumerate().map(|(m, x)| (*x, vec![v[m], preview[m], zeros[m]])),
+        ),
+    )
+    .unwrap();
+    let step = format!("{h:?}");
+    let f = fmu(d, "muev.fmu", &["--vehicle", "muev", "--driver", "builtin", "--fmi", fmi]);
+    let args = [&format!("{end:?}"), &format!("{comm_s:?}"), "0", &step];
+    let mut argv: Vec<&Path> = vec![&f];
+    let (inputs, out) = (d.join("inputs.csv"), d.join("fmu.csv"));
+    argv.extend([inputs.as_path(), out.as_path()]);
+    argv.extend(args.iter().map(Path::new));
+    python_run(py, SIMULATE, &argv);
+    run_ok(
+        tractive()
+            .args(["run", "--mode", "dynamic", "--format", "csv", "--vehicle", "muev", "--cycle"])
+            .arg(d.join("cycle.csv"))
+            .args(["--dt", &step, "--sample", &format!("{comm_s:?}"), "--out"])
+            .arg(d.join("run")),
     );
-    assert_eq!(worst, 0.0, "bit for bit");
+    compare(
+        &read_csv(&out),
+        &read_csv(&d.join("run/timeseries.csv")),
+        1,
+        &format!("built-in driver, UDDS held every {comm_s} s, FMI {fmi}"),
+    )
+}
+
+#[test]
+fn fmpy_at_non_binary_communication_steps_equals_tractive_run() {
+    let Some(py) = fmpy_or_skip("fmpy_at_non_binary_communication_steps_equals_tractive_run") else {
+        return;
+    };
+    // Internal steps under 0.3 ms, within muev's 0.318 ms bound.
+    for (comm_s, micro, fmi) in [(0.1, 334, "2"), (0.05, 167, "3")] {
+        let worst = held_builtin_driver_case(&py, comm_s, micro, fmi);
+        assert_eq!(worst, 0.0, "{comm_s} s, FMI {fmi}: bit for bit");
+    }
+    // Open-loop pedals from a CSV, held every 0.1 s: the run replays the held trace.
+    let worst = held_pedals_case(&py, 0.1, 334);
+    assert_eq!(worst, 0.0, "pedals every 0.1 s: bit for bit");
+}
+
+/// As [`held_builtin_driver_case`] with open-loop pedals: FMPy holds [`pedals`] (sampled every
+/// `comm_s`) over each step; `tractive run` replays the same held trace from a pedal file.
+fn held_pedals_case(py: &Path, comm_s: f64, micro: u32) -> f64 {
+    let dir = tempfile::tempdir_in(tmp()).unwrap();
+    let d = dir.path();
+    let end = duration_s().min(60.0);
+    let t = grid(comm_s, end);
+    let trace = read_csv_text(&pedals(end));
+    let at = |name: &str| -> Vec<f64> {
+        let (tt, y) = (column(&trace, "time"), column(&trace, name));
+        t.iter().map(|x| lerp(tt, y, *x)).collect()
+    };
+    let (throttle, brake, zeros) = (at("throttle"), at("brake"), vec![0.0; t.len()]);
+    let h = comm_s / f64::from(micro);
+    std::fs::write(
+        d.join("pedals.csv"),
+        table("time_s,throttle,brake", held_rows(&t, &[throttle.clone(), brake.clone()], h)),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("inputs.csv"),
+        table(
+            "time,throttle,brake,grade_rad",
+            t.iter().enumerate().map(|(m, x)| (*x, vec![throttle[m], brake[m], zeros[m]])),
+        ),
+    )
+    .unwrap();
+    let muev = tractive::presets::vehicle_toml("muev").unwrap();
+    let car = d.join("car.toml");
+    std::fs::write(&car, format!("{muev}\n[driver]\nmodel = \"open_loop\"\nfile = \"pedals.csv\"\n"))
+        .unwrap();
+    std::fs::write(d.join("cycle.csv"), table("time_s,speed_mps", t.iter().map(|x| (*x, vec![0.0]))))
+        .unwrap();
+    let step = format!("{h:?}");
+    run_ok(
+        tractive()
+            .args(["run", "--mode", "dynamic", "--format", "csv", "--vehicle"])
+            .arg(&car)
+            .arg("--cycle")
+            .arg(d.join("cycle.csv"))
+            .args(["--dt", &step, "--sample", &format!("{comm_s:?}"), "--out"])
+            .arg(d.join("run")),
+    );
+    let f = fmu(d, "muev.fmu", &["--vehicle", "muev", "--driver", "open-loop"]);
+    let (inputs, out) = (d.join("inputs.csv"), d.join("fmu.csv"));
+    let args = [format!("{end:?}"), format!("{comm_s:?}"), "0".into(), step];
+    let mut argv: Vec<&Path> = vec![&f, &inputs, &out];
+    argv.extend(args.iter().map(Path::new));
+    python_run(py, SIMULATE, &argv);
+    compare(
+        &read_csv(&out),
+        &read_csv(&d.join("run/timeseries.csv")),
+        1,
+        &format!("open-loop pedals held every {comm_s} s, FMI 2"),
+    )
 }
 
 /// The muev preset with its default driver written out, looking 1 s ahead.

@@ -6,7 +6,12 @@
 //!   by its terminal voltages with a load torque, recorded by the plant's outputs.
 //!
 //! `doStep(t, H)` takes `n = ⌈H / max_step⌉` equal micro-steps `h = H/n` (the FMU is free in its
-//! communication step; the physics never steps longer than `max_step`). An input holds its value
+//! communication step; the physics never steps longer than `max_step`). The micro-steps lie on one
+//! grid, [`Grid`]: step `K` runs from `t₀ + K·h` to `t₀ + (K+1)·h`, the times `tractive run`
+//! steps at (`t₀ + k·dt`), so a run at `--dt h` and the FMU take the same steps at the same times
+//! to the last bit. A communication step that is a whole number of the grid's steps (within 1e-9:
+//! an importer's `t_{m+1} − t_m` varies in its last bits) continues the grid; any other starts a
+//! new one at the model's time. An input holds its value
 //! over the step, or follows `u + u̇·(τ − t)` when the importer gave its derivative (FMI 2's
 //! `fmi2SetRealInputDerivatives`, `canInterpolateInputs`). The outputs after a step follow the
 //! recording rule (`docs/timeseries.md`) with the communication points as rows: states and flows
@@ -61,6 +66,7 @@ pub enum Model {
 #[derive(Debug, Clone)]
 pub struct VehicleModel {
     sim: Dynamic,
+    grid: Grid,
     driver: DriverKind,
     signals: Vec<&'static Signal>,
     out: Vec<f64>,
@@ -70,6 +76,7 @@ pub struct VehicleModel {
 #[derive(Debug, Clone)]
 pub struct BenchModel {
     plant: Plant,
+    grid: Grid,
     mark: RowMark,
     inputs: Vec<&'static str>,
     slots: Vec<usize>,
@@ -82,6 +89,45 @@ pub fn micro_steps(h_s: f64, max_step_s: f64) -> u64 {
     let q = h_s / max_step_s;
     let n = if (q - q.round()).abs() <= 1e-9 * q.max(1.0) { q.round() } else { q.ceil() };
     n.max(1.0) as u64
+}
+
+/// The micro-step grid: step `k` runs from `t0_s + k·h_s` to `t0_s + (k+1)·h_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    /// Where the grid starts, s.
+    pub t0_s: f64,
+    /// Its step, s (0 before the first communication step).
+    pub h_s: f64,
+    /// Steps taken on it.
+    pub k: u64,
+}
+
+impl Grid {
+    /// A grid at `t0_s` whose step the first communication step will choose.
+    pub fn at(t0_s: f64) -> Self {
+        Self { t0_s, h_s: 0.0, k: 0 }
+    }
+
+    /// The time after `j` more steps, s.
+    pub fn time_s(&self, j: u64) -> f64 {
+        self.t0_s + (self.k + j) as f64 * self.h_s
+    }
+
+    /// The number of micro-steps of a communication step of `h_s`: as many grid steps as fit
+    /// when that is a whole number (within 1e-9), else the grid starts anew at its present time
+    /// with `n = ⌈h_s / max_step_s⌉` steps of `h_s / n`.
+    pub fn plan(&mut self, h_s: f64, max_step_s: f64) -> u64 {
+        if self.h_s > 0.0 {
+            let q = h_s / self.h_s;
+            let n = q.round();
+            if n >= 1.0 && (q - n).abs() <= 1e-9 * n {
+                return n as u64;
+            }
+        }
+        let n = micro_steps(h_s, max_step_s);
+        *self = Self { t0_s: self.time_s(0), h_s: h_s / n as f64, k: 0 };
+        n
+    }
 }
 
 impl Model {
@@ -110,7 +156,7 @@ impl Model {
                 let sim = Dynamic::new(vehicle, parts, None).map_err(|e| e.to_string())?;
                 let signals: Vec<&'static Signal> = SIGNALS.iter().chain(DYNAMIC_SIGNALS).collect();
                 let out = vec![0.0; signals.len()];
-                Ok(Self::Vehicle(Box::new(VehicleModel { sim, driver, signals, out })))
+                Ok(Self::Vehicle(Box::new(VehicleModel { sim, grid: Grid::at(0.0), driver, signals, out })))
             }
             Source::Bench => {
                 let bench =
@@ -134,7 +180,7 @@ impl Model {
                     .map_err(|e| e.to_string())?;
                 let mark = plant.row_mark();
                 let out = vec![0.0; plant.outputs().len()];
-                Ok(Self::Bench(Box::new(BenchModel { plant, mark, inputs, slots, out })))
+                Ok(Self::Bench(Box::new(BenchModel { plant, grid: Grid::at(0.0), mark, inputs, slots, out })))
             }
         }
     }
@@ -245,6 +291,7 @@ impl Model {
                     DriverKind::OpenLoop => (0.0, u[2]),
                 };
                 v.sim.reset_motion(t0_s, v0);
+                v.grid = Grid::at(t0_s);
                 let r = v.sim.initial_record(v0, grade);
                 for (o, s) in v.out.iter_mut().zip(&v.signals) {
                     *o = s.value(&r);
@@ -253,6 +300,7 @@ impl Model {
             Self::Bench(b) => {
                 b.plant.set_solver(Solver::Rk4, max_step_s).map_err(|e| e.to_string())?;
                 b.plant.set_initial_motion(t0_s, 0, 0.0);
+                b.grid = Grid::at(t0_s);
                 for (slot, x) in b.slots.iter().zip(u) {
                     b.plant.set_input_at(*slot, *x).map_err(|e| e.to_string())?;
                 }
@@ -273,40 +321,42 @@ impl Model {
         du: &[f64],
         max_step_s: f64,
     ) -> Result<(), String> {
-        let n = micro_steps(h_s, max_step_s);
-        let h = h_s / n as f64;
         let at = |k: usize, tau: f64| u[k] + du[k] * (tau - t_s);
         match self {
             Self::Vehicle(v) => {
+                let n = v.grid.plan(h_s, max_step_s);
                 for j in 0..n {
-                    let tj = t_s + j as f64 * h;
+                    let (tj, tk) = (v.grid.time_s(j), v.grid.time_s(j + 1));
                     let step = match v.driver {
                         DriverKind::Builtin => {
-                            v.sim.advance_unrecorded(at(0, tj), at(1, tj), at(0, tj + h), at(2, tj), h)
+                            v.sim.advance_unrecorded(at(0, tj), at(1, tj), at(0, tk), at(2, tj), tk - tj)
                         }
                         DriverKind::OpenLoop => {
                             v.sim.set_pedals(Some(DriverOutput {
                                 throttle: at(0, tj).clamp(0.0, 1.0),
                                 brake: at(1, tj).clamp(0.0, 1.0),
                             }));
-                            v.sim.advance_unrecorded(0.0, 0.0, 0.0, at(2, tj), h)
+                            v.sim.advance_unrecorded(0.0, 0.0, 0.0, at(2, tj), tk - tj)
                         }
                     };
                     step.map_err(|e| format!("at t = {tj} s: {e}"))?;
                 }
+                v.grid.k += n;
                 let r = v.sim.record();
                 for (o, s) in v.out.iter_mut().zip(&v.signals) {
                     *o = s.value(r);
                 }
             }
             Self::Bench(b) => {
+                let n = b.grid.plan(h_s, max_step_s);
                 for j in 0..n {
-                    let tj = t_s + j as f64 * h;
+                    let (tj, tk) = (b.grid.time_s(j), b.grid.time_s(j + 1));
                     for (k, slot) in b.slots.iter().enumerate() {
                         b.plant.set_input_at(*slot, at(k, tj)).map_err(|e| e.to_string())?;
                     }
-                    b.plant.step(h).map_err(|e| format!("at t = {tj} s: {e}"))?;
+                    b.plant.step(tk - tj).map_err(|e| format!("at t = {tj} s: {e}"))?;
                 }
+                b.grid.k += n;
                 b.plant.write_row(&mut b.mark, &mut b.out);
             }
         }
@@ -324,7 +374,32 @@ impl Model {
 
 #[cfg(test)]
 mod tests {
-    use super::micro_steps;
+    use super::{Grid, micro_steps};
+
+    #[test]
+    fn the_grid_continues_over_an_importers_steps_and_restarts_on_another() {
+        // FMPy's steps are `(m+1)·0.1 − m·0.1`, which vary in their last bits.
+        let mut g = Grid::at(0.0);
+        let mut t = Vec::new();
+        for m in 0..30u32 {
+            let h = f64::from(m + 1) * 0.1 - f64::from(m) * 0.1;
+            let n = g.plan(h, 3e-4);
+            assert_eq!(n, 334, "step {m}: {h:e}");
+            t.push(g.time_s(0));
+            g.k += n;
+        }
+        // The times `tractive run` steps at: k·dt, dt = 0.1/334.
+        let dt = 0.1 / 334.0;
+        for (m, x) in t.iter().enumerate() {
+            assert_eq!(x.to_bits(), ((m * 334) as f64 * dt).to_bits());
+        }
+        // A step that is not a whole number of the grid's steps starts a new grid where it is.
+        let here = g.time_s(0);
+        assert_eq!(g.plan(0.025, 3e-4), 84);
+        assert_eq!((g.t0_s, g.k, g.h_s), (here, 0, 0.025 / 84.0));
+        // Two grid steps continue it.
+        assert_eq!(g.plan(2.0 * 0.025 / 84.0, 3e-4), 2);
+    }
 
     #[test]
     fn micro_steps_never_exceed_the_bound() {
