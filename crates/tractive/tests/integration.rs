@@ -28,6 +28,7 @@ mod rig;
 mod rig_simulate;
 mod snapshot;
 mod speed_governor;
+mod state_bytes;
 mod validate;
 mod validation_cases;
 

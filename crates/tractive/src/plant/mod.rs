@@ -38,6 +38,7 @@ pub mod energy;
 pub mod eval;
 pub mod parts;
 mod signals;
+mod state;
 
 use thiserror::Error;
 
@@ -48,6 +49,7 @@ pub use parts::{
     MAX_NODES, NodeId, NodeKind, NodePart, PlantBuilder, STATE_CAPACITY, Store, VehicleBody,
 };
 pub use signals::{OutputSignal, RowMark};
+pub use state::PLANT_STATE_KIND;
 
 use crate::battery::PackState;
 use crate::battery::dynamic::StoreState;

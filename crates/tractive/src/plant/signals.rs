@@ -471,3 +471,9 @@ impl Signals {
         })
     }
 }
+
+impl crate::sim::state_bytes::Visit for RowMark {
+    fn visit(&mut self, v: &mut dyn crate::sim::state_bytes::Visitor) {
+        crate::sim::state_bytes::fields!(v, self, time_s, x, stored_j);
+    }
+}

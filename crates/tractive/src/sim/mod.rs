@@ -7,6 +7,7 @@ pub mod ledger;
 pub mod quasi_static;
 pub mod range;
 pub mod record;
+pub mod state_bytes;
 pub mod step;
 pub mod summary;
 

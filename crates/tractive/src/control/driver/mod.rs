@@ -225,6 +225,12 @@ impl PedalReversals {
     }
 }
 
+impl crate::sim::state_bytes::Visit for PedalReversals {
+    fn visit(&mut self, v: &mut dyn crate::sim::state_bytes::Visitor) {
+        crate::sim::state_bytes::fields!(v, self, last, count);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

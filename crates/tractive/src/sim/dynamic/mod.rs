@@ -13,8 +13,10 @@
 //! [`Dynamic`] is a plain value: build it, `step` it, clone it, send it to another thread.
 
 pub mod setup;
+mod state;
 
 pub use setup::{DynamicParts, default_driver_config};
+pub use state::DYNAMIC_STATE_KIND;
 
 use super::ledger::EnergyLedger;
 use super::quasi_static::RunStats;
