@@ -5,7 +5,7 @@ use std::ffi::{CString, c_char};
 
 use crate::boundary::{self, slice, slice_mut};
 use crate::flat::Scalar;
-use crate::instance::{Instance, Status};
+use crate::instance::{Instance, Snapshot, Status};
 
 /// Reads `nvr` values into `out`, converting each with `conv` (`None`: not of this type).
 ///
@@ -164,4 +164,102 @@ pub fn boolean(x: &Scalar) -> Option<bool> {
         Scalar::Boolean(v) => Some(*v),
         _ => None,
     }
+}
+
+/// `SerializedFMUstateSize`: the byte length of `state`'s serialised form into `size`.
+///
+/// # Safety
+/// A non-null `size` is writable.
+pub unsafe fn serialized_size(
+    p: *mut Instance,
+    state: *mut Snapshot,
+    size: *mut usize,
+    call: &str,
+) -> Status {
+    boundary::with(p, |inst| {
+        let Some(s) = boundary::state(state) else {
+            return inst.error(&format!("{call}: not a state of this FMU (null or freed)"));
+        };
+        if size.is_null() {
+            return inst.error(&format!("{call}: the size pointer is null"));
+        }
+        match inst.serialize(s) {
+            Ok(b) => {
+                // SAFETY: checked non-null; the caller's contract.
+                unsafe { *size = b.len() };
+                Status::Ok
+            }
+            Err(e) => inst.error(&format!("{call}: {e}")),
+        }
+    })
+}
+
+/// `SerializeFMUstate`: `state`'s bytes into the `size` bytes at `bytes` (at least what
+/// [`serialized_size`] said).
+///
+/// # Safety
+/// A non-null `bytes` points to `size` writable bytes.
+pub unsafe fn serialize(
+    p: *mut Instance,
+    state: *mut Snapshot,
+    bytes: *mut u8,
+    size: usize,
+    call: &str,
+) -> Status {
+    boundary::with(p, |inst| {
+        let Some(s) = boundary::state(state) else {
+            return inst.error(&format!("{call}: not a state of this FMU (null or freed)"));
+        };
+        let b = match inst.serialize(s) {
+            Ok(b) => b,
+            Err(e) => return inst.error(&format!("{call}: {e}")),
+        };
+        if size < b.len() {
+            return inst.error(&format!("{call}: a buffer of {size} bytes; the state needs {}", b.len()));
+        }
+        // SAFETY: the caller's contract.
+        match unsafe { slice_mut(bytes, b.len()) } {
+            Some(out) => {
+                out.copy_from_slice(&b);
+                Status::Ok
+            }
+            None => inst.error(&format!("{call}: the byte buffer is null")),
+        }
+    })
+}
+
+/// `DeSerializeFMUstate`: a new state from the `size` bytes at `bytes` into `*state` (a state
+/// handle there already is freed first).
+///
+/// # Safety
+/// A non-null `bytes` points to `size` readable bytes; a non-null `state` is writable.
+pub unsafe fn deserialize(
+    p: *mut Instance,
+    bytes: *const u8,
+    size: usize,
+    state: *mut *mut Snapshot,
+    call: &str,
+) -> Status {
+    boundary::with(p, |inst| {
+        if state.is_null() {
+            return inst.error(&format!("{call}: the state pointer is null"));
+        }
+        // SAFETY: the caller's contract.
+        let Some(b) = (unsafe { slice(bytes, size) }) else {
+            return inst.error(&format!("{call}: the byte buffer is null"));
+        };
+        match inst.deserialize(b) {
+            Ok(s) => {
+                // SAFETY: checked non-null; the caller's contract.
+                let old = unsafe { *state };
+                if boundary::state(old).is_some() {
+                    boundary::free_state(old);
+                }
+                // SAFETY: as above.
+                unsafe { *state = boundary::register_state(s) };
+                Status::Ok
+            }
+            Err(e) => inst.error(&format!("{call}: {e}")),
+        }
+    })
 }

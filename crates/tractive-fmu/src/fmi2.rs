@@ -388,38 +388,49 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) ->
     }) as i32
 }
 
-const NO_SERIALIZE: &str = "this FMU keeps its state in memory only (canSerializeFMUstate = false): the simulation's state has no byte form yet; use fmi2GetFMUstate / fmi2SetFMUstate";
-
-/// `fmi2SerializedFMUstateSize`: not supported (logged error).
+/// `fmi2SerializedFMUstateSize`: the byte length of a state's serialised form
+/// (`instance/serial.rs`).
+///
+/// # Safety
+/// `size` is null or writable.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SerializedFMUstateSize(
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: Component,
-    _state: FmuState,
-    _size: *mut usize,
+    state: FmuState,
+    size: *mut usize,
 ) -> Fmi2Status {
-    boundary::with(c, |inst| inst.error(&format!("fmi2SerializedFMUstateSize: {NO_SERIALIZE}"))) as i32
+    // SAFETY: the caller's contract.
+    unsafe { access::serialized_size(c, state, size, "fmi2SerializedFMUstateSize") as i32 }
 }
 
-/// `fmi2SerializeFMUstate`: not supported (logged error).
+/// `fmi2SerializeFMUstate`: a state as bytes.
+///
+/// # Safety
+/// `bytes` is null or points to `size` writable bytes.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SerializeFMUstate(
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: Component,
-    _state: FmuState,
-    _bytes: *mut u8,
-    _size: usize,
+    state: FmuState,
+    bytes: *mut u8,
+    size: usize,
 ) -> Fmi2Status {
-    boundary::with(c, |inst| inst.error(&format!("fmi2SerializeFMUstate: {NO_SERIALIZE}"))) as i32
+    // SAFETY: the caller's contract.
+    unsafe { access::serialize(c, state, bytes, size, "fmi2SerializeFMUstate") as i32 }
 }
 
-/// `fmi2DeSerializeFMUstate`: not supported (logged error).
+/// `fmi2DeSerializeFMUstate`: a new state from bytes a serialisation wrote.
+///
+/// # Safety
+/// `bytes` is null or points to `size` readable bytes; `state` is null or writable.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2DeSerializeFMUstate(
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: Component,
-    _bytes: *const u8,
-    _size: usize,
-    _state: *mut FmuState,
+    bytes: *const u8,
+    size: usize,
+    state: *mut FmuState,
 ) -> Fmi2Status {
-    boundary::with(c, |inst| inst.error(&format!("fmi2DeSerializeFMUstate: {NO_SERIALIZE}"))) as i32
+    // SAFETY: the caller's contract.
+    unsafe { access::deserialize(c, bytes, size, state, "fmi2DeSerializeFMUstate") as i32 }
 }
 
 /// `fmi2GetDirectionalDerivative`: not provided (logged error).

@@ -547,38 +547,49 @@ pub unsafe extern "C" fn fmi3FreeFMUState(i: Fmi3Instance, state: *mut FmuState)
     }) as i32
 }
 
-const NO_SERIALIZE: &str = "this FMU keeps its state in memory only (canSerializeFMUState = false): the simulation's state has no byte form yet; use fmi3GetFMUState / fmi3SetFMUState";
-
-/// `fmi3SerializedFMUStateSize`: not supported (logged error).
+/// `fmi3SerializedFMUStateSize`: the byte length of a state's serialised form
+/// (`instance/serial.rs`).
+///
+/// # Safety
+/// `size` is null or writable.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi3SerializedFMUStateSize(
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     i: Fmi3Instance,
-    _state: FmuState,
-    _size: *mut usize,
+    state: FmuState,
+    size: *mut usize,
 ) -> Fmi3Status {
-    boundary::with(i, |inst| inst.error(&format!("fmi3SerializedFMUStateSize: {NO_SERIALIZE}"))) as i32
+    // SAFETY: the caller's contract.
+    unsafe { access::serialized_size(i, state, size, "fmi3SerializedFMUStateSize") as i32 }
 }
 
-/// `fmi3SerializeFMUState`: not supported (logged error).
+/// `fmi3SerializeFMUState`: a state as bytes.
+///
+/// # Safety
+/// `bytes` is null or points to `size` writable bytes.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi3SerializeFMUState(
+pub unsafe extern "C" fn fmi3SerializeFMUState(
     i: Fmi3Instance,
-    _state: FmuState,
-    _bytes: *mut u8,
-    _size: usize,
+    state: FmuState,
+    bytes: *mut u8,
+    size: usize,
 ) -> Fmi3Status {
-    boundary::with(i, |inst| inst.error(&format!("fmi3SerializeFMUState: {NO_SERIALIZE}"))) as i32
+    // SAFETY: the caller's contract.
+    unsafe { access::serialize(i, state, bytes, size, "fmi3SerializeFMUState") as i32 }
 }
 
-/// `fmi3DeserializeFMUState`: not supported (logged error).
+/// `fmi3DeserializeFMUState`: a new state from bytes a serialisation wrote.
+///
+/// # Safety
+/// `bytes` is null or points to `size` readable bytes; `state` is null or writable.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi3DeserializeFMUState(
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
     i: Fmi3Instance,
-    _bytes: *const u8,
-    _size: usize,
-    _state: *mut FmuState,
+    bytes: *const u8,
+    size: usize,
+    state: *mut FmuState,
 ) -> Fmi3Status {
-    boundary::with(i, |inst| inst.error(&format!("fmi3DeserializeFMUState: {NO_SERIALIZE}"))) as i32
+    // SAFETY: the caller's contract.
+    unsafe { access::deserialize(i, bytes, size, state, "fmi3DeserializeFMUState") as i32 }
 }
 
 /// `fmi3GetDirectionalDerivative`: not provided.

@@ -10,6 +10,8 @@
 //! `Instantiated` with the start values. A model failure (a bad parameter, a solver failure)
 //! puts the instance in `Error`, where only getting values, reset and free are allowed.
 
+mod serial;
+
 use std::ffi::c_void;
 
 use crate::flat::{self, Scalar};
@@ -96,6 +98,7 @@ pub struct Snapshot {
     values: Vec<Scalar>,
     derivatives: Vec<f64>,
     time_s: f64,
+    start_s: f64,
     stop_s: Option<f64>,
     mode: Mode,
     model: Option<Model>,
@@ -119,6 +122,44 @@ pub struct Instance {
     pub logging_on: bool,
     /// The strings the last get-string call returned (valid until the next call).
     pub strings: Vec<std::ffi::CString>,
+}
+
+/// The inputs' values, in order.
+fn inputs(spec: &Spec, values: &[Scalar]) -> Vec<f64> {
+    let k0 = spec.first_input;
+    (k0..k0 + spec.n_inputs)
+        .map(|k| match values[k] {
+            Scalar::Real(x) => x,
+            _ => 0.0,
+        })
+        .collect()
+}
+
+/// The model of `spec` with the parameters in `values`, started at `start_s` with the inputs
+/// in `values` (what `exitInitializationMode` builds).
+fn build_model(spec: &Spec, values: &[Scalar], start_s: f64) -> Result<Model, String> {
+    let max_step = match values[spec.max_step_vr] {
+        Scalar::Real(h) if h > 0.0 && h <= spec.default_max_step_s * (1.0 + 1e-12) => h,
+        ref other => {
+            return Err(format!(
+                "fmu.max_step_s = {other:?}: must be in (0, {}] s (what the model's fastest states allow)",
+                spec.default_max_step_s
+            ));
+        }
+    };
+    let overrides: Vec<(&str, &Scalar)> = spec
+        .variables
+        .iter()
+        .zip(values)
+        .skip(spec.max_step_vr + 1)
+        .filter(|(v, x)| v.start != **x)
+        .map(|(v, x)| (v.name.as_str(), x))
+        .collect();
+    let mut model = flat::with_overrides(&spec.text, &overrides)
+        .and_then(|text| Model::build(spec.config.source, &text, spec.base_dir.as_deref()))
+        .map_err(|e| format!("the parameters do not make a model: {e}"))?;
+    model.start(start_s, &inputs(spec, values), max_step)?;
+    Ok(model)
 }
 
 /// Tolerance for matching the importer's communication point to the instance's time, s.
@@ -219,48 +260,18 @@ impl Instance {
     /// `exitInitializationMode`: builds the model with the parameters set.
     pub fn exit_initialization(&mut self, call: &str) -> Result<(), String> {
         self.expect(&[Mode::Initialization], call)?;
-        let spec = &self.spec;
-        let max_step = match self.values[spec.max_step_vr] {
-            Scalar::Real(h) if h > 0.0 && h <= spec.default_max_step_s * (1.0 + 1e-12) => h,
-            ref other => {
-                return Err(self.fail(format!(
-                    "fmu.max_step_s = {other:?}: must be in (0, {}] s (what the model's fastest states allow)",
-                    spec.default_max_step_s
-                )));
-            }
-        };
-        let overrides: Vec<(&str, &Scalar)> = spec
-            .variables
-            .iter()
-            .zip(&self.values)
-            .skip(spec.max_step_vr + 1)
-            .filter(|(v, x)| v.start != **x)
-            .map(|(v, x)| (v.name.as_str(), x))
-            .collect();
-        let built = flat::with_overrides(&spec.text, &overrides)
-            .and_then(|text| Model::build(spec.config.source, &text, spec.base_dir.as_deref()));
-        let mut model = match built {
+        let model = match build_model(&self.spec, &self.values, self.start_s) {
             Ok(m) => m,
-            Err(e) => return Err(self.fail(format!("the parameters do not make a model: {e}"))),
+            Err(e) => return Err(self.fail(e)),
         };
-        let u = self.inputs();
-        if let Err(e) = model.start(self.start_s, &u, max_step) {
-            return Err(self.fail(e));
-        }
-        self.debug(&format!("initialised at t = {} s, internal step ≤ {max_step} s", self.start_s));
+        self.debug(&format!("initialised at t = {} s", self.start_s));
         self.model = Some(model);
         self.mode = Mode::Step;
         Ok(())
     }
 
     fn inputs(&self) -> Vec<f64> {
-        let k0 = self.spec.first_input;
-        (k0..k0 + self.spec.n_inputs)
-            .map(|k| match self.values[k] {
-                Scalar::Real(x) => x,
-                _ => 0.0,
-            })
-            .collect()
+        inputs(&self.spec, &self.values)
     }
 
     /// `doStep(t, h)`.
@@ -414,6 +425,7 @@ impl Instance {
             values: self.values.clone(),
             derivatives: self.derivatives.clone(),
             time_s: self.time_s,
+            start_s: self.start_s,
             stop_s: self.stop_s,
             mode: self.mode,
             model: self.model.clone(),
@@ -429,6 +441,7 @@ impl Instance {
         self.values.clone_from(&s.values);
         self.derivatives.clone_from(&s.derivatives);
         self.time_s = s.time_s;
+        self.start_s = s.start_s;
         self.stop_s = s.stop_s;
         self.mode = s.mode;
         self.model.clone_from(&s.model);

@@ -24,6 +24,7 @@ use tractive::bench::{Bench, BenchInput, Profile};
 use tractive::control::DriverOutput;
 use tractive::plant::{Plant, RowMark, Solver};
 use tractive::sim::dynamic::{DynamicParts, default_driver_config};
+use tractive::sim::state_bytes::{Reader, Visit, Visitor, Writer};
 use tractive::sim::{DYNAMIC_SIGNALS, Dynamic, SIGNALS, Signal};
 use tractive::vehicle::Vehicle;
 
@@ -361,6 +362,51 @@ impl Model {
             }
         }
         Ok(())
+    }
+
+    /// The model's state as words (the grid, the outputs, a bench's row mark) followed by the
+    /// library's state bytes (`tractive::sim::state_bytes`).
+    pub fn save_state(&self) -> Result<(Vec<f64>, Vec<u8>), String> {
+        let bytes = match self {
+            Self::Vehicle(v) => v.sim.save_state(),
+            Self::Bench(b) => b.plant.save_state(),
+        }
+        .map_err(|e| e.to_string())?;
+        let mut w = Writer::default();
+        self.clone().visit_own(&mut w);
+        Ok((w.0, bytes))
+    }
+
+    /// Restores what [`Self::save_state`] gave into a model built from the same file and
+    /// parameters; on an error the model is as it was.
+    pub fn restore_state(&mut self, words: &[f64], bytes: &[u8]) -> Result<(), String> {
+        let mut copy = self.clone();
+        let mut r = Reader::new(words);
+        copy.visit_own(&mut r);
+        r.check_consumed().map_err(|e| e.to_string())?;
+        match &mut copy {
+            Self::Vehicle(v) => v.sim.restore_state(bytes),
+            Self::Bench(b) => b.plant.restore_state(bytes),
+        }
+        .map_err(|e| e.to_string())?;
+        *self = copy;
+        Ok(())
+    }
+
+    fn visit_own(&mut self, v: &mut dyn Visitor) {
+        let (grid, out) = match self {
+            Self::Vehicle(m) => (&mut m.grid, &mut m.out),
+            Self::Bench(b) => {
+                b.mark.visit(v);
+                (&mut b.grid, &mut b.out)
+            }
+        };
+        grid.t0_s.visit(v);
+        grid.h_s.visit(v);
+        grid.k.visit(v);
+        for x in out.iter_mut() {
+            x.visit(v);
+        }
     }
 
     /// The recorded signals' values at the last communication point, in [`Self::signals`] order.

@@ -100,7 +100,7 @@ pub fn fmi2(spec: &Spec) -> String {
     header(spec, "2.0", "guid", &mut out);
     let _ = writeln!(
         out,
-        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canGetAndSetFMUstate="true" canSerializeFMUstate="false" canNotUseMemoryManagementFunctions="true"/>"#
+        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true"/>"#
     );
     out.push_str("  <UnitDefinitions>\n");
     for u in units(spec) {
@@ -155,7 +155,7 @@ pub fn fmi3(spec: &Spec) -> String {
     header(spec, "3.0", "instantiationToken", &mut out);
     let _ = writeln!(
         out,
-        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="false" providesIntermediateUpdate="false" hasEventMode="false"/>"#
+        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesIntermediateUpdate="false" hasEventMode="false"/>"#
     );
     out.push_str("  <UnitDefinitions>\n");
     for u in units(spec) {

@@ -340,3 +340,173 @@ fn resources_read_back() {
     assert_eq!(back.token, u.spec.token);
     assert!(!u.spec.config_text().is_empty());
 }
+
+/// `c`'s state `s` as bytes through the FMI 2 calls.
+fn serialized(c: Component, s: tractive_fmu::fmi2::FmuState) -> Vec<u8> {
+    let mut n = 0usize;
+    // SAFETY: valid pointers; a buffer of the size the FMU gave.
+    unsafe {
+        assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut n), OK);
+        let mut b = vec![0u8; n];
+        assert_eq!(fmi2SerializeFMUstate(c, s, b.as_mut_ptr(), n), OK);
+        assert_eq!(fmi2SerializeFMUstate(c, s, b.as_mut_ptr(), n - 1), ERROR, "a buffer too small");
+        assert_eq!(fmi2SerializeFMUstate(c, s, std::ptr::null_mut(), n), ERROR, "a null buffer");
+        b
+    }
+}
+
+/// A new state of `c` from `bytes` (the status, and the handle).
+fn deserialized(c: Component, bytes: &[u8]) -> (i32, tractive_fmu::fmi2::FmuState) {
+    let mut s: tractive_fmu::fmi2::FmuState = std::ptr::null_mut();
+    // SAFETY: `bytes` is readable; the state slot writable.
+    let status = unsafe { fmi2DeSerializeFMUstate(c, bytes.as_ptr(), bytes.len(), &mut s) };
+    (status, s)
+}
+
+#[test]
+fn fmi2_serialized_state_replays_bit_for_bit_here_and_in_a_fresh_instance() {
+    let u = Unpacked::vehicle(DriverKind::Builtin);
+    let a = u.fmi2();
+    // A parameter away from the file's value travels in the state.
+    assert_eq!(set(a, u.vr("body.curb_mass_kg"), 200.0), OK);
+    init(a, None);
+    run(a, &u, 0.0, 0.02, 5);
+    let mut saved: tractive_fmu::fmi2::FmuState = std::ptr::null_mut();
+    // SAFETY: a valid state slot.
+    assert_eq!(unsafe { fmi2GetFMUstate(a, &mut saved) }, OK);
+    let bytes = serialized(a, saved);
+    assert_eq!(&bytes[..8], b"TRSTATE\0");
+    let first = run(a, &u, 0.1, 0.02, 10);
+    // Serialise → step → deserialise → step: the same outputs, bit for bit.
+    let (status, back) = deserialized(a, &bytes);
+    assert_eq!(status, OK);
+    assert_eq!(fmi2SetFMUstate(a, back), OK);
+    assert_eq!(run(a, &u, 0.1, 0.02, 10), first);
+    // In an instance that was only instantiated (the file's own mass): the same again.
+    let b = u.fmi2();
+    let (status, into_b) = deserialized(b, &bytes);
+    assert_eq!(status, OK);
+    assert_eq!(fmi2SetFMUstate(b, into_b), OK);
+    assert_eq!(get(b, 0), 0.1, "time restored");
+    assert_eq!(get(b, u.vr("body.curb_mass_kg")), 200.0, "parameter restored");
+    assert_eq!(run(b, &u, 0.1, 0.02, 10), first);
+    // The state of a run that went on serialises to other bytes (the comparison is not of
+    // constants).
+    let mut later: tractive_fmu::fmi2::FmuState = std::ptr::null_mut();
+    // SAFETY: a valid state slot.
+    assert_eq!(unsafe { fmi2GetFMUstate(b, &mut later) }, OK);
+    assert_ne!(serialized(b, later), bytes);
+    for c in [a, b] {
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn a_truncated_altered_or_foreign_state_buffer_is_an_error_not_a_crash() {
+    let u = Unpacked::vehicle(DriverKind::Builtin);
+    let c = u.fmi2();
+    init(c, None);
+    run(c, &u, 0.0, 0.02, 3);
+    let mut s: tractive_fmu::fmi2::FmuState = std::ptr::null_mut();
+    // SAFETY: a valid state slot.
+    assert_eq!(unsafe { fmi2GetFMUstate(c, &mut s) }, OK);
+    let bytes = serialized(c, s);
+    for n in [0, 1, 8, 39, 40, 41, bytes.len() / 2, bytes.len() - 1] {
+        let (status, h) = deserialized(c, &bytes[..n]);
+        assert_eq!((status, h.is_null()), (ERROR, true), "{n} of {} bytes", bytes.len());
+    }
+    let mut longer = bytes.clone();
+    longer.push(7);
+    assert_eq!(deserialized(c, &longer).0, ERROR, "a byte too many");
+    for k in [0, 9, 13, 20, 28, 36, 44, bytes.len() / 3, bytes.len() - 3] {
+        let mut altered = bytes.clone();
+        altered[k] ^= 0x10;
+        assert_eq!(deserialized(c, &altered).0, ERROR, "byte {k} altered");
+    }
+    // Another FMU's state: the open-loop muev, and a bench.
+    let other = Unpacked::vehicle(DriverKind::OpenLoop);
+    let o = other.fmi2();
+    init(o, None);
+    let mut os: tractive_fmu::fmi2::FmuState = std::ptr::null_mut();
+    // SAFETY: a valid state slot.
+    assert_eq!(unsafe { fmi2GetFMUstate(o, &mut os) }, OK);
+    assert_eq!(deserialized(c, &serialized(o, os)).0, ERROR, "another FMU's state");
+    assert_eq!(deserialized(o, &bytes).0, ERROR, "and the other way round");
+    // SAFETY: null pointers the FMU must refuse.
+    unsafe {
+        assert_eq!(fmi2DeSerializeFMUstate(c, std::ptr::null(), 10, &mut s), ERROR, "null bytes");
+        assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr(), bytes.len(), std::ptr::null_mut()), ERROR);
+        assert_eq!(fmi2SerializedFMUstateSize(c, s, std::ptr::null_mut()), ERROR, "null size");
+    }
+    // The instance is unharmed.
+    assert_eq!(fmi2DoStep(c, 0.06, 0.02, 1), OK);
+    for x in [c, o] {
+        fmi2FreeInstance(x);
+    }
+}
+
+#[test]
+fn fmi3_bench_state_serialises_and_replays_bit_for_bit() {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/bench/muev-motor.toml"))
+            .expect("examples/bench/muev-motor.toml");
+    let u = Unpacked::new(Source::Bench, &text);
+    let (path, token) = (u.path(), CString::new(u.spec.token.clone()).unwrap());
+    let outs: Vec<u32> = (0..u.spec.variables.len() as u32)
+        .filter(|k| u.spec.variables[*k as usize].causality == tractive_fmu::spec::Causality::Output)
+        .collect();
+    let (va, vf) = (u.vr("armature_voltage_v"), u.vr("field_voltage_v"));
+    // SAFETY: valid strings, pointers and state slots throughout.
+    unsafe {
+        let new = || {
+            fmi3InstantiateCoSimulation(
+                c"bench".as_ptr(),
+                token.as_ptr(),
+                path.as_ptr(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                None,
+                std::ptr::null(),
+            )
+        };
+        let i = new();
+        assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), OK);
+        assert_eq!(fmi3ExitInitializationMode(i), OK);
+        let steps = |i: Fmi3Instance, k0: u32, n: u32| -> Vec<Vec<u64>> {
+            let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+            (k0..k0 + n)
+                .map(|k| {
+                    let t = f64::from(k) * 1e-3;
+                    let v = [24.0 * (t * 50.0).min(1.0), 12.0];
+                    assert_eq!(fmi3SetFloat64(i, [va, vf].as_ptr(), 2, v.as_ptr(), 2), OK);
+                    assert_eq!(fmi3DoStep(i, t, 1e-3, true, &mut ev, &mut term, &mut early, &mut last), OK);
+                    let mut y = vec![0.0; outs.len()];
+                    assert_eq!(fmi3GetFloat64(i, outs.as_ptr(), outs.len(), y.as_mut_ptr(), y.len()), OK);
+                    y.iter().map(|x| x.to_bits()).collect()
+                })
+                .collect()
+        };
+        steps(i, 0, 10);
+        let mut s: tractive_fmu::fmi3::FmuState = std::ptr::null_mut();
+        assert_eq!(fmi3GetFMUState(i, &mut s), OK);
+        let mut n = 0usize;
+        assert_eq!(fmi3SerializedFMUStateSize(i, s, &mut n), OK);
+        let mut bytes = vec![0u8; n];
+        assert_eq!(fmi3SerializeFMUState(i, s, bytes.as_mut_ptr(), n), OK);
+        let first = steps(i, 10, 20);
+        assert_ne!(first[0], first[19], "the bench moves");
+        let j = new();
+        let mut back: tractive_fmu::fmi3::FmuState = std::ptr::null_mut();
+        assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), n, &mut back), OK);
+        assert_eq!(fmi3SetFMUState(j, back), OK);
+        assert_eq!(steps(j, 10, 20), first);
+        assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), n - 1, &mut back), ERROR, "truncated");
+        fmi3FreeInstance(i);
+        fmi3FreeInstance(j);
+    }
+}
