@@ -165,7 +165,7 @@ impl Spec {
             if variables.iter().any(|v| v.name == name) {
                 return Err(format!("the file's key `{name}` has the name of a signal or input"));
             }
-            let unit = units::of_key(&name);
+            let unit = units::of_key(&flat::without_indices(&name));
             variables.push(Variable {
                 name: name.clone(),
                 causality: Causality::Parameter,

@@ -510,3 +510,55 @@ fn fmi3_bench_state_serialises_and_replays_bit_for_bit() {
         fmi3FreeInstance(j);
     }
 }
+
+#[test]
+fn array_entries_are_parameters_that_reach_the_model() {
+    let u = Unpacked::vehicle(DriverKind::OpenLoop);
+    let k0 = "motor.flux.coefficients_v_s_per_rad[0]";
+    let v = &u.spec.variables[u.vr(k0) as usize];
+    assert_eq!(v.start, tractive_fmu::flat::Scalar::Real(0.03817300844), "the file's value");
+    assert_eq!(v.unit, Some("V*s/rad"), "the unit of the key without its index");
+    assert!(u.spec.variables.iter().any(|v| v.name == "motor.armature_resistance.resistance_ohm[9]"));
+    // A weaker flux constant draws more armature current for the same throttle and speed.
+    let current_after = |k: f64| {
+        let c = u.fmi2();
+        assert_eq!(set(c, u.vr(k0), k), OK);
+        init(c, None);
+        assert_eq!(set(c, u.vr("throttle"), 0.5), OK);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.2, 1), OK);
+        let i = get(c, u.vr("winding_current_1_a"));
+        fmi2FreeInstance(c);
+        i
+    };
+    let (as_filed, weaker) = (current_after(0.03817300844), current_after(0.03));
+    // (T = K·I: the same torque request with a smaller K needs more current; 302 → 322 A.)
+    assert!(as_filed > 100.0 && weaker > as_filed, "{as_filed} A vs {weaker} A");
+    // A bad array entry fails initialisation with the library's message naming it (FMI 3,
+    // whose logger is not variadic).
+    let (path, token) = (u.path(), CString::new(u.spec.token.clone()).unwrap());
+    let r = u.vr("motor.armature_resistance.resistance_ohm[3]");
+    // SAFETY: valid strings, callback and pointers.
+    unsafe {
+        let i = fmi3InstantiateCoSimulation(
+            c"arr".as_ptr(),
+            token.as_ptr(),
+            path.as_ptr(),
+            false,
+            false,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            Some(log3),
+            std::ptr::null(),
+        );
+        assert!(!i.is_null());
+        assert_eq!(fmi3SetFloat64(i, &r, 1, &-1.0, 1), OK);
+        assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), OK);
+        assert_eq!(fmi3ExitInitializationMode(i), ERROR);
+        fmi3FreeInstance(i);
+    }
+    let log = LOG.lock().unwrap().join("\n");
+    assert!(log.contains("resistance_ohm"), "{log}");
+}
