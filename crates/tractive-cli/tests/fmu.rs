@@ -608,4 +608,20 @@ fn bad_fmu_requests_are_refused_and_write_nothing() {
         2,
         "--driver open-loop",
     );
+    // A file that names another by relative path (the motor map as a CSV beside it) would not
+    // work inside the FMU, whose resources/ holds only the vehicle file: refused, naming it —
+    // though it runs here, as `tractive run` shows.
+    let i3 = tractive::presets::vehicle_toml("bmw-i3").unwrap();
+    let start = i3.find("[motor.map]").unwrap();
+    let end = start + i3[start..].find("]\n\n").unwrap() + 2;
+    std::fs::write(&car, format!("{}[motor.map]\nfile = \"map.csv\"\n\n{}", &i3[..start], &i3[end..]))
+        .unwrap();
+    std::fs::write(
+        dir.path().join("map.csv"),
+        "speed_rpm,torque_nm,efficiency\n0,0,0.9\n0,300,0.9\n12000,0,0.9\n12000,300,0.9\n",
+    )
+    .unwrap();
+    run_ok(tractive().args(["run", "--vehicle", car.to_str().unwrap(), "--cycle", "udds"]));
+    refused(&["--vehicle", car.to_str().unwrap(), "-o", o], None, 2, "does not work alone");
+    refused(&["--vehicle", car.to_str().unwrap(), "-o", o], None, 2, "map.csv");
 }
