@@ -318,7 +318,29 @@ pub fn checked(summary: Summary) -> Result<Summary, CliError> {
             summary.cycle_distance_km
         ));
     }
+    if let (Some(t), Some(limit)) = (summary.battery_cutoff_at_s, summary.battery_cutoff) {
+        crate::print::note(&format!(
+            "note: {} ({}) reached its battery's cut-off at {t:.1} s (SOC {:.3}, after {:.3} km of the \
+             cycle's {:.3}): at its {} the pack could no longer carry the vehicle; the run stopped there",
+            summary.vehicle,
+            summary.mode.replace('_', "-"),
+            summary.soc_final,
+            summary.distance_km,
+            summary.cycle_distance_km,
+            cutoff_words(limit),
+        ));
+    }
     Ok(summary)
+}
+
+/// The words for a `battery_cutoff` value.
+fn cutoff_words(limit: &str) -> &'static str {
+    match limit {
+        "min_voltage" => "voltage floor (min_voltage_v)",
+        "max_power" => "power peak (terminal voltage at half the open-circuit voltage)",
+        "discharge_current" => "discharge current limit",
+        _ => "limit",
+    }
 }
 
 /// The step a dynamic run takes: `dt` (checked by the caller), shortened to what the drive's
@@ -524,6 +546,12 @@ pub fn print_summary(s: &Summary, v: &Vehicle, step_s: Option<f64>) -> Result<()
     }
     if let Some(t) = s.battery_empty_at_s {
         outln!("note: the battery was empty at {t:.1} s; the run stopped there")?;
+    }
+    if let (Some(t), Some(limit)) = (s.battery_cutoff_at_s, s.battery_cutoff) {
+        outln!(
+            "note: the battery reached its cut-off ({}) at {t:.1} s; the run stopped there",
+            cutoff_words(limit)
+        )?;
     }
     Ok(())
 }

@@ -54,6 +54,22 @@ pub struct RunStats {
     /// When the battery was empty and the run stopped, s: the start of the first step the pack
     /// could not finish (its charge would go below zero).
     pub battery_empty_at_s: Option<f64>,
+    /// When the pack reached its cut-off and the run stopped, s: the start of the first step in
+    /// which the pack, held at its voltage floor (`min_voltage_v`) or at the peak of its P(I)
+    /// curve, could not carry the vehicle even at the lowest speed the step could end at — at
+    /// rest, what it draws standing still (the machine's holding power, e.g. a wound field, and
+    /// the auxiliaries). The step is not taken.
+    pub battery_cutoff_at_s: Option<f64>,
+    /// The limit that cut the pack off: [`BatteryLimit::MinVoltage`], [`BatteryLimit::MaxPower`]
+    /// (or, for an absurd standing load, [`BatteryLimit::DischargeCurrent`]).
+    pub battery_cutoff: Option<BatteryLimit>,
+}
+
+impl RunStats {
+    /// Whether the battery stopped the run (empty or at its cut-off).
+    pub fn battery_stopped(&self) -> bool {
+        self.battery_empty_at_s.is_some() || self.battery_cutoff_at_s.is_some()
+    }
 }
 
 /// The state of a quasi-static simulation between steps. Plain data.
@@ -167,7 +183,8 @@ impl QuasiStatic {
 
     /// Advances one step of `dt_s` towards `target_speed_mps` on grade `grade_rad` and returns
     /// what happened in it. When the battery cannot finish the step (empty), the step is not
-    /// taken: the state stays and `state().stats.battery_empty_at_s` says when.
+    /// taken: the state stays and `state().stats.battery_empty_at_s` says when; the same when the
+    /// pack is at its cut-off (`state().stats.battery_cutoff_at_s`).
     pub fn step(&mut self, target_speed_mps: f64, grade_rad: f64, dt_s: f64) -> StepRecord {
         *self.advance(target_speed_mps, grade_rad, dt_s)
     }
@@ -199,6 +216,16 @@ impl QuasiStatic {
         let empty = sol.limit == Some(BatteryLimit::Depleted) || (sol.current_a > 0.0 && next.soc < 0.0);
         if empty {
             s.stats.battery_empty_at_s.get_or_insert(s.time_s);
+            return rec;
+        }
+        // The cut-off: at its voltage floor or power peak the pack cannot carry the vehicle
+        // even at the lowest speed the step could end at (at rest: the machine's holding power
+        // and the auxiliaries). The step would book power the pack did not deliver and break the
+        // energy balance, and no later step can do better; so the run ends before it, as when
+        // empty.
+        if let Some(limit) = sol.limit.filter(|_| self.trial.short_traction) {
+            s.stats.battery_cutoff_at_s.get_or_insert(s.time_s);
+            s.stats.battery_cutoff.get_or_insert(limit);
             return rec;
         }
 
@@ -279,7 +306,8 @@ impl QuasiStatic {
     }
 
     /// Runs a whole cycle from its first sample, handing every row to `recorder`; it stops early
-    /// when the battery is empty (`stats.battery_empty_at_s`).
+    /// when the battery is empty or at its cut-off (`stats.battery_empty_at_s`,
+    /// `stats.battery_cutoff_at_s`).
     pub fn run<R: Recorder>(&mut self, cycle: &DriveCycle, recorder: &mut R) {
         let t = cycle.time_s();
         let v = cycle.speed_mps();
@@ -290,7 +318,7 @@ impl QuasiStatic {
         recorder.record(&self.initial_record(v[0], g[0]));
         for k in 0..t.len() - 1 {
             self.advance(v[k + 1], 0.5 * (g[k] + g[k + 1]), t[k + 1] - t[k]);
-            if self.state.stats.battery_empty_at_s.is_some() {
+            if self.state.stats.battery_stopped() {
                 break;
             }
             recorder.record(&self.trial.rec);

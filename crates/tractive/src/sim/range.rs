@@ -25,6 +25,9 @@ pub enum RangeStop {
     /// The battery could not finish a step before the SOC floor (a floor of 0): the range is the
     /// distance there.
     BatteryEmpty,
+    /// The pack reached its cut-off (voltage floor or power peak below the vehicle's standing
+    /// load, `RunStats::battery_cutoff_at_s`) before the SOC floor: the range is the distance there.
+    BatteryCutoff,
     /// A lap ended with the SOC no lower than it started (net regeneration): no range.
     NotDepleting,
     /// The laps still needed, predicted from the last lap's SOC drop, exceed
@@ -33,11 +36,12 @@ pub enum RangeStop {
 }
 
 impl RangeStop {
-    /// The `summary.json` word (`soc_floor`, `battery_empty`, `not_depleting`, `beyond_lap_limit`).
+    /// The `summary.json` word (`soc_floor`, `battery_empty`, `battery_cutoff`, `not_depleting`, `beyond_lap_limit`).
     pub fn as_str(self) -> &'static str {
         match self {
             Self::SocFloor => "soc_floor",
             Self::BatteryEmpty => "battery_empty",
+            Self::BatteryCutoff => "battery_cutoff",
             Self::NotDepleting => "not_depleting",
             Self::BeyondLapLimit => "beyond_lap_limit",
         }
@@ -114,6 +118,9 @@ pub fn estimate_range_observed<O: RangeObserver>(
         }
         if st.stats.battery_empty_at_s.is_some() {
             return done(Some(st.stats.distance_m), RangeStop::BatteryEmpty);
+        }
+        if st.stats.battery_cutoff_at_s.is_some() {
+            return done(Some(st.stats.distance_m), RangeStop::BatteryCutoff);
         }
         let soc = st.battery.soc;
         let drop = soc_before - soc;

@@ -166,8 +166,8 @@ pub struct StepRecord {
 pub(crate) struct Trial {
     pub(crate) rec: StepRecord,
     pub(crate) battery: PowerSolution,
-    /// Needs more traction than available.
-    short_traction: bool,
+    /// Needs more traction than available (after [`solve_step`]: even at the lowest speed).
+    pub(crate) short_traction: bool,
     /// Needs more braking than available.
     short_braking: bool,
 }

@@ -8,6 +8,7 @@ use serde::Serialize;
 use super::ledger::{Audit, EnergyLedger};
 use super::quasi_static::{QuasiStatic, RunStats};
 use super::range::RangeEstimate;
+use crate::battery::BatteryLimit;
 use crate::cycle::DriveCycle;
 use crate::params::Number;
 use crate::units::J_PER_KWH;
@@ -113,6 +114,7 @@ pub struct Summary {
     /// Quasi-static mode: laps of the cycle the range estimate drove (`null`: no estimate).
     pub range_laps: Option<usize>,
     /// Quasi-static mode: why the range estimate stopped — `soc_floor`, `battery_empty`,
+    /// `battery_cutoff`,
     /// `not_depleting`, `beyond_lap_limit` (`null`: no estimate).
     pub range_stop: Option<&'static str>,
     /// An estimate of the range from this run alone, km: the distance where the SOC reached its
@@ -123,6 +125,15 @@ pub struct Summary {
     pub soc_min_reached_s: Option<f64>,
     /// When the battery was empty and the run stopped, s (`null`: it never was).
     pub battery_empty_at_s: Option<f64>,
+    /// When the pack reached its cut-off and the run stopped, s: held at its voltage floor
+    /// (`min_voltage_v`) or at its power peak, it could no longer carry the vehicle's standing
+    /// load (absent: it never did).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub battery_cutoff_at_s: Option<f64>,
+    /// The limit of the cut-off: `min_voltage`, `max_power` or `discharge_current` (absent with
+    /// `battery_cutoff_at_s`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub battery_cutoff: Option<&'static str>,
     /// Time off the trace by more than 0.01 m/s, s.
     pub trace_miss_s: f64,
     /// Largest speed shortfall or excess, m/s.
@@ -285,6 +296,13 @@ impl Summary {
             },
             soc_min_reached_s: st.soc_min_reached_s,
             battery_empty_at_s: st.battery_empty_at_s,
+            battery_cutoff_at_s: st.battery_cutoff_at_s,
+            battery_cutoff: st.battery_cutoff.map(|l| match l {
+                BatteryLimit::MinVoltage => "min_voltage",
+                BatteryLimit::MaxPower => "max_power",
+                BatteryLimit::DischargeCurrent => "discharge_current",
+                _ => "other",
+            }),
             trace_miss_s: st.trace_miss_s,
             trace_miss_max_mps: st.trace_miss_max_mps,
             battery_limited_s: st.battery_limited_s,
