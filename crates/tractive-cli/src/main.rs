@@ -8,6 +8,7 @@
 mod commands;
 mod flags;
 mod outputs;
+mod position;
 mod print;
 mod table;
 

@@ -162,14 +162,19 @@ pub fn clean_up_on_signals() -> io::Result<()> {
                 let _ = std::fs::remove_dir(p);
             }
             let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
-            let when = if g.committed {
-                "after writing the outputs"
-            } else if g.staged.is_empty() {
-                "before writing any output"
-            } else {
-                "while writing the outputs: none written, any earlier ones as they were"
+            let line = match (crate::position::describe(), g.committed, g.staged.is_empty()) {
+                (Some(at), true, _) => format!("stopped by {name} {at}: the outputs written whole"),
+                (Some(at), false, true) => format!("stopped by {name} {at}: nothing written"),
+                (Some(at), false, false) => {
+                    format!("stopped by {name} {at}: nothing written, any earlier outputs as they were")
+                }
+                (None, true, _) => format!("stopped by {name} after writing the outputs"),
+                (None, false, true) => format!("stopped by {name} before writing any output"),
+                (None, false, false) => format!(
+                    "stopped by {name} while writing the outputs: none written, any earlier ones as they were"
+                ),
             };
-            crate::print::note(&format!("stopped by {name} {when}"));
+            crate::print::note(&line);
             std::process::exit(128 + sig);
         }
     });

@@ -464,13 +464,51 @@ fn sigint_and_sigterm_leave_the_folder_as_it_was() {
             let e = stderr(&o);
             assert_eq!(o.status.code(), Some(code), "SIG{signal}, writing {writing}: {e}");
             // The rows stream into the staging as they arrive (bounded memory), so the writing
-            // starts with the simulation.
-            let when = "while writing the outputs: none written, any earlier ones as they were";
-            assert!(e.ends_with(&format!("stopped by SIG{signal} {when}\n")), "{e}");
+            // starts with the simulation; the line says how far it got, of UDDS × 100 (100 laps of 1370 s, less the first sample).
+            let (t, span) = crate::signals::stopped_at(&e, signal)
+                .unwrap_or_else(|| panic!("SIG{signal}, writing {writing}: no time said: {e}"));
+            assert_eq!(span, 136_999.0, "{e}");
+            assert!(t > 0.0 && t < span, "{e}");
             assert_eq!(names(d), ["res"], "SIG{signal}, writing {writing}: no staging left");
             assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
             assert_eq!(std::fs::read_to_string(d.join("res/summary.json")).unwrap(), earlier);
         }
+    }
+}
+
+/// `compare`, `bench` and `rig simulate` say where a signal stopped them too: the simulated time
+/// of the run (or pass) under way and its span, and that `--out` was not written.
+#[cfg(unix)]
+#[test]
+fn a_signal_says_where_compare_bench_and_rig_simulate_stopped() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/bench");
+    let (machine, input) =
+        (path(&examples.join("muev-motor.toml")), path(&examples.join("voltage-step.csv")));
+    let cases: [(&[&str], &str); 3] = [
+        (&["compare", "--vehicle", "muev", "--cycle", "udds", "--out", "res"], "(MUEV go-kart on udds, "),
+        (
+            &["bench", "--machine", &machine, "--input", &input, "--step", "1e-6", "--out", "res"],
+            "on the bench",
+        ),
+        (
+            &["rig", "simulate", "--vehicle", "elba", "--rig", "elba-rig", "--cycle", "nedc", "--out", "res"],
+            "(KTH ELBA over nedc, on the ",
+        ),
+    ];
+    for (args, what) in cases {
+        let child =
+            bin().current_dir(d).args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let pid = child.id().to_string();
+        assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+        let o = child.wait_with_output().unwrap();
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(130), "{args:?}: {e}");
+        let (t, span) = crate::signals::stopped_at(&e, "INT").unwrap_or_else(|| panic!("{args:?}: {e}"));
+        assert!(t > 0.0 && t <= span && e.contains(what), "{args:?}: {e}");
+        assert!(names(d).is_empty(), "{args:?}: {:?}", names(d));
     }
 }
 

@@ -24,6 +24,21 @@ fn names(dir: &Path) -> Vec<String> {
 }
 
 /// The staging folder of a run into `res`, once it exists.
+/// From the last stderr line `stopped by SIGINT at t = 412.3 s of 1369 s (…), during the
+/// simulation: nothing written, any earlier outputs as they were` (or `…: nothing written` before
+/// any output was staged): the time and the span, s.
+pub fn stopped_at(stderr: &str, signal: &str) -> Option<(f64, f64)> {
+    let line = stderr.lines().last()?;
+    let rest = line.strip_prefix(&format!("stopped by SIG{signal} at t = "))?;
+    let (t, rest) = rest.split_once(" s of ")?;
+    let (span, rest) = rest.split_once(" s (")?;
+    let whole = [
+        "), during the simulation: nothing written",
+        "), during the simulation: nothing written, any earlier outputs as they were",
+    ];
+    whole.iter().any(|w| rest.ends_with(w)).then(|| Some((t.parse().ok()?, span.parse().ok()?)))?
+}
+
 fn staging(d: &Path) -> Option<std::path::PathBuf> {
     names(d).into_iter().find(|n| n.starts_with(".res.tractive-")).map(|n| d.join(n))
 }
@@ -93,12 +108,12 @@ fn sigint_and_sigterm_during_the_simulation_and_the_writes_leave_nothing_partial
             let e = String::from_utf8_lossy(&o.stderr);
             let case = format!("SIG{signal} during the {phase}");
             assert_eq!(o.status.code(), Some(code), "{case}: {e}");
-            assert!(
-                e.ends_with(&format!(
-                    "stopped by SIG{signal} while writing the outputs: none written, any earlier ones as they were\n"
-                )),
-                "{case}: {e}"
-            );
+            // Where it stopped: the simulated time reached, within the cycle's span.
+            let (t, span) = stopped_at(&e, signal).unwrap_or_else(|| panic!("{case}: no time said: {e}"));
+            assert!(t > 0.0 && t <= span, "{case}: t = {t} of {span}: {e}");
+            if phase == "simulation" {
+                assert_eq!(span, 1369.0, "{case}: {e}");
+            }
             assert!(!e.contains("panicked"), "{case}: {e}");
             // Nothing partial or mixed: no staging, no temporary file, the earlier folder whole.
             assert_eq!(names(d), ["res"], "{case}");

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use tractive::bench::{Bench, BenchOptions, Profile, run_bench};
+use tractive::bench::{Bench, BenchOptions, Profile, run_bench_observed};
 use tractive::output;
 
 use super::report_args::ReportArgs;
@@ -61,7 +61,11 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     let report_slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;
     let opts = BenchOptions { step_s: a.step, sample_s: a.sample, solver: a.solver.solver(a.rtol)? };
-    let r = run_bench(&bench, &profile, &opts).map_err(input)?;
+    let (t0, t_end) = (profile.time_s[0], profile.time_s[profile.time_s.len() - 1]);
+    crate::position::start(&format!("{} on the bench, {}", bench.name, profile.source), t0, t_end);
+    let r = run_bench_observed(&bench, &profile, &opts, &mut crate::position::at);
+    crate::position::finish();
+    let r = r.map_err(input)?;
     let json = serde_json::to_string_pretty(&r.summary).map_err(|e| CliError::Other(e.to_string()))?;
     if a.out.is_some() {
         write(&outs.path(0)?, a.format, &r, &json)?;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 use tractive::cycle::DriveCycle;
 use tractive::output;
-use tractive::rig::{Plan, PlanOptions, Rig, SimulateOptions, Simulation, plan, simulate};
+use tractive::rig::{Plan, PlanOptions, Rig, SimulateOptions, Simulation, plan, simulate_observed};
 use tractive::vehicle::Vehicle;
 
 use super::report_args::ReportArgs;
@@ -339,7 +339,18 @@ fn run_simulate(a: SimulateArgs) -> Result<(), CliError> {
         causes: !a.no_causes,
         record: a.out.is_some() || a.report.wants_series(),
     };
-    let s = simulate(&vehicle, &rig, &cycle, &opts).map_err(|e| match e {
+    let (t0, t_end) = (cycle.time_s()[0], cycle.time_s()[cycle.len() - 1]);
+    let mut last_pass = "";
+    let mut at = |pass: &'static str, t: f64| {
+        if pass != last_pass {
+            last_pass = pass;
+            crate::position::start(&format!("{} over {}, {pass}", vehicle.name, cycle.name()), t0, t_end);
+        }
+        crate::position::at(t);
+    };
+    let s = simulate_observed(&vehicle, &rig, &cycle, &opts, &mut at);
+    crate::position::finish();
+    let s = s.map_err(|e| match e {
         tractive::plant::PlantError::Param(p) => CliError::Input(p.to_string()),
         other => CliError::Other(other.to_string()),
     })?;

@@ -124,7 +124,7 @@ pub fn run_dynamic(
     sink: Option<&mut SeriesWriter>,
 ) -> Result<(Summary, Option<TimeSeries>), CliError> {
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
-    let progress = Progress::new(bar, format!("{} on {}, dynamic", vehicle.name, cycle.name()));
+    let progress = Progress::new(bar, format!("{} on {}, dynamic", vehicle.name, cycle.name()), cycle);
     let mut observers = Observers { progress, sink };
     let out = tractive::sim::run_dynamic_observed(&vehicle, cycle, opts, &mut observers);
     observers.progress.finish();
@@ -193,9 +193,12 @@ pub struct Progress {
 pub const QUIET_NOTICE: Duration = Duration::from_secs(5);
 
 impl Progress {
-    /// A progress report for `what`, drawn on `bar` once due.
-    pub fn new(bar: ProgressBar, what: String) -> Self {
+    /// A progress report for `what` over `cycle`, drawn on `bar` once due; a signal's last line
+    /// says where it got to (`position`).
+    pub fn new(bar: ProgressBar, what: String, cycle: &DriveCycle) -> Self {
         use std::io::IsTerminal;
+        let t = cycle.time_s();
+        crate::position::start(&what, t[0], t[t.len() - 1]);
         Self {
             bar,
             started: Instant::now(),
@@ -228,6 +231,7 @@ impl Progress {
 
     /// Clears the bar; says how long it took if the start was announced.
     pub fn finish(&mut self) {
+        crate::position::finish();
         self.bar.finish_and_clear();
         if self.announced {
             crate::print::note(&format!(
@@ -240,7 +244,8 @@ impl Progress {
 }
 
 impl Recorder for Progress {
-    fn record(&mut self, _step: &StepRecord) {
+    fn record(&mut self, step: &StepRecord) {
+        crate::position::at(step.time_s);
         self.count += 1;
         if self.count.is_multiple_of(4096) {
             self.tick();
@@ -251,6 +256,7 @@ impl Recorder for Progress {
 
 impl RangeObserver for Progress {
     fn lap(&mut self, lap: &RangeLap) {
+        crate::position::range_lap(lap.lap + 1);
         self.bar.set_message(format!(
             "range estimate: lap {}, SOC {:.4} (floor {:.2}), about {:.0} laps left",
             lap.lap, lap.soc, lap.soc_floor, lap.laps_left
@@ -449,7 +455,7 @@ pub fn run_quasi_static(
         ProgressStyle::with_template("{spinner} simulating {pos}/{len} steps {wide_bar} {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let progress = Progress::new(bar, format!("{} on {}, quasi-static", vehicle.name, cycle.name()));
+    let progress = Progress::new(bar, format!("{} on {}, quasi-static", vehicle.name, cycle.name()), cycle);
     let mut observers = Observers { progress, sink };
     let opts = RunOptions { soc0, record, range, ..RunOptions::default() };
     let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut observers);

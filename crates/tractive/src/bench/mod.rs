@@ -15,4 +15,4 @@ pub mod run;
 
 pub use config::{Bench, BenchConfig, BenchSection};
 pub use profile::{BenchInput, Profile, ProfileError};
-pub use run::{BenchOptions, BenchRun, BenchSummary, run_bench};
+pub use run::{BenchOptions, BenchRun, BenchSummary, run_bench, run_bench_observed};

@@ -226,6 +226,17 @@ pub fn bench_plant(bench: &Bench, profile: &Profile) -> Result<Plant, PlantError
 
 /// Runs `bench` over `profile`.
 pub fn run_bench(bench: &Bench, profile: &Profile, opts: &BenchOptions) -> Result<BenchRun, PlantError> {
+    run_bench_observed(bench, profile, opts, &mut |_| {})
+}
+
+/// As [`run_bench`], telling `at` the simulated time of every recorded row, s (a CLI's progress,
+/// or where a signal stopped it).
+pub fn run_bench_observed(
+    bench: &Bench,
+    profile: &Profile,
+    opts: &BenchOptions,
+    at: &mut dyn FnMut(f64),
+) -> Result<BenchRun, PlantError> {
     let mut plant = bench_plant(bench, profile)?;
     let h = match opts.step_s {
         Some(h) => crate::params::within("--step", h, 1e-8, 1.0)?,
@@ -281,6 +292,7 @@ pub fn run_bench(bench: &Bench, profile: &Profile, opts: &BenchOptions) -> Resul
         peak_w = peak_w.max(plant.node_speed(0).abs());
         if (k + 1) % every == 0 || k + 1 == steps {
             record(&plant, &mut row, &mut columns);
+            at(next);
         }
     }
     let audit: PlantAudit = plant.audit();

@@ -19,4 +19,6 @@ pub use config::{Rig, RigConfig};
 pub use controller::{Emulation, EmulationInputs, ForceSplit, RigCommand, Saturation};
 pub use plan::{Plan, PlanOptions, PlanSummary, REFERENCE_002, plan};
 pub use sensor::{EstimatorState, SpeedEstimate, SpeedEstimator};
-pub use simulate::{Causes, SimulateOptions, SimulateSummary, Simulation, simulate};
+pub use simulate::{
+    Causes, PassObserver, SimulateOptions, SimulateSummary, Simulation, simulate, simulate_observed,
+};

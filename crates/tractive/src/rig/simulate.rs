@@ -356,7 +356,17 @@ fn record_every() -> usize {
     (RECORD_PERIOD_S / STEP_S).round() as usize
 }
 
-fn run_road(vehicle: &Vehicle, cycle: &DriveCycle, m_e: f64, record: bool) -> Result<Run, PlantError> {
+/// What [`simulate_observed`] tells its observer: the pass (`on the road`, `on the rig`, `on the rig
+/// without the current limit`, …) and its simulated time, s, every recorded period.
+pub type PassObserver<'a> = &'a mut dyn FnMut(&'static str, f64);
+
+fn run_road(
+    vehicle: &Vehicle,
+    cycle: &DriveCycle,
+    m_e: f64,
+    record: bool,
+    at: PassObserver<'_>,
+) -> Result<Run, PlantError> {
     let mut p = road_plant(vehicle, m_e)?;
     let (t, v) = (cycle.time_s(), cycle.speed_mps());
     let mut speed = Cursor::new(t, v);
@@ -366,6 +376,9 @@ fn run_road(vehicle: &Vehicle, cycle: &DriveCycle, m_e: f64, record: bool) -> Re
     let (h, t0) = (STEP_S, t[0]);
     for k in 0..steps(cycle) {
         let time = t0 + k as f64 * h;
+        if k % record_every() == 0 {
+            at("on the road", time);
+        }
         if record && k % record_every() == 0 {
             let mut row = [0.0; 16];
             row[0] = time;
@@ -394,7 +407,9 @@ fn run_rig(
     cycle: &DriveCycle,
     v: Variant,
     record: bool,
+    pass: (&'static str, PassObserver<'_>),
 ) -> Result<Run, PlantError> {
+    let (pass, at) = pass;
     let mut p = rig_plant(vehicle, rig, v.friction_error)?;
     let mut limited = rig.clone();
     limited.driver.current_limit_a = v.limit_a;
@@ -452,6 +467,9 @@ fn run_rig(
         }
         let w_m = p.drive_speed_radps(1);
         let i_a = p.drive_currents_a(1)[0];
+        if k % record_every() == 0 {
+            at(pass, time);
+        }
         if record && k % record_every() == 0 {
             r.rows.push([
                 time,
@@ -499,6 +517,18 @@ pub fn simulate(
     cycle: &DriveCycle,
     o: &SimulateOptions,
 ) -> Result<Simulation, PlantError> {
+    simulate_observed(vehicle, rig, cycle, o, &mut |_, _| {})
+}
+
+/// As [`simulate`], telling `at` which pass runs and its simulated time (a CLI's progress, or
+/// where a signal stopped it).
+pub fn simulate_observed(
+    vehicle: &Vehicle,
+    rig: &Rig,
+    cycle: &DriveCycle,
+    o: &SimulateOptions,
+    at: PassObserver<'_>,
+) -> Result<Simulation, PlantError> {
     let m_e = match o.emulated_mass_kg {
         Some(m) => params::within("mass", m, 1e-3, 1e5)?,
         None => vehicle.body.equivalent_mass_kg,
@@ -520,22 +550,34 @@ pub fn simulate(
         }
         .into());
     }
-    let road = run_road(vehicle, cycle, m_e, o.record)?;
+    let road = run_road(vehicle, cycle, m_e, o.record, &mut *at)?;
     let main = Variant { limit_a: limit, ideal_sensing: false, controller_mass_kg, friction_error };
-    let rig_run = run_rig(vehicle, rig, cycle, main, o.record)?;
+    let rig_run = run_rig(vehicle, rig, cycle, main, o.record, ("on the rig", &mut *at))?;
     let kwh = |j: f64| j / units::J_PER_KWH;
     let causes = if o.causes {
         let unlimited = Variant { limit_a: 1e5, ..main };
-        let e_unlimited = run_rig(vehicle, rig, cycle, unlimited, false)?.energy_j;
+        let e_unlimited = run_rig(
+            vehicle,
+            rig,
+            cycle,
+            unlimited,
+            false,
+            ("on the rig without the current limit", &mut *at),
+        )?
+        .energy_j;
         let ideal = Variant { ideal_sensing: true, ..unlimited };
-        let e_ideal = run_rig(vehicle, rig, cycle, ideal, false)?.energy_j;
+        let e_ideal =
+            run_rig(vehicle, rig, cycle, ideal, false, ("on the rig with ideal sensing", &mut *at))?.energy_j;
         let e_exact = if friction_error == 0.0 {
             e_ideal
         } else {
-            run_rig(vehicle, rig, cycle, Variant { friction_error: 0.0, ..ideal }, false)?.energy_j
+            let exact = Variant { friction_error: 0.0, ..ideal };
+            run_rig(vehicle, rig, cycle, exact, false, ("on the rig with exact friction", &mut *at))?.energy_j
         };
+        let inertia_002 = Variant { controller_mass_kg: m_e, ..main };
         let e_002 =
-            run_rig(vehicle, rig, cycle, Variant { controller_mass_kg: m_e, ..main }, false)?.energy_j;
+            run_rig(vehicle, rig, cycle, inertia_002, false, ("on the rig with 002's inertia", &mut *at))?
+                .energy_j;
         Some(Causes {
             saturation_kwh: kwh(rig_run.energy_j - e_unlimited),
             sampling_kwh: kwh(e_unlimited - e_ideal),
