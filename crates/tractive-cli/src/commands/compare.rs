@@ -9,7 +9,9 @@ use tractive_report::Differences;
 use tractive_report::plot::tick_label;
 
 use super::report_args::{CompareRuns, ReportArgs};
-use super::run::{CaseArgs, Format, SolverArg, dynamic_step, run_dynamic, run_quasi_static, write_outputs};
+use super::run::{
+    CaseArgs, Format, SolverArg, dynamic_step, finish_outputs, run_dynamic, run_quasi_static, series_writer,
+};
 use crate::outputs::{COMPARE_FOLDER, Outputs, Spec};
 use crate::table::render;
 use crate::{CliError, flags};
@@ -73,8 +75,29 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let report_slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;
     let dt = dynamic_step(&vehicle, a.case.soc0, Some(a.dt))?;
-    let record = a.out.is_some() || a.report.wants_series();
-    let (qs, qs_series) = run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, false, record, None)?;
+    // Each mode's time series streams into the staging as its rows arrive (memory does not grow
+    // with the run); only a report keeps the rows (docs: its memory bound).
+    let out_dir = out_slot.map(|slot| outs.path(slot)).transpose()?;
+    let mut sinks = match &out_dir {
+        Some(dir) => {
+            let sink = |mode: &str, dynamic: bool| {
+                let d = dir.join(mode);
+                std::fs::create_dir_all(&d).map_err(|e| CliError::Other(format!("{}: {e}", d.display())))?;
+                series_writer(&d, Format::Both, dynamic)
+            };
+            Some((sink("quasi_static", false)?, sink("dynamic", true)?))
+        }
+        None => None,
+    };
+    let record = a.report.wants_series();
+    let (qs, qs_series) = run_quasi_static(
+        vehicle.clone(),
+        &cycle,
+        a.case.soc0,
+        false,
+        record,
+        sinks.as_mut().map(|s| &mut s.0),
+    )?;
     let (dy, dy_series) = run_dynamic(
         vehicle.clone(),
         &cycle,
@@ -86,7 +109,7 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
             solver: Some(solver),
             ..RunOptions::default()
         },
-        None,
+        sinks.as_mut().map(|s| &mut s.1),
     )?;
     let diff = Differences::between(&qs, &dy);
     let c = Comparison {
@@ -97,11 +120,10 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
         dynamic: dy,
     };
     let json = serde_json::to_string_pretty(&c).map_err(|e| CliError::Other(e.to_string()))?;
-    if let (Some(slot), Some(q), Some(d)) = (out_slot, &qs_series, &dy_series) {
-        let dir = outs.path(slot)?;
+    if let (Some(dir), Some((q, d))) = (&out_dir, sinks) {
         let js = |s: &Summary| serde_json::to_string_pretty(s).map_err(|e| CliError::Other(e.to_string()));
-        write_outputs(&dir.join("quasi_static"), Format::Both, q, &js(&c.quasi_static)?)?;
-        write_outputs(&dir.join("dynamic"), Format::Both, d, &js(&c.dynamic)?)?;
+        finish_outputs(&dir.join("quasi_static"), q, &js(&c.quasi_static)?)?;
+        finish_outputs(&dir.join("dynamic"), d, &js(&c.dynamic)?)?;
         tractive::output::write_atomically(&dir.join("compare.json"), |w| {
             use std::io::Write;
             writeln!(w, "{json}").map_err(|e| e.to_string())

@@ -299,7 +299,7 @@ pub fn series_writer(dir: &std::path::Path, format: Format, dynamic: bool) -> Re
 
 /// Finishes a streamed time series (the summary into its Parquet metadata) and writes
 /// `summary.json` beside it.
-fn finish_outputs(dir: &std::path::Path, sink: SeriesWriter, json: &str) -> Result<(), CliError> {
+pub fn finish_outputs(dir: &std::path::Path, sink: SeriesWriter, json: &str) -> Result<(), CliError> {
     let other = |e: output::WriteError| CliError::Other(e.to_string());
     sink.finish(Some(json)).map_err(other)?;
     output::write_atomically(&dir.join("summary.json"), |w| {
@@ -462,29 +462,6 @@ pub fn run_quasi_static(
     observers.progress.finish();
     let out = out.map_err(soc0_error)?;
     Ok((checked(out.summary)?, out.series))
-}
-
-/// Writes the time series and `summary.json` into `dir` (a run folder's staging, [`Outputs`]).
-pub fn write_outputs(
-    dir: &std::path::Path,
-    format: Format,
-    ts: &TimeSeries,
-    json: &str,
-) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir).map_err(|e| CliError::Other(format!("{}: {e}", dir.display())))?;
-    let other = |e: output::WriteError| CliError::Other(e.to_string());
-    if format != Format::Parquet {
-        output::csv::write_csv_file(ts, &dir.join("timeseries.csv")).map_err(other)?;
-    }
-    if format != Format::Csv {
-        output::parquet::write_parquet_file(ts, Some(json), &dir.join("timeseries.parquet"))
-            .map_err(other)?;
-    }
-    output::write_atomically(&dir.join("summary.json"), |w| {
-        use std::io::Write;
-        writeln!(w, "{json}").map_err(|e| e.to_string())
-    })
-    .map_err(other)
 }
 
 /// Prints a summary as a table; `step_s` is a dynamic run's integration step.

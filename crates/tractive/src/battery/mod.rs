@@ -259,6 +259,13 @@ impl Pack {
         self.affine(s).discharge_capability().1
     }
 
+    /// As [`Self::max_discharge_power_w`], with the limit that bounds it (the current limit, the
+    /// voltage floor, the P(I) peak, or empty cells).
+    pub fn discharge_capability(&self, s: &PackState) -> (f64, BatteryLimit) {
+        let (_, p, limit) = self.affine(s).discharge_capability();
+        (p, limit)
+    }
+
     /// The most terminal power the pack can take in now (magnitude), W (≥ 0), honouring the
     /// charge current limit.
     pub fn max_charge_power_w(&self, s: &PackState) -> f64 {

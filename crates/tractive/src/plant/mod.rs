@@ -49,8 +49,8 @@ pub use parts::{
 };
 pub use signals::{OutputSignal, RowMark};
 
-use crate::battery::PackState;
 use crate::battery::dynamic::StoreState;
+use crate::battery::{BatteryLimit, PackState};
 use crate::drive::{Drive, DriveRequest};
 use crate::params::ParamError;
 use crate::sim::integrate::{AdaptiveOptions, Dopri5, IntegrateError, Integrator, Rodas4};
@@ -448,6 +448,19 @@ impl Plant {
     pub fn drive_currents_a(&self, k: usize) -> [f64; 2] {
         let o = self.parts.drives[k].offset;
         [self.x[o], self.x[o + 1]]
+    }
+
+    /// The store's most discharge power at its present state, W, and the limit that bounds it
+    /// (`None` for an ideal source or no bus).
+    pub fn store_discharge_capability(&self) -> Option<(f64, BatteryLimit)> {
+        let b = self.parts.bus.as_ref()?;
+        match &b.store {
+            Store::Pack(p) => Some(p.discharge_capability(&p.state_at_soc(self.x[b.offset]))),
+            Store::Dynamic(st) => {
+                Some(st.max_discharge_power_w(&StoreState::read(&self.x[b.offset..b.offset + 3])))
+            }
+            Store::Ideal { .. } => None,
+        }
     }
 
     /// The store's `(max discharge, max charge)` power at its present state, W (an ideal source:

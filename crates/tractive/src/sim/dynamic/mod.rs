@@ -21,6 +21,7 @@ use super::quasi_static::RunStats;
 use super::record::Recorder;
 use super::step::{Limits, StepRecord};
 use super::summary::{RunTotals, Summary};
+use crate::battery::BatteryLimit;
 use crate::control::driver::{DriverInputs, DriverOutput, DriverState, PedalReversals};
 use crate::control::{Driver, TorqueRequest, Vcu, VcuInputs};
 use crate::cycle::{Cursor, DriveCycle};
@@ -496,6 +497,20 @@ impl Dynamic {
             // Empty: the run stops here (`run`), one step's charge past zero at most.
             st.battery_empty_at_s.get_or_insert(time_s);
         }
+        // The cut-off: at rest, the driver asking to move, and the pack already giving all it
+        // can at its voltage floor or power peak (to what holds the machine ready and to the
+        // auxiliaries): it cannot carry the vehicle, and the run stops here (`run`).
+        if st.battery_cutoff_at_s.is_none()
+            && v1 <= 0.0
+            && pedals.throttle > 0.0
+            && v_ref_end > 0.0
+            && let Some((max_w, limit @ (BatteryLimit::MinVoltage | BatteryLimit::MaxPower))) =
+                self.plant.store_discharge_capability()
+            && p >= max_w * (1.0 - 1e-3)
+        {
+            st.battery_cutoff_at_s = Some(time_s);
+            st.battery_cutoff = Some(limit);
+        }
 
         self.last = LastStep { limits, pedals, v_ref_end, grade_rad };
         Ok(())
@@ -605,7 +620,8 @@ impl Dynamic {
 
     /// Runs a whole cycle at `opts.dt_s`, recording every `opts.sample_s`. A solver failure or a
     /// state that leaves the numbers stops the run with the error (the record so far stays); an
-    /// empty battery (SOC ≤ 0) stops it cleanly after a last row (`stats().battery_empty_at_s`).
+    /// empty battery (SOC ≤ 0) stops it cleanly after a last row (`stats().battery_empty_at_s`),
+    /// and so does one at its cut-off (`stats().battery_cutoff_at_s`).
     pub fn run<R: Recorder>(
         &mut self,
         cycle: &DriveCycle,
@@ -636,7 +652,7 @@ impl Dynamic {
             let v_next = speed.at(next);
             self.advance(v_now, || preview_speed.at(now + preview), v_next, grade.at(now), next - now)?;
             v_now = v_next;
-            let empty = self.stats.battery_empty_at_s.is_some();
+            let empty = self.stats.battery_stopped();
             if (k + 1) % every == 0 || k + 1 == steps || empty {
                 recorder.record(self.finish_record());
             }
