@@ -6,6 +6,7 @@
 //! `cargo test -p tractive-cli --test integration <file>::`.
 
 mod bad_input;
+mod bad_input_more;
 mod bench;
 mod cli;
 mod fit;

@@ -87,6 +87,18 @@ pub fn read_input(path: &std::path::Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| e.to_string())
 }
 
+/// Reads a whole input file as text. The error (without the path) names a folder, and a file
+/// that is not UTF-8 text (a binary file) with the byte where it stops being text and what was
+/// `expected` (`a CSV such as …`), instead of the operating system's or Rust's words.
+pub fn read_input_text(path: &std::path::Path, expected: &str) -> Result<String, String> {
+    String::from_utf8(read_input(path)?).map_err(|e| {
+        format!(
+            "not UTF-8 text (a binary file?) at byte {}; {expected} is expected",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 /// Reads a TOML input file as text: a folder, a missing file or a file that is not UTF-8 text (a
 /// binary file) is a [`LoadError::Io`] naming the path.
 pub fn read_toml_text(path: &std::path::Path) -> Result<String, LoadError> {

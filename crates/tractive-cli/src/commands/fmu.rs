@@ -64,7 +64,7 @@ enum DriverArg {
 /// The vehicle or bench text, its name under `resources/`, its folder.
 fn read_source(a: &FmuArgs) -> Result<(Source, String, String, Option<PathBuf>), CliError> {
     let read = |p: &Path| {
-        std::fs::read_to_string(p)
+        tractive::error::read_input_text(p, "a TOML text file")
             .map_err(|e| CliError::Input(format!("{}: cannot read the file: {e}", p.display())))
     };
     let folder = |p: &Path| p.parent().map(Path::to_path_buf).filter(|d| !d.as_os_str().is_empty());

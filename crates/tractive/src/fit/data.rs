@@ -78,14 +78,16 @@ impl TestData {
     /// Reads a test file.
     pub fn from_path(path: &Path) -> Result<Self, FitError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| FitError::Io { file: file.clone(), message: e.to_string() })?;
+        let text =
+            crate::error::read_input_text(path, "a CSV with a header such as `time_s,armature_current_a`")
+                .map_err(|message| FitError::Io { file: file.clone(), message })?;
         Self::from_csv_str(&text, &file)
     }
 
-    /// Parses CSV text; `file` names it in errors. Lines starting with `#` are comments.
+    /// Parses CSV text; `file` names it in errors. Lines starting with `#` are comments; a
+    /// byte-order mark and CRLF line ends are read as any other file's.
     pub fn from_csv_str(text: &str, file: &str) -> Result<Self, FitError> {
-        let mut lines = text.lines().enumerate().filter(|(_, l)| {
+        let mut lines = text.trim_start_matches('\u{feff}').lines().enumerate().filter(|(_, l)| {
             let t = l.trim();
             !t.is_empty() && !t.starts_with('#')
         });
@@ -135,11 +137,14 @@ impl TestData {
         for (n, line) in lines {
             let cells: Vec<&str> = line.split(',').collect();
             if cells.len() != columns.len() {
-                return Err(FitError::Csv {
-                    file: file.to_owned(),
-                    line: n + 1,
-                    message: format!("{} cells, the header names {}", cells.len(), columns.len()),
-                });
+                let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
+                let message = if cells.len() > columns.len() {
+                    // A decimal comma (`12,5`) splits a number in two: say so.
+                    crate::error::extra_fields(&cells, &names).1
+                } else {
+                    format!("{} cells, the header names {}", cells.len(), columns.len())
+                };
+                return Err(FitError::Csv { file: file.to_owned(), line: n + 1, message });
             }
             for ((c, cell), f) in columns.iter_mut().zip(&cells).zip(&factors) {
                 let v: f64 = cell.trim().parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {

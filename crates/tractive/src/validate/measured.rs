@@ -76,7 +76,7 @@ impl Measured {
     /// Reads a measured CSV.
     pub fn from_path(path: &Path) -> Result<Self, ValidateError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
+        let text = crate::error::read_input_text(path, "a CSV with a header such as `time_s,speed_mps`")
             .map_err(|e| ValidateError::input(&file, None, None, format!("cannot read: {e}")))?;
         Self::from_csv_str(&text, &file)
     }
@@ -140,6 +140,12 @@ impl Measured {
         let mut values: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
         for (line, row) in lines {
             let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+            if cells.len() > raw.len() {
+                // A decimal comma (`12,5`) splits a number in two: say so, and where.
+                let names: Vec<&str> = raw.iter().map(String::as_str).collect();
+                let (column, message) = crate::error::extra_fields(&cells, &names);
+                return Err(err(Some(line), column.map(|c| names[c]), message));
+            }
             if cells.len() != raw.len() {
                 return Err(err(
                     Some(line),
