@@ -68,3 +68,24 @@ fn a_pack_at_its_voltage_floor_stops_the_run() {
     assert_eq!((healthy.battery_cutoff_at_s, healthy.battery_cutoff), (None, None));
     assert!(healthy.distance_km > s.distance_km);
 }
+
+/// ELBA's supercapacitor on WLTC class 2, both modes: the pack falls to its 18 V floor (the DC/DC
+/// converter's input minimum, 002 §3.2.2), where `V_OC = SOC·V_rated` leaves nothing to draw
+/// (SOC 18/48 = 0.375). The run used to stand at the floor to 1800 s, the vehicle still, the
+/// dynamic mode unflagged; both modes now stop there, within a minute of each other.
+#[test]
+fn elba_stops_at_its_floor_in_both_modes() {
+    let v = Vehicle::load("elba").unwrap();
+    let q = quasi_static(&v, "wltc2", 1);
+    let cycle = DriveCycle::builtin("wltc2").unwrap();
+    let d = tractive::sim::run_dynamic(&v, &cycle, &RunOptions::default()).unwrap().summary;
+    for s in [&q, &d] {
+        let t = s.battery_cutoff_at_s.unwrap_or_else(|| panic!("{}: no cut-off: {s:?}", s.mode));
+        assert_eq!(s.battery_cutoff, Some("min_voltage"), "{}", s.mode);
+        assert!((s.duration_s - t).abs() < 1e-6 && t < 1300.0, "{}: {t}", s.mode);
+        assert!((s.soc_final - 18.0 / 48.0).abs() < 1e-3, "{}: soc {}", s.mode, s.soc_final);
+        s.check().unwrap();
+    }
+    let (tq, td) = (q.battery_cutoff_at_s.unwrap(), d.battery_cutoff_at_s.unwrap());
+    assert!((tq - td).abs() < 60.0, "quasi-static {tq} s, dynamic {td} s");
+}

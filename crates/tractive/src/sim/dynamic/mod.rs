@@ -497,16 +497,18 @@ impl Dynamic {
             // Empty: the run stops here (`run`), one step's charge past zero at most.
             st.battery_empty_at_s.get_or_insert(time_s);
         }
-        // The cut-off: at rest, the driver asking to move, and the pack already giving all it
-        // can at its voltage floor or power peak (to what holds the machine ready and to the
-        // auxiliaries): it cannot carry the vehicle, and the run stops here (`run`).
+        // The cut-off: the driver's throttle full, the vehicle stalled (below the trace tolerance,
+        // the reference above it) and the pack already giving all it can at its voltage floor or
+        // power peak (nothing, or what holds the machine ready and the auxiliaries): it cannot
+        // carry the vehicle, and the run stops here (`run`). A pack at its current limit, as in
+        // every hard launch, is not a cut-off.
         if st.battery_cutoff_at_s.is_none()
-            && v1 <= 0.0
-            && pedals.throttle > 0.0
-            && v_ref_end > 0.0
+            && pedals.throttle >= 1.0
+            && v1 < DYNAMIC_TRACE_TOLERANCE_MPS
+            && v_ref_end > v1 + DYNAMIC_TRACE_TOLERANCE_MPS
             && let Some((max_w, limit @ (BatteryLimit::MinVoltage | BatteryLimit::MaxPower))) =
                 self.plant.store_discharge_capability()
-            && p >= max_w * (1.0 - 1e-3)
+            && p >= max_w * (1.0 - 1e-3) - 1e-9
         {
             st.battery_cutoff_at_s = Some(time_s);
             st.battery_cutoff = Some(limit);
