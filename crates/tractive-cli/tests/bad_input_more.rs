@@ -28,8 +28,11 @@ fn refused(o: &Output, dir: &Path, out: &str, words: &[&str]) {
     assert!(!dir.join(out).exists(), "{out} was written: {e}");
 }
 
-/// The bad files every reader is given: (file name, bytes or `None` for a folder, words).
-fn bad_files(header: &str, row: &str, comma_row: &str) -> Vec<(&'static str, Option<Vec<u8>>, Vec<String>)> {
+/// A bad file: its name, its bytes (`None`: a folder of that name), the words its error holds.
+type BadFile = (&'static str, Option<Vec<u8>>, Vec<String>);
+
+/// The bad files every reader is given.
+fn bad_files(header: &str, row: &str, comma_row: &str) -> Vec<BadFile> {
     vec![
         (
             "binary.csv",
