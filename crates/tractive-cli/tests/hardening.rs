@@ -468,7 +468,7 @@ fn sigint_and_sigterm_leave_the_folder_as_it_was() {
             let (t, span) = crate::signals::stopped_at(&e, signal)
                 .unwrap_or_else(|| panic!("SIG{signal}, writing {writing}: no time said: {e}"));
             assert_eq!(span, 136_999.0, "{e}");
-            assert!(t > 0.0 && t < span, "{e}");
+            assert!((0.0..span).contains(&t), "{e}");
             assert_eq!(names(d), ["res"], "SIG{signal}, writing {writing}: no staging left");
             assert_eq!(names(&d.join("res")), ["summary.json", "timeseries.csv", "timeseries.parquet"]);
             assert_eq!(std::fs::read_to_string(d.join("res/summary.json")).unwrap(), earlier);
@@ -507,7 +507,7 @@ fn a_signal_says_where_compare_bench_and_rig_simulate_stopped() {
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(130), "{args:?}: {e}");
         let (t, span) = crate::signals::stopped_at(&e, "INT").unwrap_or_else(|| panic!("{args:?}: {e}"));
-        assert!(t > 0.0 && t <= span && e.contains(what), "{args:?}: {e}");
+        assert!((0.0..=span).contains(&t) && e.contains(what), "{args:?}: {e}");
         assert!(names(d).is_empty(), "{args:?}: {:?}", names(d));
     }
 }

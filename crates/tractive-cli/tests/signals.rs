@@ -110,7 +110,7 @@ fn sigint_and_sigterm_during_the_simulation_and_the_writes_leave_nothing_partial
             assert_eq!(o.status.code(), Some(code), "{case}: {e}");
             // Where it stopped: the simulated time reached, within the cycle's span.
             let (t, span) = stopped_at(&e, signal).unwrap_or_else(|| panic!("{case}: no time said: {e}"));
-            assert!(t > 0.0 && t <= span, "{case}: t = {t} of {span}: {e}");
+            assert!((0.0..=span).contains(&t), "{case}: t = {t} of {span}: {e}");
             if phase == "simulation" {
                 assert_eq!(span, 1369.0, "{case}: {e}");
             }

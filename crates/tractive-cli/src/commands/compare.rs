@@ -65,6 +65,9 @@ pub struct Comparison {
 /// Runs the command.
 pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let (vehicle, cycle) = a.case.load()?;
+    // From here a signal's line says where the run is (before the first row: at its start).
+    let t = cycle.time_s();
+    crate::position::start(&format!("{} on {}", vehicle.name, cycle.name()), t[0], t[t.len() - 1]);
     flags::dynamic(Some(a.dt), Some(a.sample))?;
     let solver = a.solver.solver(a.rtol)?;
     let mut specs = Vec::new();

@@ -371,6 +371,9 @@ pub fn input<E: std::fmt::Display>(e: E) -> CliError {
 pub fn run(a: RunArgs) -> Result<(), CliError> {
     // Everything is read and checked before anything runs or is written.
     let (vehicle, mut cycle) = a.case.load()?;
+    // From here a signal's line says where the run is (before the first row: at its start).
+    let t = cycle.time_s();
+    crate::position::start(&format!("{} on {}", vehicle.name, cycle.name()), t[0], t[t.len() - 1]);
     let solver = match a.mode {
         Mode::Dynamic => {
             flags::dynamic(a.dt, a.sample)?;
