@@ -449,13 +449,14 @@ fn sigint_and_sigterm_leave_the_folder_as_it_was() {
                 .spawn()
                 .unwrap();
             let started = std::time::Instant::now();
-            if writing {
-                // Until the staging folder appears beside `res`.
-                while !names(d).iter().any(|n| n.starts_with(".res.tractive-")) {
-                    assert!(started.elapsed().as_secs() < 120, "no staging folder appeared");
-                    std::thread::sleep(std::time::Duration::from_millis(5));
-                }
-            } else {
+            // Until the staging folder appears beside `res` (the run has begun: a loaded machine
+            // can take longer than any fixed sleep to read the files), then a little longer
+            // when not `writing`, into the simulation.
+            while !names(d).iter().any(|n| n.starts_with(".res.tractive-")) {
+                assert!(started.elapsed().as_secs() < 120, "no staging folder appeared");
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+            if !writing {
                 std::thread::sleep(std::time::Duration::from_millis(300));
             }
             let pid = child.id().to_string();
@@ -500,6 +501,14 @@ fn a_signal_says_where_compare_bench_and_rig_simulate_stopped() {
     for (args, what) in cases {
         let child =
             bin().current_dir(d).args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+        // `compare` streams its rows: once its staging folder is there (the files are read, the
+        // run begins; a loaded machine takes longer than any fixed sleep), a little into the
+        // simulation. `bench` and `rig simulate` stage their files after it: a fixed wait.
+        let started = std::time::Instant::now();
+        while args[0] == "compare" && !names(d).iter().any(|n| n.starts_with(".res.tractive-")) {
+            assert!(started.elapsed().as_secs() < 120, "{args:?}: no staging folder appeared");
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
         std::thread::sleep(std::time::Duration::from_millis(1500));
         let pid = child.id().to_string();
         assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
