@@ -124,7 +124,7 @@ pub fn run_dynamic(
     sink: Option<&mut SeriesWriter>,
 ) -> Result<(Summary, Option<TimeSeries>), CliError> {
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
-    let progress = Progress::new(bar, format!("{} on {}, dynamic", vehicle.name, cycle.name()));
+    let progress = Progress::new(bar, format!("{} on {}, dynamic", vehicle.name, cycle.name()), cycle);
     let mut observers = Observers { progress, sink };
     let out = tractive::sim::run_dynamic_observed(&vehicle, cycle, opts, &mut observers);
     observers.progress.finish();
@@ -193,9 +193,12 @@ pub struct Progress {
 pub const QUIET_NOTICE: Duration = Duration::from_secs(5);
 
 impl Progress {
-    /// A progress report for `what`, drawn on `bar` once due.
-    pub fn new(bar: ProgressBar, what: String) -> Self {
+    /// A progress report for `what` over `cycle`, drawn on `bar` once due; a signal's last line
+    /// says where it got to (`position`).
+    pub fn new(bar: ProgressBar, what: String, cycle: &DriveCycle) -> Self {
         use std::io::IsTerminal;
+        let t = cycle.time_s();
+        crate::position::start(&what, t[0], t[t.len() - 1]);
         Self {
             bar,
             started: Instant::now(),
@@ -228,6 +231,7 @@ impl Progress {
 
     /// Clears the bar; says how long it took if the start was announced.
     pub fn finish(&mut self) {
+        crate::position::finish();
         self.bar.finish_and_clear();
         if self.announced {
             crate::print::note(&format!(
@@ -240,7 +244,8 @@ impl Progress {
 }
 
 impl Recorder for Progress {
-    fn record(&mut self, _step: &StepRecord) {
+    fn record(&mut self, step: &StepRecord) {
+        crate::position::at(step.time_s);
         self.count += 1;
         if self.count.is_multiple_of(4096) {
             self.tick();
@@ -251,6 +256,7 @@ impl Recorder for Progress {
 
 impl RangeObserver for Progress {
     fn lap(&mut self, lap: &RangeLap) {
+        crate::position::range_lap(lap.lap + 1);
         self.bar.set_message(format!(
             "range estimate: lap {}, SOC {:.4} (floor {:.2}), about {:.0} laps left",
             lap.lap, lap.soc, lap.soc_floor, lap.laps_left
@@ -293,7 +299,7 @@ pub fn series_writer(dir: &std::path::Path, format: Format, dynamic: bool) -> Re
 
 /// Finishes a streamed time series (the summary into its Parquet metadata) and writes
 /// `summary.json` beside it.
-fn finish_outputs(dir: &std::path::Path, sink: SeriesWriter, json: &str) -> Result<(), CliError> {
+pub fn finish_outputs(dir: &std::path::Path, sink: SeriesWriter, json: &str) -> Result<(), CliError> {
     let other = |e: output::WriteError| CliError::Other(e.to_string());
     sink.finish(Some(json)).map_err(other)?;
     output::write_atomically(&dir.join("summary.json"), |w| {
@@ -318,7 +324,29 @@ pub fn checked(summary: Summary) -> Result<Summary, CliError> {
             summary.cycle_distance_km
         ));
     }
+    if let (Some(t), Some(limit)) = (summary.battery_cutoff_at_s, summary.battery_cutoff) {
+        crate::print::note(&format!(
+            "note: {} ({}) reached its battery's cut-off at {t:.1} s (SOC {:.3}, after {:.3} km of the \
+             cycle's {:.3}): at its {} the pack could no longer carry the vehicle; the run stopped there",
+            summary.vehicle,
+            summary.mode.replace('_', "-"),
+            summary.soc_final,
+            summary.distance_km,
+            summary.cycle_distance_km,
+            cutoff_words(limit),
+        ));
+    }
     Ok(summary)
+}
+
+/// The words for a `battery_cutoff` value.
+fn cutoff_words(limit: &str) -> &'static str {
+    match limit {
+        "min_voltage" => "voltage floor (min_voltage_v)",
+        "max_power" => "power peak (terminal voltage at half the open-circuit voltage)",
+        "discharge_current" => "discharge current limit",
+        _ => "limit",
+    }
 }
 
 /// The step a dynamic run takes: `dt` (checked by the caller), shortened to what the drive's
@@ -343,6 +371,9 @@ pub fn input<E: std::fmt::Display>(e: E) -> CliError {
 pub fn run(a: RunArgs) -> Result<(), CliError> {
     // Everything is read and checked before anything runs or is written.
     let (vehicle, mut cycle) = a.case.load()?;
+    // From here a signal's line says where the run is (before the first row: at its start).
+    let t = cycle.time_s();
+    crate::position::start(&format!("{} on {}", vehicle.name, cycle.name()), t[0], t[t.len() - 1]);
     let solver = match a.mode {
         Mode::Dynamic => {
             flags::dynamic(a.dt, a.sample)?;
@@ -427,36 +458,13 @@ pub fn run_quasi_static(
         ProgressStyle::with_template("{spinner} simulating {pos}/{len} steps {wide_bar} {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let progress = Progress::new(bar, format!("{} on {}, quasi-static", vehicle.name, cycle.name()));
+    let progress = Progress::new(bar, format!("{} on {}, quasi-static", vehicle.name, cycle.name()), cycle);
     let mut observers = Observers { progress, sink };
     let opts = RunOptions { soc0, record, range, ..RunOptions::default() };
     let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut observers);
     observers.progress.finish();
     let out = out.map_err(soc0_error)?;
     Ok((checked(out.summary)?, out.series))
-}
-
-/// Writes the time series and `summary.json` into `dir` (a run folder's staging, [`Outputs`]).
-pub fn write_outputs(
-    dir: &std::path::Path,
-    format: Format,
-    ts: &TimeSeries,
-    json: &str,
-) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir).map_err(|e| CliError::Other(format!("{}: {e}", dir.display())))?;
-    let other = |e: output::WriteError| CliError::Other(e.to_string());
-    if format != Format::Parquet {
-        output::csv::write_csv_file(ts, &dir.join("timeseries.csv")).map_err(other)?;
-    }
-    if format != Format::Csv {
-        output::parquet::write_parquet_file(ts, Some(json), &dir.join("timeseries.parquet"))
-            .map_err(other)?;
-    }
-    output::write_atomically(&dir.join("summary.json"), |w| {
-        use std::io::Write;
-        writeln!(w, "{json}").map_err(|e| e.to_string())
-    })
-    .map_err(other)
 }
 
 /// Prints a summary as a table; `step_s` is a dynamic run's integration step.
@@ -524,6 +532,12 @@ pub fn print_summary(s: &Summary, v: &Vehicle, step_s: Option<f64>) -> Result<()
     }
     if let Some(t) = s.battery_empty_at_s {
         outln!("note: the battery was empty at {t:.1} s; the run stopped there")?;
+    }
+    if let (Some(t), Some(limit)) = (s.battery_cutoff_at_s, s.battery_cutoff) {
+        outln!(
+            "note: the battery reached its cut-off ({}) at {t:.1} s; the run stopped there",
+            cutoff_words(limit)
+        )?;
     }
     Ok(())
 }

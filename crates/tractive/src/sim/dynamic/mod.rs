@@ -23,6 +23,7 @@ use super::quasi_static::RunStats;
 use super::record::Recorder;
 use super::step::{Limits, StepRecord};
 use super::summary::{RunTotals, Summary};
+use crate::battery::BatteryLimit;
 use crate::control::driver::{DriverInputs, DriverOutput, DriverState, PedalReversals};
 use crate::control::{Driver, TorqueRequest, Vcu, VcuInputs};
 use crate::cycle::{Cursor, DriveCycle};
@@ -498,6 +499,22 @@ impl Dynamic {
             // Empty: the run stops here (`run`), one step's charge past zero at most.
             st.battery_empty_at_s.get_or_insert(time_s);
         }
+        // The cut-off: the driver's throttle full, the vehicle stalled (below the trace tolerance,
+        // the reference above it) and the pack already giving all it can at its voltage floor or
+        // power peak (nothing, or what holds the machine ready and the auxiliaries): it cannot
+        // carry the vehicle, and the run stops here (`run`). A pack at its current limit, as in
+        // every hard launch, is not a cut-off.
+        if st.battery_cutoff_at_s.is_none()
+            && pedals.throttle >= 1.0
+            && v1 < DYNAMIC_TRACE_TOLERANCE_MPS
+            && v_ref_end > v1 + DYNAMIC_TRACE_TOLERANCE_MPS
+            && let Some((max_w, limit @ (BatteryLimit::MinVoltage | BatteryLimit::MaxPower))) =
+                self.plant.store_discharge_capability()
+            && p >= max_w * (1.0 - 1e-3) - 1e-9
+        {
+            st.battery_cutoff_at_s = Some(time_s);
+            st.battery_cutoff = Some(limit);
+        }
 
         self.last = LastStep { limits, pedals, v_ref_end, grade_rad };
         Ok(())
@@ -607,7 +624,8 @@ impl Dynamic {
 
     /// Runs a whole cycle at `opts.dt_s`, recording every `opts.sample_s`. A solver failure or a
     /// state that leaves the numbers stops the run with the error (the record so far stays); an
-    /// empty battery (SOC ≤ 0) stops it cleanly after a last row (`stats().battery_empty_at_s`).
+    /// empty battery (SOC ≤ 0) stops it cleanly after a last row (`stats().battery_empty_at_s`),
+    /// and so does one at its cut-off (`stats().battery_cutoff_at_s`).
     pub fn run<R: Recorder>(
         &mut self,
         cycle: &DriveCycle,
@@ -638,7 +656,7 @@ impl Dynamic {
             let v_next = speed.at(next);
             self.advance(v_now, || preview_speed.at(now + preview), v_next, grade.at(now), next - now)?;
             v_now = v_next;
-            let empty = self.stats.battery_empty_at_s.is_some();
+            let empty = self.stats.battery_stopped();
             if (k + 1) % every == 0 || k + 1 == steps || empty {
                 recorder.record(self.finish_record());
             }
