@@ -10,6 +10,8 @@
 //! - [`machines`]: traction machines (envelope, constant efficiency, efficiency maps);
 //! - [`power`]: the converter between battery and machine;
 //! - [`battery`]: Rint and Shepherd cells in series/parallel packs;
+//! - [`cosim`]: a co-simulation master stepping slaves (vehicle, driver, bench, remote processes)
+//!   at a fixed exchange step, offline or on the wall clock;
 //! - [`control`]: regeneration policy, PI, drivers, the VCU, `[motor_controller]` (validated against
 //!   the machine; the machines take only its limits), a PMSM's dq current loops, 000's Alltrax
 //!   controller;
@@ -47,6 +49,7 @@
 pub mod battery;
 pub mod bench;
 pub mod control;
+pub mod cosim;
 pub mod cycle;
 pub mod drive;
 pub mod error;

@@ -11,6 +11,7 @@ mod battery;
 mod bench;
 mod closed_form;
 mod control;
+mod cosim;
 mod cycles;
 mod dc_machines;
 mod drives;

@@ -61,10 +61,16 @@ pub struct GroupWriter {
 impl GroupWriter {
     /// Creates `path` for `signals`' columns.
     pub fn create(path: &Path, signals: &[&'static Signal]) -> Result<Self, WriteError> {
+        let cols: Vec<_> = signals.iter().map(|s| (s.name, s.unit, s.description)).collect();
+        Self::create_columns(path, &cols)
+    }
+
+    /// Creates `path` for named columns `(name, unit, description)` (the co-simulation log).
+    pub fn create_columns(path: &Path, columns: &[(&str, &str, &str)]) -> Result<Self, WriteError> {
         let shown = path.display().to_string();
         let err = |e: String| WriteError { path: shown.clone(), message: e };
         let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
-        let schema = schema(signals.iter().map(|s| (s.name, s.unit, s.description)));
+        let schema = schema(columns.iter().copied());
         let props = properties(None, super::stream::ROWS_PER_GROUP);
         let writer = ArrowWriter::try_new(std::io::BufWriter::new(file), schema.clone(), Some(props))
             .map_err(|e| err(e.to_string()))?;

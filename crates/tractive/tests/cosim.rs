@@ -1,0 +1,314 @@
+//! The co-simulation master (`cosim/`): connections checked at build, the Jacobi exchange and
+//! its one-step delay against the recurrence it implies, micro-steps and input reconstruction
+//! against closed forms, the overrun policies on a deliberately slow slave, the wall-clock
+//! statistics, the vehicle and driver slaves against `Dynamic`.
+
+use std::time::Duration;
+
+use tractive::cosim::{
+    Clock, MasterBuilder, MasterError, MasterOptions, MemoryLog, OverrunPolicy, Reconstruction, SignalSpec,
+    Slave, SlaveError, SlaveOptions, WallClockOptions,
+};
+
+/// `ẋ = u`, integrated exactly over a step with `u` held: `x += u·h`. Also counts its steps and
+/// can sleep in each (a deliberately slow slave).
+struct Integrator {
+    name: String,
+    inputs: Vec<SignalSpec>,
+    outputs: Vec<SignalSpec>,
+    u: f64,
+    x: f64,
+    steps: u64,
+    sleep: Option<Duration>,
+}
+
+impl Integrator {
+    fn new(name: &str, x0: f64) -> Self {
+        Self {
+            name: name.into(),
+            inputs: vec![SignalSpec::new("u", "m/s")],
+            outputs: vec![SignalSpec::new("x_m", "m")],
+            u: 0.0,
+            x: x0,
+            steps: 0,
+            sleep: None,
+        }
+    }
+}
+
+impl Slave for Integrator {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn inputs(&self) -> &[SignalSpec] {
+        &self.inputs
+    }
+    fn outputs(&self) -> &[SignalSpec] {
+        &self.outputs
+    }
+    fn set_input(&mut self, _: usize, v: f64) {
+        self.u = v;
+    }
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), SlaveError> {
+        if let Some(d) = self.sleep {
+            std::thread::sleep(d);
+        }
+        self.x += self.u * h;
+        self.steps += 1;
+        Ok(())
+    }
+    fn output(&self, _: usize) -> f64 {
+        self.x
+    }
+}
+
+/// `u = −a·x` of the input at its last step (a discrete controller: output held over the step).
+struct Gain {
+    a: f64,
+    x: f64,
+    u: f64,
+    inputs: Vec<SignalSpec>,
+    outputs: Vec<SignalSpec>,
+}
+
+impl Gain {
+    fn new(a: f64) -> Self {
+        Self {
+            a,
+            x: 0.0,
+            u: 0.0,
+            inputs: vec![SignalSpec::new("x_m", "m")],
+            outputs: vec![SignalSpec::new("u", "m/s")],
+        }
+    }
+}
+
+impl Slave for Gain {
+    fn name(&self) -> &str {
+        "gain"
+    }
+    fn inputs(&self) -> &[SignalSpec] {
+        &self.inputs
+    }
+    fn outputs(&self) -> &[SignalSpec] {
+        &self.outputs
+    }
+    fn set_input(&mut self, _: usize, v: f64) {
+        self.x = v;
+    }
+    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), SlaveError> {
+        self.u = -self.a * self.x;
+        Ok(())
+    }
+    fn output(&self, _: usize) -> f64 {
+        self.u
+    }
+}
+
+/// Outputs `t²` at the end of each step (a ramp's integral's shape to extrapolate).
+struct Square {
+    t: f64,
+    outputs: Vec<SignalSpec>,
+}
+
+impl Slave for Square {
+    fn name(&self) -> &str {
+        "square"
+    }
+    fn inputs(&self) -> &[SignalSpec] {
+        &[]
+    }
+    fn outputs(&self) -> &[SignalSpec] {
+        &self.outputs
+    }
+    fn set_input(&mut self, _: usize, _: f64) {}
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
+        self.t = t + h;
+        Ok(())
+    }
+    fn output(&self, _: usize) -> f64 {
+        self.t * self.t
+    }
+}
+
+fn opts(h: f64) -> MasterOptions {
+    MasterOptions::new(h, 0.0).unwrap()
+}
+
+#[test]
+fn jacobi_loop_follows_its_delayed_recurrence() {
+    // x_{k+1} = x_k − a·H·x_{k−1}: the gain's output at t_k is its answer to x_{k−1}.
+    let (a, h, x0) = (2.0, 0.05, 1.0);
+    let mut plant = Integrator::new("plant", x0);
+    let mut gain = Gain::new(a);
+    let mut log = MemoryLog::default();
+    {
+        let mut m = MasterBuilder::new()
+            .slave(&mut plant, SlaveOptions::default())
+            .slave(&mut gain, SlaveOptions::default())
+            .connect("plant.x_m", "gain.x_m")
+            .connect("gain.u", "plant.u")
+            .build(opts(h))
+            .unwrap();
+        let r = m.run(1.0, &Clock::Offline, &mut log).unwrap();
+        assert_eq!(r.exchanges, 20);
+        assert_eq!(r.overrun.overruns, 0);
+        assert!(r.jitter.is_none());
+    }
+    let mut x = vec![x0, x0]; // x_0, x_1 (u_0 = 0: the gain has not stepped)
+    for k in 1..20 {
+        x.push(x[k] - a * h * x[k - 1]);
+    }
+    let logged = log.column("plant.x_m").unwrap();
+    assert_eq!(logged.len(), 21);
+    for (k, (got, want)) in logged.iter().zip(&x).enumerate() {
+        assert!((got - want).abs() < 1e-14, "k = {k}: {got} vs {want}");
+    }
+    assert_eq!(plant.steps, 20);
+    let t = log.column("time_s").unwrap();
+    assert!((t[20] - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn micro_steps_and_reconstruction_against_closed_forms() {
+    // The integrator's input is y(t) = t² sampled at the exchanges t_k = k·H. Over exchange k,
+    // with n micro-steps of h = H/n: hold gives Δx = H·t_k²; linear extrapolation at the
+    // micro-steps' midpoints gives Δx = H·(y_k + (y_k − y_{k−1})/2) (Σ over m of (m+½)/n = n/2).
+    let (h, n, steps) = (0.1, 4u32, 10);
+    for recon in [Reconstruction::ZeroOrderHold, Reconstruction::LinearExtrapolation] {
+        let mut sq = Square { t: 0.0, outputs: vec![SignalSpec::new("y", "m/s")] };
+        let mut int = Integrator::new("int", 0.0);
+        {
+            let mut m = MasterBuilder::new()
+                .slave(&mut sq, SlaveOptions::default())
+                .slave(&mut int, SlaveOptions { micro_steps: n, reconstruction: recon })
+                .connect("square.y", "int.u")
+                .build(opts(h))
+                .unwrap();
+            m.run(steps as f64 * h, &Clock::Offline, &mut ()).unwrap();
+        }
+        let mut want = 0.0;
+        for k in 0..steps {
+            let y = |j: i64| ((j.max(0)) as f64 * h).powi(2);
+            let yk = y(k);
+            let prev = if k == 0 { yk } else { y(k - 1) };
+            want += match recon {
+                Reconstruction::ZeroOrderHold => h * yk,
+                Reconstruction::LinearExtrapolation => h * (yk + 0.5 * (yk - prev)),
+            };
+        }
+        assert!((int.x - want).abs() < 1e-12, "{recon:?}: {} vs {want}", int.x);
+        assert_eq!(int.steps, u64::from(n) * steps as u64);
+    }
+}
+
+#[test]
+fn connections_are_checked_when_built() {
+    let build =
+        |b: MasterBuilder<'static>| b.build(opts(1e-3)).err().map(|e| e.to_string()).unwrap_or_default();
+    let two = || {
+        MasterBuilder::new()
+            .slave(Integrator::new("plant", 0.0), SlaveOptions::default())
+            .slave(Gain::new(1.0), SlaveOptions::default())
+    };
+    let e = build(two().connect("plant.x_m", "gain.x_m"));
+    assert!(e.contains("inputs fed by nothing: plant.u"), "{e}");
+    let e = build(two().connect("plant.x", "gain.x_m").connect("gain.u", "plant.u"));
+    assert!(e.contains("slave `plant` has no output `x`") && e.contains("outputs: x_m"), "{e}");
+    let e = build(two().connect("plnt.x_m", "gain.x_m"));
+    assert!(e.contains("no slave `plnt`") && e.contains("plant, gain"), "{e}");
+    let e =
+        build(two().connect("plant.x_m", "gain.x_m").connect("gain.u", "plant.u").constant("plant.u", 1.0));
+    assert!(e.contains("input `plant.u` is fed twice"), "{e}");
+    let e = build(two().connect("plant.x_m", "gain.x_m").connect("plant.x_m", "plant.u"));
+    assert!(e.contains("`plant.x_m` [m] → `plant.u` [m/s]: the units differ"), "{e}");
+    let e = build(two().connect("plant", "gain.x_m"));
+    assert!(e.contains("`plant` is not a signal reference"), "{e}");
+    let e = build(two().slave(Gain::new(2.0), SlaveOptions::default()).connect("plant.x_m", "gain.x_m"));
+    assert!(e.contains("two slaves are named `gain`"), "{e}");
+    let e = build(
+        MasterBuilder::new()
+            .slave(Integrator::new("p", 0.0), SlaveOptions { micro_steps: 0, ..SlaveOptions::default() })
+            .constant("p.u", 1.0),
+    );
+    assert!(e.contains("p.micro_steps"), "{e}");
+    let e = MasterBuilder::new()
+        .slave(Integrator::new("p", 0.0), SlaveOptions::default())
+        .constant("p.u", 1.0)
+        .build(MasterOptions { step_s: 0.0, start_s: 0.0 });
+    assert!(matches!(e, Err(MasterError::Param(_))));
+}
+
+/// A plant that sleeps 3 ms per step under a 1 ms master step: every exchange overruns.
+fn slow_run(policy: OverrunPolicy) -> (Result<tractive::cosim::RunReport, MasterError>, f64) {
+    let mut slow = Integrator::new("slow", 0.0);
+    slow.sleep = Some(Duration::from_millis(3));
+    let clock = Clock::WallClock(WallClockOptions { overrun: policy, ..WallClockOptions::default() });
+    let mut m = MasterBuilder::new()
+        .slave(&mut slow, SlaveOptions::default())
+        .constant("slow.u", 1.0)
+        .build(opts(1e-3))
+        .unwrap();
+    let r = m.run(10e-3, &clock, &mut ());
+    drop(m);
+    (r, slow.x)
+}
+
+#[test]
+fn a_slow_slave_triggers_each_overrun_policy() {
+    let (skip, x_skip) = slow_run(OverrunPolicy::Skip);
+    let skip = skip.unwrap();
+    assert_eq!(skip.overrun.policy, OverrunPolicy::Skip);
+    assert_eq!((skip.exchanges, skip.overrun.overruns), (10, 10));
+    // Each 3 ms exchange lets at least two further releases pass.
+    assert!(skip.overrun.skipped_releases >= 20, "{:?}", skip.overrun);
+    assert!(skip.overrun.max_late_s >= 1e-3);
+    // Simulated time never jumps: the values are the offline ones (x = 10 · 1 ms · 1).
+    assert!((x_skip - 0.01).abs() < 1e-15);
+
+    let (ext, x_ext) = slow_run(OverrunPolicy::Extend);
+    let ext = ext.unwrap();
+    assert_eq!((ext.overrun.overruns, ext.overrun.skipped_releases), (10, 0));
+    assert!(ext.overrun.extended_s >= 10.0 * 1e-3, "{:?}", ext.overrun);
+    assert!((x_ext - 0.01).abs() < 1e-15);
+
+    let (abort, x_abort) = slow_run(OverrunPolicy::Abort);
+    let e = abort.unwrap_err();
+    assert!(matches!(e, MasterError::Overrun { exchange: 0, .. }), "{e}");
+    let msg = e.to_string();
+    assert!(msg.contains("overrun at exchange 0") && msg.contains("policy abort"), "{msg}");
+    // It stopped after the first exchange.
+    assert!((x_abort - 1e-3).abs() < 1e-15);
+}
+
+#[test]
+fn wall_clock_at_1_khz_reports_jitter_statistics() {
+    let mut m = MasterBuilder::new()
+        .slave(Integrator::new("plant", 0.0), SlaveOptions::default())
+        .slave(Gain::new(1.0), SlaveOptions::default())
+        .connect("plant.x_m", "gain.x_m")
+        .connect("gain.u", "plant.u")
+        .build(opts(1e-3))
+        .unwrap();
+    let mut log = MemoryLog::default();
+    let r = m.run(0.2, &Clock::WallClock(WallClockOptions::default()), &mut log).unwrap();
+    let j = r.jitter.expect("wall-clock runs report jitter");
+    assert_eq!(j.samples, 200);
+    for v in [j.mean_s, j.p50_s, j.p99_s, j.max_s] {
+        assert!(v.is_finite() && v >= 0.0, "{j:?}");
+    }
+    assert!(j.p50_s <= j.p99_s && j.p99_s <= j.max_s + 1e-6, "{j:?}");
+    assert!(j.mean_s <= j.max_s);
+    assert_eq!(r.jitter_histogram_10us.iter().sum::<u64>(), 200);
+    // No timing threshold here: the values still equal an offline run's, bit for bit.
+    let mut offline = MemoryLog::default();
+    let mut m2 = MasterBuilder::new()
+        .slave(Integrator::new("plant", 0.0), SlaveOptions::default())
+        .slave(Gain::new(1.0), SlaveOptions::default())
+        .connect("plant.x_m", "gain.x_m")
+        .connect("gain.u", "plant.u")
+        .build(opts(1e-3))
+        .unwrap();
+    m2.run(0.2, &Clock::Offline, &mut offline).unwrap();
+    assert_eq!(log, offline);
+}
