@@ -312,3 +312,98 @@ fn wall_clock_at_1_khz_reports_jitter_statistics() {
     m2.run(0.2, &Clock::Offline, &mut offline).unwrap();
     assert_eq!(log, offline);
 }
+
+mod vehicle_and_driver {
+    use tractive::cosim::{Clock, MasterBuilder, MasterOptions, MemoryLog, SlaveOptions};
+    use tractive::cycle::DriveCycle;
+    use tractive::sim::dynamic::{DriverSlave, VehicleSlave};
+    use tractive::sim::{Dynamic, DynamicOptions, Recorder, StepRecord};
+    use tractive::vehicle::Vehicle;
+
+    struct Speeds(Vec<(f64, f64)>);
+    impl Recorder for Speeds {
+        fn record(&mut self, s: &StepRecord) {
+            self.0.push((s.time_s, s.speed_mps));
+        }
+    }
+
+    /// The driver and vehicle slaves on `cycle` at master step `h`, the log of every exchange.
+    pub fn cosim(vehicle: &Vehicle, cycle: &DriveCycle, h: f64, plant_step: f64) -> MemoryLog {
+        let mut veh = VehicleSlave::new("vehicle", vehicle.clone(), None, plant_step).unwrap();
+        let drv =
+            DriverSlave::new("driver", vehicle.clone(), vehicle.dynamic_parts().unwrap(), cycle.clone());
+        let mut m = MasterBuilder::new()
+            .slave(drv, SlaveOptions::default())
+            .slave(&mut veh, SlaveOptions::default())
+            .connect("vehicle.speed_mps", "driver.speed_mps")
+            .connect("vehicle.torque_max_nm", "driver.torque_max_nm")
+            .connect("vehicle.torque_min_nm", "driver.torque_min_nm")
+            .connect("vehicle.soc", "driver.soc")
+            .connect("driver.torque_request_nm", "vehicle.torque_request_nm")
+            .connect("driver.friction_brake_torque_nm", "vehicle.friction_brake_torque_nm")
+            .connect("driver.throttle", "vehicle.throttle")
+            .connect("driver.brake", "vehicle.brake")
+            .connect("driver.grade_rad", "vehicle.grade_rad")
+            .build(MasterOptions::new(h, cycle.time_s()[0]).unwrap())
+            .unwrap();
+        let mut log = MemoryLog::default();
+        m.run(cycle.duration_s() + cycle.time_s()[0], &Clock::Offline, &mut log).unwrap();
+        log
+    }
+
+    /// The first `seconds` of `cycle`.
+    fn head(cycle: &DriveCycle, seconds: f64) -> DriveCycle {
+        let n = cycle.time_s().iter().take_while(|&&t| t <= seconds).count();
+        DriveCycle::new(
+            "nedc-head",
+            cycle.time_s()[..n].to_vec(),
+            cycle.speed_mps()[..n].to_vec(),
+            cycle.grade_rad()[..n].to_vec(),
+        )
+        .unwrap()
+    }
+
+    /// Driver + vehicle slaves through the master against `Dynamic` at the same 1 kHz control
+    /// rate. The Jacobi exchange delays the driver's torque by one master step H, so the
+    /// co-simulated speed is Dynamic's shifted by H: |Δv| ≤ max|a|·H. Bound: 1.5 × the cycle's
+    /// largest acceleration (from its own samples) × H; the 1.5 leaves room for the driver's
+    /// overshoot of the trace's acceleration. Measured on the whole NEDC: 1.11 mm/s against
+    /// 1.04 m/s² × 1 ms = 1.04 mm/s (rms 0.18 mm/s). The whole NEDC in release builds, its first
+    /// ECE segment (195 s) in debug builds.
+    #[test]
+    fn driver_and_vehicle_slaves_follow_dynamic_on_nedc() {
+        let i3 = Vehicle::load("bmw-i3").unwrap();
+        let full = DriveCycle::builtin("nedc").unwrap();
+        let nedc = if cfg!(debug_assertions) { head(&full, 195.0) } else { full };
+        let h: f64 = 1e-3;
+        let mut sim = Dynamic::new(i3.clone(), i3.dynamic_parts().unwrap(), None).unwrap();
+        let dt = h.min(sim.recommended_dt_s());
+        let mut rec = Speeds(Vec::new());
+        sim.run(&nedc, &DynamicOptions::new(dt, 1.0).unwrap(), &mut rec).unwrap();
+        let log = cosim(&i3, &nedc, h, dt);
+        let t = log.column("time_s").unwrap();
+        let v = log.column("vehicle.speed_mps").unwrap();
+        let (ct, cv) = (nedc.time_s(), nedc.speed_mps());
+        let a_max =
+            (1..ct.len()).map(|i| ((cv[i] - cv[i - 1]) / (ct[i] - ct[i - 1])).abs()).fold(0.0, f64::max);
+        assert!((a_max - 1.0417).abs() < 1e-3, "NEDC's largest acceleration 3.75 km/h/s: {a_max}");
+        let bound = 1.5 * a_max * h;
+        let mut max = 0.0f64;
+        let mut sq = 0.0;
+        for &(ts, vd) in &rec.0 {
+            let k = (ts / h).round() as usize;
+            assert!((t[k] - ts).abs() < 1e-6, "{} vs {ts}", t[k]);
+            let d = (v[k] - vd).abs();
+            max = max.max(d);
+            sq += d * d;
+        }
+        let rms = (sq / rec.0.len() as f64).sqrt();
+        eprintln!(
+            "bmw-i3 NEDC, H = {h} s, dt = {dt} s: max |Δv| = {max:.3e} m/s, rms {rms:.3e} m/s over {} rows",
+            rec.0.len()
+        );
+        assert!(max < bound, "max |Δv| {max} m/s above {bound} m/s");
+        // Not trivially equal either: the delay is there.
+        assert!(max > 1e-2 * bound, "{max}");
+    }
+}

@@ -20,6 +20,18 @@ impl<'a> Cursor<'a> {
         Self { t, y, segment: 0 }
     }
 
+    /// A cursor on `(t, y)` that resumes at `segment` (from [`Self::segment`]): a reader that
+    /// cannot keep the borrow between calls (a co-simulation slave owning its cycle).
+    pub fn resume(t: &'a [f64], y: &'a [f64], segment: usize) -> Self {
+        debug_assert!(!t.is_empty() && t.len() == y.len());
+        Self { t, y, segment }
+    }
+
+    /// The segment the last read fell in.
+    pub fn segment(&self) -> usize {
+        self.segment
+    }
+
     /// `y` at time `x`, linear between samples and held beyond the ends. Cheapest when `x` does
     /// not decrease from one call to the next; a step back restarts the search from the start.
     #[inline]

@@ -12,9 +12,13 @@
 //! and summary, and an energy audit that adds what the windings and RC elements store.
 //! [`Dynamic`] is a plain value: build it, `step` it, clone it, send it to another thread.
 
+pub mod driver_slave;
 pub mod setup;
+pub mod vehicle_slave;
 
+pub use driver_slave::DriverSlave;
 pub use setup::{DynamicParts, default_driver_config};
+pub use vehicle_slave::VehicleSlave;
 
 use super::ledger::EnergyLedger;
 use super::quasi_static::RunStats;
@@ -120,6 +124,70 @@ pub fn vehicle_plant(vehicle: &Vehicle, soc0: Option<f64>) -> Result<Plant, Plan
     let drive = drive_for(&vehicle.machine, vehicle.motor_controller.as_ref(), vehicle.converter)?;
     b.drive("motor", drive, node, DriveMode::Torque)?;
     b.build(&Initial { soc: soc0 })
+}
+
+/// The drive's torque limits `(max, min)` now, N·m, with the adhesion limit as a traction
+/// controller holds it — the torque whose wheel force is `±F_adh` (`vehicle/adhesion.rs`) — and
+/// that limit's torques `(motoring, regen)` where they bind (±∞ where they do not), for the flag.
+pub(crate) fn drive_torque_limits_nm(
+    veh: &Vehicle,
+    plant: &Plant,
+    grade_rad: f64,
+) -> ((f64, f64), (f64, f64)) {
+    let r = veh.body.wheel_radius_m;
+    let n = veh.driveline.gear_ratio;
+    let (mut t_max, mut t_min) = plant.drive_envelope_nm(0);
+    let mut adhesion_nm = (f64::INFINITY, f64::NEG_INFINITY);
+    if let Some(adh) = &veh.adhesion {
+        let f_adh = adh.max_force_n(veh.road_load.grade_factors(grade_rad).1);
+        let motoring = f_adh * r / (n * veh.driveline.efficiency_motoring);
+        let regen = -f_adh * r * veh.driveline.efficiency_regen / n;
+        if motoring < t_max {
+            (t_max, adhesion_nm.0) = (motoring, motoring);
+        }
+        if regen > t_min {
+            (t_min, adhesion_nm.1) = (regen, regen);
+        }
+    }
+    ((t_max, t_min), adhesion_nm)
+}
+
+/// What the driver reads from its cycle at one update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DriverReference {
+    /// t, s.
+    pub time_s: f64,
+    /// The reference speed now, m/s.
+    pub v_ref: f64,
+    /// The reference speed one preview ahead, m/s.
+    pub v_preview: f64,
+    /// The grade now, rad.
+    pub grade_rad: f64,
+}
+
+/// The driver's inputs: the reference, the vehicle's speed `v`, m/s, its road load at the
+/// reference, and the drive's torque limits `(max, min)`, N·m, as wheel forces.
+pub(crate) fn driver_inputs(
+    veh: &Vehicle,
+    rf: &DriverReference,
+    v: f64,
+    (t_max, t_min): (f64, f64),
+) -> DriverInputs {
+    let r = veh.body.wheel_radius_m;
+    let n = veh.driveline.gear_ratio;
+    let rl = veh.road_load.forces(rf.v_ref, rf.grade_rad).total_n();
+    let rl_up = veh.road_load.forces(rf.v_ref + 0.1, rf.grade_rad).total_n();
+    DriverInputs {
+        time_s: rf.time_s,
+        speed_mps: v,
+        reference_mps: rf.v_ref,
+        preview_reference_mps: rf.v_preview,
+        equivalent_mass_kg: veh.body.equivalent_mass_kg,
+        road_load_n: rl,
+        road_load_slope_n_s_per_m: (rl_up - rl) / 0.1,
+        max_traction_force_n: (t_max * n * veh.driveline.efficiency_motoring / r).max(1e-9),
+        max_brake_force_n: veh.brakes.max_force_n - t_min * n / (veh.driveline.efficiency_regen * r),
+    }
 }
 
 /// A dynamic simulation of one vehicle on the road: the plant with the driver and the VCU
@@ -319,40 +387,13 @@ impl Dynamic {
         self.control_elapsed_s = 0.0;
         let veh = &self.vehicle;
         let v = self.plant.node_speed(0);
-        let r = veh.body.wheel_radius_m;
-        let n = veh.driveline.gear_ratio;
         let soc = self.plant.soc();
-        let (mut t_max, mut t_min) = self.plant.drive_envelope_nm(0);
-        // The adhesion limit as a traction controller holds it: the drive's torque limits at the
-        // torque whose wheel force is `±F_adh` (`vehicle/adhesion.rs`).
-        // Held as `(motoring, regen)` where they bind (∞ where they do not), for the flag.
-        let mut adhesion_nm = (f64::INFINITY, f64::NEG_INFINITY);
-        if let Some(adh) = &veh.adhesion {
-            let f_adh = adh.max_force_n(veh.road_load.grade_factors(grade_rad).1);
-            let motoring = f_adh * r / (n * veh.driveline.efficiency_motoring);
-            let regen = -f_adh * r * veh.driveline.efficiency_regen / n;
-            if motoring < t_max {
-                (t_max, adhesion_nm.0) = (motoring, motoring);
-            }
-            if regen > t_min {
-                (t_min, adhesion_nm.1) = (regen, regen);
-            }
-        }
+        let ((t_max, t_min), adhesion_nm) = drive_torque_limits_nm(veh, &self.plant, grade_rad);
 
         // Driver.
-        let rl = veh.road_load.forces(v_ref, grade_rad).total_n();
-        let rl_up = veh.road_load.forces(v_ref + 0.1, grade_rad).total_n();
-        let inputs = DriverInputs {
-            time_s: self.plant.time_s(),
-            speed_mps: v,
-            reference_mps: v_ref,
-            preview_reference_mps: v_preview(),
-            equivalent_mass_kg: veh.body.equivalent_mass_kg,
-            road_load_n: rl,
-            road_load_slope_n_s_per_m: (rl_up - rl) / 0.1,
-            max_traction_force_n: (t_max * n * veh.driveline.efficiency_motoring / r).max(1e-9),
-            max_brake_force_n: veh.brakes.max_force_n - t_min * n / (veh.driveline.efficiency_regen * r),
-        };
+        let reference =
+            DriverReference { time_s: self.plant.time_s(), v_ref, v_preview: v_preview(), grade_rad };
+        let inputs = driver_inputs(veh, &reference, v, (t_max, t_min));
         let (ds, pedals) = match self.given_pedals {
             Some(p) => (self.driver_state, p),
             None => self.driver.update(&self.driver_state, &inputs, hold_s),
