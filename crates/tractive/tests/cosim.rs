@@ -407,3 +407,203 @@ mod vehicle_and_driver {
         assert!(max > 1e-2 * bound, "{max}");
     }
 }
+
+mod transports {
+    use std::net::UdpSocket;
+    use std::time::{Duration, Instant};
+
+    use tractive::cosim::frame::{self, Header, Kind, Payload};
+    use tractive::cosim::transport::{RemoteOptions, RemoteSlave, ServeOptions, memory_pair, serve};
+    use tractive::cosim::udp::UdpTransport;
+    use tractive::cosim::{Clock, MasterBuilder, MasterOptions, MemoryLog, Slave, SlaveOptions};
+    use tractive::cycle::DriveCycle;
+    use tractive::sim::dynamic::{DriverSlave, VehicleSlave};
+    use tractive::vehicle::Vehicle;
+
+    /// The first 40 s of NEDC (a launch, a cruise, a stop).
+    fn short() -> DriveCycle {
+        let c = DriveCycle::builtin("nedc").unwrap();
+        let n = c.time_s().iter().take_while(|&&t| t <= 40.0).count();
+        DriveCycle::new(
+            "nedc-40",
+            c.time_s()[..n].to_vec(),
+            c.speed_mps()[..n].to_vec(),
+            c.grade_rad()[..n].to_vec(),
+        )
+        .unwrap()
+    }
+
+    /// Driver (local) + `vehicle` (any slave named `vehicle`) on the short cycle at H = 10 ms.
+    fn run_with(vehicle: impl Slave) -> MemoryLog {
+        let i3 = Vehicle::load("bmw-i3").unwrap();
+        let drv = DriverSlave::new("driver", i3.clone(), i3.dynamic_parts().unwrap(), short());
+        let mut m = MasterBuilder::new()
+            .slave(drv, SlaveOptions::default())
+            .slave(vehicle, SlaveOptions::default())
+            .connect("vehicle.speed_mps", "driver.speed_mps")
+            .connect("vehicle.torque_max_nm", "driver.torque_max_nm")
+            .connect("vehicle.torque_min_nm", "driver.torque_min_nm")
+            .connect("vehicle.soc", "driver.soc")
+            .connect("driver.torque_request_nm", "vehicle.torque_request_nm")
+            .connect("driver.friction_brake_torque_nm", "vehicle.friction_brake_torque_nm")
+            .connect("driver.throttle", "vehicle.throttle")
+            .connect("driver.brake", "vehicle.brake")
+            .connect("driver.grade_rad", "vehicle.grade_rad")
+            .build(MasterOptions::new(1e-2, 0.0).unwrap())
+            .unwrap();
+        let mut log = MemoryLog::default();
+        m.run(40.0, &Clock::Offline, &mut log).unwrap();
+        log
+    }
+
+    fn vehicle() -> VehicleSlave {
+        VehicleSlave::new("vehicle", Vehicle::load("bmw-i3").unwrap(), None, 1e-2).unwrap()
+    }
+
+    fn bits(log: &MemoryLog) -> Vec<Vec<u64>> {
+        log.rows.iter().map(|r| r.iter().map(|v| v.to_bits()).collect()).collect()
+    }
+
+    #[test]
+    fn memory_and_udp_remote_slaves_equal_the_local_one_bit_for_bit() {
+        let local = run_with(vehicle());
+        assert_eq!(local.rows.len(), 4001);
+        let v_end = local.column("vehicle.speed_mps").unwrap();
+        assert!(v_end.iter().cloned().fold(0.0, f64::max) > 4.0, "the vehicle moved");
+
+        let (client, mut server) = memory_pair();
+        let host = std::thread::spawn(move || {
+            let mut v = vehicle();
+            serve(&mut v, &mut server, &ServeOptions::default())
+        });
+        let remote = RemoteSlave::connect(client, RemoteOptions::default()).unwrap();
+        assert_eq!(remote.name(), "vehicle");
+        let in_memory = run_with(remote);
+        let report = host.join().unwrap();
+        // The master dropped its proxy without Close: the server sees the channel closed.
+        assert!(report.is_err());
+        assert_eq!(bits(&in_memory), bits(&local));
+
+        let mut listener = UdpTransport::listen("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap().to_string();
+        let host = std::thread::spawn(move || {
+            let mut v = vehicle();
+            serve(&mut v, &mut listener, &ServeOptions::default())
+        });
+        let remote =
+            RemoteSlave::connect(UdpTransport::connect(&addr).unwrap(), RemoteOptions::default()).unwrap();
+        let mut remote = remote;
+        let udp = run_with(&mut remote);
+        remote.close().unwrap();
+        let report = host.join().unwrap().unwrap();
+        assert_eq!(report.steps, 4000);
+        assert_eq!((report.malformed, report.failed), (0, 0));
+        assert_eq!(bits(&udp), bits(&local));
+    }
+
+    fn free_port() -> String {
+        let s = UdpSocket::bind("127.0.0.1:0").unwrap();
+        s.local_addr().unwrap().to_string()
+    }
+
+    #[test]
+    fn a_missing_slave_is_an_error_within_the_timeout() {
+        // Nothing listens: the connected socket hears "port unreachable" at once, or the
+        // timeout (0.3 s) ends the wait; either way an error well within 2 s.
+        let addr = free_port();
+        let t0 = Instant::now();
+        let opts = RemoteOptions { timeout: Duration::from_millis(300) };
+        let e = RemoteSlave::connect(UdpTransport::connect(&addr).unwrap(), opts).unwrap_err().to_string();
+        assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
+        assert!(e.contains(&addr), "{e}");
+        assert!(e.contains("nothing is listening") || e.contains("within 0.3 s"), "{e}");
+
+        // Something listens but never answers: the timeout.
+        let mute = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let addr = mute.local_addr().unwrap().to_string();
+        let t0 = Instant::now();
+        let e = RemoteSlave::connect(UdpTransport::connect(&addr).unwrap(), opts).unwrap_err().to_string();
+        assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
+        assert!(e.contains("no reply to Describe") && e.contains("within 0.3 s"), "{e}");
+
+        // The in-memory transport too: a server that went away.
+        let (client, server) = memory_pair();
+        drop(server);
+        let e = RemoteSlave::connect(client, opts).unwrap_err().to_string();
+        assert!(e.contains("the other end was dropped"), "{e}");
+    }
+
+    /// A fake slave that answers any request with `reply`.
+    fn fake(reply: Vec<u8>) -> String {
+        let s = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let addr = s.local_addr().unwrap().to_string();
+        std::thread::spawn(move || {
+            let mut buf = [0u8; 2048];
+            s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+            while let Ok((_, from)) = s.recv_from(&mut buf) {
+                s.send_to(&reply, from).unwrap();
+            }
+        });
+        addr
+    }
+
+    #[test]
+    fn malformed_frames_get_clear_errors_on_both_sides() {
+        let opts = RemoteOptions { timeout: Duration::from_millis(500) };
+        let connect = |reply: Vec<u8>| {
+            let addr = fake(reply);
+            RemoteSlave::connect(UdpTransport::connect(&addr).unwrap(), opts).unwrap_err().to_string()
+        };
+        let e = connect(b"hello".to_vec());
+        assert!(e.contains("malformed reply: short frame: 5 bytes"), "{e}");
+        let mut good = Vec::new();
+        let h = Header { kind: Kind::Description, sequence: 1, slave_id: 0, time_s: 0.0, step_s: 0.0 };
+        frame::encode(&h, Payload::Text("vehicle\nout speed_mps m/s"), &mut good).unwrap();
+        let mut v2 = good.clone();
+        v2[4] = 2;
+        let e = connect(v2);
+        assert!(e.contains("frame version 2, this build speaks version 1"), "{e}");
+        let mut crc = good.clone();
+        let n = crc.len();
+        crc[n - 1] ^= 0xff;
+        assert!(connect(crc).contains("checksum mismatch"));
+        let mut text = Vec::new();
+        frame::encode(&h, Payload::Text("vehicle\nsideways x m"), &mut text).unwrap();
+        let e = connect(text);
+        assert!(e.contains("description line 2: `sideways`"), "{e}");
+
+        // The other side: a serving slave answers garbage with an Error frame and keeps serving.
+        let mut listener = UdpTransport::listen("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap();
+        let host = std::thread::spawn(move || {
+            let mut v = VehicleSlave::new("vehicle", Vehicle::load("bmw-i3").unwrap(), None, 1e-2).unwrap();
+            serve(&mut v, &mut listener, &ServeOptions::default())
+        });
+        let raw = UdpSocket::bind("127.0.0.1:0").unwrap();
+        raw.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+        let mut buf = [0u8; 4096];
+        let mut ask = |bytes: &[u8]| {
+            raw.send_to(bytes, addr).unwrap();
+            let (n, _) = raw.recv_from(&mut buf).unwrap();
+            let mut vals = Vec::new();
+            frame::decode(&buf[..n], &mut vals).unwrap()
+        };
+        let d = ask(b"\x00\x01garbage");
+        assert_eq!(d.header.kind, Kind::Error);
+        assert!(d.text.unwrap().contains("malformed frame: short frame"));
+        let mut step = Vec::new();
+        let s = Header { kind: Kind::Step, sequence: 9, slave_id: 0, time_s: 0.0, step_s: 1e-2 };
+        frame::encode(&s, Payload::Values(&[1.0, 2.0]), &mut step).unwrap();
+        let d = ask(&step);
+        assert_eq!((d.header.kind, d.header.sequence), (Kind::Error, 9));
+        assert!(d.text.unwrap().contains("step with 2 inputs, slave `vehicle` has 5"));
+        let mut bad_version = step.clone();
+        bad_version[4] = 7;
+        assert!(ask(&bad_version).text.unwrap().contains("frame version 7"));
+        let mut close = Vec::new();
+        frame::encode(&Header { kind: Kind::Close, ..s }, Payload::Values(&[]), &mut close).unwrap();
+        assert_eq!(ask(&close).header.kind, Kind::Closed);
+        let report = host.join().unwrap().unwrap();
+        assert_eq!((report.malformed, report.failed, report.steps), (2, 1, 0));
+    }
+}

@@ -284,7 +284,8 @@ mod tests {
         assert_eq!(d.header.sequence, 7);
         assert_eq!(d.header.kind, Kind::Step);
         let bits: Vec<u64> = v.iter().map(|x| x.to_bits()).collect();
-        let want: Vec<u64> = [1.0, -0.0, f64::MIN_POSITIVE, 1e300].iter().map(|x: &f64| x.to_bits()).collect();
+        let want: Vec<u64> =
+            [1.0, -0.0, f64::MIN_POSITIVE, 1e300].iter().map(|x: &f64| x.to_bits()).collect();
         assert_eq!(bits, want);
         let mut t = Vec::new();
         let h = Header { kind: Kind::Error, sequence: 1, slave_id: 0, time_s: 0.0, step_s: 0.0 };
@@ -309,7 +310,10 @@ mod tests {
         assert!(matches!(bad(&|b| b.truncate(60)), FrameError::Length { len: 60, count: 4, expected: 72 }));
         assert!(matches!(bad(&|b| b[40] ^= 1), FrameError::Checksum { .. }));
         // A count so large it would overflow does not panic.
-        assert!(matches!(bad(&|b| b[32..36].copy_from_slice(&u32::MAX.to_le_bytes())), FrameError::Length { .. }));
+        assert!(matches!(
+            bad(&|b| b[32..36].copy_from_slice(&u32::MAX.to_le_bytes())),
+            FrameError::Length { .. }
+        ));
         let e = bad(&|b| b[4] = 9).to_string();
         assert_eq!(e, "frame version 9, this build speaks version 1");
         assert!(decode(&good, &mut v).is_ok());

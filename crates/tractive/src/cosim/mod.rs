@@ -10,16 +10,23 @@
 //! - `schedule` (internal): absolute deadlines, sleep then spin, the overrun policies;
 //! - [`jitter`]: timing histograms (mean, p50, p99, max);
 //! - [`log`]: every exchanged signal at every exchange, in memory or streamed to Parquet;
-//! - [`realtime`]: `SCHED_FIFO` and CPU pinning when permitted, refusals as warnings.
+//! - [`realtime`]: `SCHED_FIFO` and CPU pinning when permitted, refusals as warnings;
+//! - [`frame`]: the versioned frame layout (`docs/xil-frames.md`);
+//! - [`transport`]: the [`Transport`](transport::Transport) trait, the in-memory transport, the
+//!   [`RemoteSlave`](transport::RemoteSlave) proxy and the [`serve`](transport::serve) loop;
+//! - [`udp`]: UDP on loopback (or any network), a slave in another process.
 //!
 //! `docs/xil.md` (## Co-simulation master) describes the scheme and its choices.
 
+pub mod frame;
 pub mod jitter;
 pub mod log;
 pub mod master;
 pub mod realtime;
 mod schedule;
 pub mod slave;
+pub mod transport;
+pub mod udp;
 
 pub use log::{ExchangeLog, LogColumn, MemoryLog};
 pub use master::{
