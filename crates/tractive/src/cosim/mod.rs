@@ -12,12 +12,15 @@
 //! - [`log`]: every exchanged signal at every exchange, in memory or streamed to Parquet;
 //! - [`realtime`]: `SCHED_FIFO` and CPU pinning when permitted, refusals as warnings;
 //! - [`frame`]: the versioned frame layout (`docs/xil-frames.md`);
+//! - [`can`]: the exchanged signals as CAN frames (`docs/xil.dbc`), SocketCAN behind the feature
+//!   `socketcan`;
 //! - [`transport`]: the [`Transport`](transport::Transport) trait, the in-memory transport, the
 //!   [`RemoteSlave`](transport::RemoteSlave) proxy and the [`serve`](transport::serve) loop;
 //! - [`udp`]: UDP on loopback (or any network), a slave in another process.
 //!
 //! `docs/xil.md` (## Co-simulation master) describes the scheme and its choices.
 
+pub mod can;
 pub mod frame;
 pub mod jitter;
 pub mod log;
