@@ -133,3 +133,41 @@ impl ExchangeLog for ParquetLog {
         }
     }
 }
+
+#[cfg(all(test, feature = "parquet"))]
+mod tests {
+    use super::*;
+    use crate::output::stream::ROWS_PER_GROUP;
+
+    #[test]
+    fn parquet_log_streams_row_groups_and_reads_back_what_memory_holds() {
+        use parquet::file::reader::{FileReader, SerializedFileReader};
+        use parquet::record::RowAccessor;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.parquet");
+        let cols = vec![
+            LogColumn { name: "time_s".into(), unit: "s".into() },
+            LogColumn { name: "a.y".into(), unit: "m".into() },
+        ];
+        let mut pq = ParquetLog::new(&path);
+        let mut mem = MemoryLog::default();
+        let rows = ROWS_PER_GROUP + 3;
+        for log in [&mut pq as &mut dyn ExchangeLog, &mut mem] {
+            log.begin(&cols).unwrap();
+            for k in 0..rows {
+                log.record(k as f64 * 1e-3, &[(k as f64).sin()]).unwrap();
+            }
+            log.finish().unwrap();
+        }
+        let r = SerializedFileReader::new(std::fs::File::open(&path).unwrap()).unwrap();
+        let meta = r.metadata();
+        assert_eq!(meta.file_metadata().num_rows() as usize, rows);
+        assert_eq!(meta.num_row_groups(), 2, "one full group streamed, then the rest");
+        let want = mem.column("a.y").unwrap();
+        for (k, row) in r.get_row_iter(None).unwrap().enumerate() {
+            assert_eq!(row.unwrap().get_double(1).unwrap().to_bits(), want[k].to_bits());
+        }
+        let unit = meta.file_metadata().schema_descr().column(1).name().to_owned();
+        assert_eq!(unit, "a.y");
+    }
+}
