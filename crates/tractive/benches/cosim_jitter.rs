@@ -3,7 +3,7 @@
 //! each (default 20), under the normal scheduler and with `SCHED_FIFO` 50 pinned to the last
 //! CPU (when permitted; refusals printed). Prints one Markdown row per run for BENCHMARKS.md.
 //!
-//! `cargo bench -p tractive --bench cosim_jitter`
+//! `cargo bench -p tractive --bench cosim_jitter` (`TRACTIVE_JITTER_S=5` for shorter runs).
 
 use tractive::cosim::{
     Clock, MasterBuilder, MasterOptions, OverrunPolicy, RealTimeRequest, SlaveOptions, WallClockOptions,
