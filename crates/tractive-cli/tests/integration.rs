@@ -18,6 +18,7 @@ mod rig;
 mod signals;
 mod validate;
 mod xil;
+mod xil_slave;
 
 /// A test file that is not declared above would never run: every `tests/*.rs` must be a module here.
 #[test]

@@ -12,6 +12,7 @@ mod bench;
 mod closed_form;
 mod control;
 mod cutoff;
+mod cosim;
 mod cycles;
 mod dc_machines;
 mod drives;

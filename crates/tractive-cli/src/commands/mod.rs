@@ -17,3 +17,4 @@ pub mod vehicles;
 pub mod xil;
 pub mod xil_benches;
 pub mod xil_scale;
+pub mod xil_slave;

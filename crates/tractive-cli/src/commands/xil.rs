@@ -1,9 +1,9 @@
 //! `tractive xil …`: scaled motor-in-the-loop testing (document 004, issue 11). One file per
-//! subcommand (`xil_scale.rs`, `xil_benches.rs`); a new one is a variant here and a file.
+//! subcommand (`xil_scale.rs`, `xil_benches.rs`, `xil_slave.rs`); a new one is a variant here and a file.
 
 use clap::{Args, Subcommand};
 
-use super::{xil_benches, xil_scale};
+use super::{xil_benches, xil_scale, xil_slave};
 use crate::CliError;
 
 /// Arguments of `tractive xil`.
@@ -21,6 +21,9 @@ enum XilAction {
     Scale(xil_scale::ScaleArgs),
     /// List the built-in XiL bench presets, or print one as an editable bench file.
     Benches(xil_benches::BenchesArgs),
+    /// Serve a co-simulation slave (the vehicle, or the driver with its VCU) over UDP, for a
+    /// master in another process (docs/xil.md, docs/xil-frames.md).
+    Slave(xil_slave::SlaveArgs),
 }
 
 /// Runs the command.
@@ -28,5 +31,6 @@ pub fn run(a: XilArgs) -> Result<(), CliError> {
     match a.action {
         XilAction::Scale(s) => xil_scale::run(s),
         XilAction::Benches(b) => xil_benches::run(b),
+        XilAction::Slave(s) => xil_slave::run(s),
     }
 }
