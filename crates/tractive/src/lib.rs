@@ -27,6 +27,8 @@
 //!   with driver and VCU), recorder, ledger, summary, range;
 //! - [`fit`]: parameter identification from test CSVs (resistance, inductance, back-EMF,
 //!   friction, inertia, K(I_f), road load, sensor calibration) with 95 % intervals;
+//! - [`sweep`]: parameter sweeps — vehicle-file keys over a grid or a Latin hypercube, run in
+//!   parallel, one row per run, streamed to resumable Parquet parts;
 //! - [`presets`]: the documents' vehicles and rigs, embedded;
 //! - [`validate`]: models replayed against measurements, and runs against runs (NRMSE, SNR, R²);
 //! - [`fuzzing`]: the loaders' entry points the fuzz targets and the corpus test share.
@@ -62,6 +64,7 @@ pub mod power;
 pub mod presets;
 pub mod rig;
 pub mod sim;
+pub mod sweep;
 pub mod table;
 pub mod units;
 pub mod validate;
