@@ -23,6 +23,8 @@ Examples:
                                                    a driver follows the trace; time series in res/
   tractive compare --vehicle golf-cart --report r.html
                                                    both modes side by side, as an HTML report
+  tractive sweep --vehicle muev --cycle udds --set driveline.gear_ratio=4:8:9 --out sw/
+                                                   nine gear ratios, one Parquet row each
   tractive vehicles show bmw-i3 > car.toml         a preset as a file to edit, then --vehicle car.toml
 
 Vehicle and cycle names are case-insensitive. Exit codes: 0 success, 2 bad input, 1 an output
@@ -49,6 +51,9 @@ struct Cli {
 enum Command {
     /// Simulate a vehicle over a drive cycle and print the energy summary.
     Run(commands::run::RunArgs),
+    /// Sweep vehicle-file keys over a grid or a Latin hypercube: one Parquet row per run,
+    /// in parallel, resumable.
+    Sweep(commands::sweep::SweepArgs),
     /// Run a vehicle over a cycle in both modes and report how far apart they land.
     Compare(commands::compare::CompareArgs),
     /// Run a machine alone on a test bench (a shaft, a load) driven by an input profile.
@@ -100,6 +105,7 @@ fn main() -> ExitCode {
     }
     let result = match cli.command {
         Command::Run(a) => commands::run::run(a),
+        Command::Sweep(a) => commands::sweep::run(a),
         Command::Compare(a) => commands::compare::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Vehicles(a) => commands::vehicles::run(a),

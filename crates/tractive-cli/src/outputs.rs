@@ -112,12 +112,20 @@ pub struct Outputs {
 
 /// The staging of every [`Outputs`] of the process, for the signal handler; the commit holds it.
 static IN_FLIGHT: Mutex<InFlight> =
-    Mutex::new(InFlight { staged: Vec::new(), parents: Vec::new(), committed: false });
+    Mutex::new(InFlight { staged: Vec::new(), parents: Vec::new(), committed: false, resumable: None });
 
 struct InFlight {
     staged: Vec<PathBuf>,
     parents: Vec<PathBuf>,
     committed: bool,
+    /// What a signal leaves of a command that writes resumably (`sweep`), said instead.
+    resumable: Option<String>,
+}
+
+/// Tells the signal handler that this command's output is written whole file by file and
+/// resumes (`sweep`): a signal then says `note` instead of the staging's fate.
+pub fn resumable_on_signal(note: String) {
+    in_flight().resumable = Some(note);
 }
 
 fn in_flight() -> MutexGuard<'static, InFlight> {
@@ -162,14 +170,16 @@ pub fn clean_up_on_signals() -> io::Result<()> {
                 let _ = std::fs::remove_dir(p);
             }
             let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
-            let when = if g.committed {
-                "after writing the outputs"
+            let when = if let Some(note) = &g.resumable {
+                format!("; {note}")
+            } else if g.committed {
+                " after writing the outputs".to_owned()
             } else if g.staged.is_empty() {
-                "before writing any output"
+                " before writing any output".to_owned()
             } else {
-                "while writing the outputs: none written, any earlier ones as they were"
+                " while writing the outputs: none written, any earlier ones as they were".to_owned()
             };
-            crate::print::note(&format!("stopped by {name} {when}"));
+            crate::print::note(&format!("stopped by {name}{when}"));
             std::process::exit(128 + sig);
         }
     });

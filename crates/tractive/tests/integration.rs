@@ -28,6 +28,7 @@ mod rig;
 mod rig_simulate;
 mod snapshot;
 mod speed_governor;
+mod sweep;
 mod validate;
 mod validation_cases;
 

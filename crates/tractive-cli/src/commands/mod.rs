@@ -10,5 +10,6 @@ pub mod rig;
 pub mod rig_report;
 pub mod rigs;
 pub mod run;
+pub mod sweep;
 pub mod validate;
 pub mod vehicles;

@@ -129,7 +129,8 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         (None, None) => Design::Factorial,
     };
     let threads = a.threads.map(|t| whole("--threads", t, 1, MAX_THREADS)).transpose()?;
-    let runs_per_part = a.runs_per_part.map(|r| whole("--runs-per-part", r, 1, MAX_RUNS_PER_PART)).transpose()?;
+    let runs_per_part =
+        a.runs_per_part.map(|r| whole("--runs-per-part", r, 1, MAX_RUNS_PER_PART)).transpose()?;
     let shard = a
         .shard
         .as_deref()

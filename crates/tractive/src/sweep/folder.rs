@@ -125,12 +125,14 @@ impl ParquetSink {
         })?;
         let ours = serde_json::to_value(header).map_err(|e| io(&path, e))?;
         if theirs != ours {
-            let differs = ours
+            let differs: Vec<String> = ours
                 .as_object()
                 .into_iter()
                 .flatten()
-                .find(|(k, v)| theirs.get(k.as_str()) != Some(v))
-                .map_or_else(|| "its header".to_owned(), |(k, _)| format!("`{k}`"));
+                .filter(|(k, v)| theirs.get(k.as_str()) != Some(v))
+                .map(|(k, _)| format!("`{k}`"))
+                .collect();
+            let differs = if differs.is_empty() { "its header".to_owned() } else { differs.join(", ") };
             return Err(self.folder_error(format!(
                 "holds another sweep ({HEADER_FILE} differs in {differs}); resume it with its own \
                  arguments, or give a new folder"
@@ -320,4 +322,23 @@ impl SweepSink for ParquetSink {
         self.manifest.complete = self.manifest.parts.len() == self.manifest.parts_total;
         self.write_manifest()
     }
+}
+
+/// Reads a sweep folder's parts that its manifest lists, in order: one record batch per part.
+pub fn read_folder(dir: &Path) -> Result<Vec<RecordBatch>, SweepError> {
+    let mpath = dir.join(MANIFEST_FILE);
+    let text = std::fs::read_to_string(&mpath).map_err(|e| io(&mpath, e))?;
+    let manifest: Manifest = serde_json::from_str(&text).map_err(|e| io(&mpath, e))?;
+    let mut out = Vec::with_capacity(manifest.parts.len());
+    for entry in &manifest.parts {
+        let path = dir.join(&entry.file);
+        let file = std::fs::File::open(&path).map_err(|e| io(&path, e))?;
+        let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+            .and_then(|b| b.with_batch_size(entry.rows.max(1) as usize).build())
+            .map_err(|e| io(&path, e))?;
+        for batch in reader {
+            out.push(batch.map_err(|e| io(&path, e))?);
+        }
+    }
+    Ok(out)
 }
