@@ -14,6 +14,7 @@ mod hardening;
 mod report;
 mod rig;
 mod signals;
+mod sweep;
 mod validate;
 
 /// A test file that is not declared above would never run: every `tests/*.rs` must be a module here.

@@ -202,7 +202,8 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
             report.ran,
             report.failed
         )?;
-        outln!("wrote {} ({} parts, _manifest.json)", a.out.display(), report.parts)?;
+        let parts = if report.parts == 1 { "1 part".to_owned() } else { format!("{} parts", report.parts) };
+        outln!("wrote {} ({parts}, _manifest.json)", a.out.display())?;
         if report.failed > 0 {
             outln!("note: a failed run's row says why in its `error` column")?;
         }
