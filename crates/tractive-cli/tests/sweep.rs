@@ -221,7 +221,7 @@ fn a_sweep_stopped_by_sigint_resumes_without_repeating_or_losing_rows() {
         "{e}"
     );
     let before = rows(&d.join("sw"), "driveline.gear_ratio").len();
-    assert!(before >= 20 && before < 600, "{before} rows before the signal");
+    assert!((20..600).contains(&before), "{before} rows before the signal");
     let o = bin().current_dir(d).args(args).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
