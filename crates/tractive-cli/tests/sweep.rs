@@ -239,3 +239,39 @@ fn a_sweep_stopped_by_sigint_resumes_without_repeating_or_losing_rows() {
         .any(|e| e.unwrap().file_name().to_string_lossy().starts_with('.'));
     assert!(!temporary, "no temporary file left");
 }
+
+/// A 100 000-run sweep stays under 300 MB of peak RSS (issue 13): the rows stream out part by
+/// part. Release only: `cargo test --release -p tractive-cli --test integration sweep::a_hundred`.
+#[cfg(target_os = "linux")]
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release build only")]
+fn a_hundred_thousand_run_sweep_stays_under_300_mb() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = bin()
+        .current_dir(dir.path())
+        .args(["sweep", "--vehicle", "bmw-i3", "--cycle", "udds", "--no-range"])
+        .args(["--set", "body.curb_mass_kg=1000:1500:400", "--set", "driveline.gear_ratio=6:12:250"])
+        .args(["--out", "sw"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // The child's high-water mark, read until it exits (VmHWM only grows).
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak_kb = 0u64;
+    while child.try_wait().unwrap().is_none() {
+        if let Ok(s) = std::fs::read_to_string(&status_file)
+            && let Some(line) = s.lines().find(|l| l.starts_with("VmHWM:"))
+        {
+            peak_kb = peak_kb.max(line.split_whitespace().nth(1).unwrap().parse().unwrap());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(child.wait().unwrap().success());
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("sw/_manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!((manifest["rows"].as_u64(), manifest["complete"].as_bool()), (Some(100_000), Some(true)));
+    assert!(peak_kb > 0 && peak_kb < 300_000, "peak RSS {peak_kb} kB for 100 000 runs");
+    eprintln!("peak RSS {peak_kb} kB for 100 000 runs");
+}
