@@ -112,12 +112,20 @@ pub struct Outputs {
 
 /// The staging of every [`Outputs`] of the process, for the signal handler; the commit holds it.
 static IN_FLIGHT: Mutex<InFlight> =
-    Mutex::new(InFlight { staged: Vec::new(), parents: Vec::new(), committed: false });
+    Mutex::new(InFlight { staged: Vec::new(), parents: Vec::new(), committed: false, resumable: None });
 
 struct InFlight {
     staged: Vec<PathBuf>,
     parents: Vec<PathBuf>,
     committed: bool,
+    /// What a signal leaves of a command that writes resumably (`sweep`), said instead.
+    resumable: Option<String>,
+}
+
+/// Tells the signal handler that this command's output is written whole file by file and
+/// resumes (`sweep`): a signal then says `note` instead of the staging's fate.
+pub fn resumable_on_signal(note: String) {
+    in_flight().resumable = Some(note);
 }
 
 fn in_flight() -> MutexGuard<'static, InFlight> {
@@ -162,7 +170,16 @@ pub fn clean_up_on_signals() -> io::Result<()> {
                 let _ = std::fs::remove_dir(p);
             }
             let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
-            let line = match (crate::position::describe(), g.committed, g.staged.is_empty()) {
+            let at = crate::position::describe();
+            let line = match (at, g.committed, g.staged.is_empty()) {
+                // A sweep folder keeps its finished parts: the same command resumes it.
+                (at, _, _) if g.resumable.is_some() => {
+                    let note = g.resumable.as_deref().unwrap_or_default();
+                    match at {
+                        Some(at) => format!("stopped by {name} {at}; {note}"),
+                        None => format!("stopped by {name}; {note}"),
+                    }
+                }
                 (Some(at), true, _) => format!("stopped by {name} {at}: the outputs written whole"),
                 (Some(at), false, true) => format!("stopped by {name} {at}: nothing written"),
                 (Some(at), false, false) => {

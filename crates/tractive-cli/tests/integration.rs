@@ -16,6 +16,7 @@ mod perf;
 mod report;
 mod rig;
 mod signals;
+mod sweep;
 mod validate;
 mod xil;
 mod xil_slave;

@@ -32,6 +32,7 @@ mod rig_simulate;
 mod snapshot;
 mod speed_governor;
 mod state_bytes;
+mod sweep;
 mod validate;
 mod validation_cases;
 mod xil_scale;

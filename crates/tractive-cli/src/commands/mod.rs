@@ -12,6 +12,7 @@ pub mod rig;
 pub mod rig_report;
 pub mod rigs;
 pub mod run;
+pub mod sweep;
 pub mod validate;
 pub mod vehicles;
 pub mod xil;
