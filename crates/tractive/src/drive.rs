@@ -536,8 +536,8 @@ impl Drive {
                 let f = largest_fraction(|f| within_bus_limits(p_dc(f * t), dc_power_limits_w), 50);
                 (*s, DriveCommand { torque_nm: f * t, bus_voltage_v, ..DriveCommand::default() })
             }
-            Drive::Dc { q, controller, armature_chopper, converter, .. } => dc::control(
-                &dc::DcDrive { q, controller, armature_chopper, converter },
+            Drive::Dc { q, controller, armature_chopper, field_chopper, converter, .. } => dc::control(
+                &dc::DcDrive { q, controller, armature_chopper, field_chopper, converter },
                 s,
                 x,
                 req,

@@ -388,6 +388,48 @@ fn a_lossy_chopper_from_the_file_books_its_conduction_loss() {
     assert!(conv > 0.8 * expected && conv < 1.05 * expected, "{conv} vs {expected}");
 }
 
+#[test]
+fn a_linear_stage_draws_the_winding_current_and_books_what_it_does_not_pass() {
+    // 002's PM DC motor at an imposed 100 rad/s on a 36 V supply, 1 N·m requested, through a
+    // linear (series-pass) stage with a 0.01 Ω pass element (chopper.rs): at steady state
+    // I = (T + T_c + d_m·ω)/K, the winding sees V_a = R·I + K·ω, the supply gives I (not D·I) and
+    // the stage dissipates (V_s − V_a)·I.
+    let bench = chopper_bench(
+        "topology = \"linear\"\nswitch_resistance_ohm = 0.01\nswitch_threshold_v = 0.0\ndiode_resistance_ohm = 0.0\ndiode_forward_v = 0.0",
+    );
+    let (w, t_end) = (100.0, 0.4);
+    let profile = Profile::from_csv_str(
+        &format!("time_s,speed_radps,torque_ref_nm\n0,{w},1.0\n{t_end},{w},1.0\n"),
+        "p.csv",
+    )
+    .unwrap();
+    let run = run_bench(&bench, &profile, &BenchOptions::default()).unwrap();
+    let col = |name: &str| {
+        let k = run.names.iter().position(|n| n == name).unwrap_or_else(|| panic!("{name}: {:?}", run.names));
+        *run.columns[k].last().unwrap()
+    };
+    let (r, k, v_s) = (0.46, 0.1286, 36.0);
+    let i = (1.0 + 0.1086 + 8.362e-4 * w) / k;
+    let v_a = r * i + k * w;
+    eprintln!(
+        "linear stage: I_a {:.4} A (closed form {i:.4}), supply {:.4} A, V_a {:.4} V ({v_a:.4})",
+        col("armature_current_a"),
+        col("current_a"),
+        col("armature_voltage_v")
+    );
+    assert!((col("armature_current_a") - i).abs() < 1e-3 * i);
+    assert!((col("current_a") - i).abs() < 1e-3 * i, "the supply gives the winding current");
+    assert!((col("armature_voltage_v") - v_a).abs() < 1e-3 * v_a);
+    // The ledger: the stage's loss is the supply's energy less what reached the winding, and the
+    // audit closes with it.
+    let e = |name: &str| run.summary.energy_kwh[name] * 3.6e6;
+    let pass = e("motor.converter_loss");
+    let steady = (v_s - v_a) * i;
+    eprintln!("linear stage: converter loss {pass:.3} J, steady (V_s − V_a)·I {steady:.3} W");
+    assert!(pass > 0.9 * steady * t_end && pass < steady * t_end * 1.001, "{pass} vs {}", steady * t_end);
+    assert!(run.summary.audit_residual_fraction < 1e-6, "audit {}", run.summary.audit_residual_fraction);
+}
+
 /// 002's PM DC motor behind a current-controlled chopper on a 24 V supply (the default ideal
 /// two-quadrant chopper, 200 Hz current loop): `examples/bench/pm-dc-current-loop.toml`.
 fn current_controlled_pm_dc() -> Bench {

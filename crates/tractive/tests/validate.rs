@@ -283,7 +283,7 @@ mod efficiency_map {
             c.motor_controller.as_mut().unwrap().armature_chopper = Some(ChopperConfig {
                 model,
                 topology: Topology::OneQuadrant,
-                switching_frequency_hz: 1000.0,
+                switching_frequency_hz: Some(1000.0),
                 switch_resistance_ohm: 0.0,
                 switch_threshold_v: 0.0,
                 diode_resistance_ohm: 0.0,

@@ -177,18 +177,99 @@ fn parcar_peak_power() -> Measured {
     ]
 }
 
-/// 000 Fig. 15: the SOC drop in 10 s at full throttle, Alltrax law and torque control.
+/// A linear stage (`power/chopper.rs`, `topology = "linear"`) for `[motor_controller.<table>]`.
+fn linear_stage(table: &str) -> String {
+    format!(
+        "\n[motor_controller.{table}]\ntopology = \"linear\"\nswitch_resistance_ohm = 0.0\n\
+         switch_threshold_v = 0.0\ndiode_resistance_ohm = 0.0\ndiode_forward_v = 0.0\n"
+    )
+}
+
+/// `text` with `tables` inserted before its `[converter]`.
+fn with_tables(text: &str, tables: &str) -> String {
+    edit(text, "\n[converter]", &format!("{tables}\n[converter]"))
+}
+
+/// 000 Fig. 15: the SOC drop in 10 s at full throttle, in 000's Simulink configuration — its
+/// controller model (000 Fig. 11: armature duty from Table 5, field duty from Table 6's fits),
+/// the armature current saturated at 300 A with the armature on the battery, the battery giving
+/// the armature's current plus the field's (§III.D.2) — and the earlier brackets.
 fn muev_fig15() -> Measured {
     let alltrax = std::fs::read_to_string(root().join("../../examples/vehicles/muev-alltrax.toml")).unwrap();
     let drop = |rows: &[StepRecord]| (rows[0].soc - rows.last().unwrap().soc) * 100.0;
-    let (rows, s) = pedal_run(&alltrax, 1.0, 10, 0.01);
-    let law = drop(&rows);
-    // The 300 A limit honoured and flagged.
-    assert!(s.peak_discharge_current_a <= 303.0, "{}", s.peak_discharge_current_a);
-    assert!(s.battery_limited_s > 0.1, "{}", s.battery_limited_s);
-    let (heavy_rows, _) =
-        pedal_run(&edit(&alltrax, "payload_mass_kg = 75.0", "payload_mass_kg = 140.6"), 1.0, 10, 0.01);
-    let heavy = drop(&heavy_rows);
+    // 000 §III.D.2: "The current being drawn from the armature is saturated, in Simulink, to 300
+    // (A)" and "the total battery current rises above 300 (A)": the 300 A is the armature's, not
+    // the pack's, and the pack gives the armature current itself (a saturation, not a chopper
+    // lowering its duty: at 100 % throttle Table 5's duty is 1) — the armature on a linear stage
+    // whose current limit is 300 A. The field keeps its PWM chopper (000 §III.B.2: "two PWM
+    // signals"). The pack's own limit is lifted to the controller's 600 A rating (000 §III.B,
+    // "600 A for 2 minutes"), above the most this drive can draw — the armature's 300 A and the
+    // field's 17.4 A limit through the converter's efficiency — so that only the armature
+    // saturation acts (checked below; the pack's limit is applied as its power at the bus
+    // voltage, so a limit just above that sum would still bind).
+    let cfg: toml::Value = toml::from_str(&alltrax).unwrap();
+    let eta = cfg["converter"]["efficiency"].as_float().unwrap();
+    let i_f_max = cfg["motor_controller"]["max_field_current_a"].as_float().unwrap();
+    let most_a = (300.0 + i_f_max) / eta;
+    let simulink = edit(&alltrax, "max_armature_current_a = 600.0", "max_armature_current_a = 300.0");
+    let simulink = edit(&simulink, "max_discharge_current_a = 300.0", "max_discharge_current_a = 600.0");
+    let armature_linear = with_tables(&simulink, &linear_stage("armature_chopper"));
+    let (rows, s) = pedal_run(&armature_linear, 1.0, 10, 0.01);
+    let described = drop(&rows);
+    // The configuration as 000 describes it: the armature at its 300 A saturation, the battery
+    // current above 300 A (the armature's plus the field's), and the pack never the limit.
+    let peak_ia = rows.iter().map(|r| r.winding_current_1_a).fold(0.0, f64::max);
+    let saturated_s = rows.iter().filter(|r| r.winding_current_1_a > 299.0).count() as f64 * 0.01;
+    assert!(peak_ia <= 303.0 && saturated_s > 1.0, "{peak_ia} A, {saturated_s} s at 300 A");
+    assert!(s.peak_discharge_current_a > 300.0 && s.peak_discharge_current_a < most_a, "{s:?}");
+    // Never battery-limited but for the first four control steps (1.3 ms), where the drive
+    // divides the pack's maximum power (8.1 kW at 450 A, eq. 20's E_0²/4K) by the bus voltage
+    // before it has sagged.
+    assert!(s.battery_limited_s < 2e-3, "{s:?}");
+    assert!(s.audit_residual_fraction < 1e-5, "audit {}", s.audit_residual_fraction);
+    // While saturated, the pack gives the armature's 300 A itself, not D·300 A.
+    let sat = rows.iter().find(|r| r.time_s > 0.5 && r.winding_current_1_a > 299.0).unwrap();
+    assert!(sat.battery_current_a * eta > 299.0, "{}", sat.battery_current_a);
+    // The field on a linear stage too: the battery current is then I_a + I_f exactly (the
+    // literal sum), through the converter.
+    let both = with_tables(&simulink, &(linear_stage("armature_chopper") + &linear_stage("field_chopper")));
+    let (both_rows, _) = pedal_run(&both, 1.0, 10, 0.01);
+    let sum_rows = both_rows.iter().filter(|r| r.time_s > 0.5);
+    for r in sum_rows {
+        let sum = (r.winding_current_1_a + r.winding_current_2_a) / eta;
+        assert!((r.battery_current_a - sum).abs() < 1e-6 * sum, "{} vs {sum}", r.battery_current_a);
+    }
+    let both_drop = drop(&both_rows);
+    // Payload: 000 gives the vehicle alone (§III.C.2, 180 kg) and makes the passenger an input
+    // without a value (§III.E); the case keeps the preset's one 75 kg driver, and shows the
+    // vehicle alone and the frame's 310 lb (140.6 kg) capacity (§III.C).
+    let payload = |kg: f64| {
+        let t = edit(&armature_linear, "payload_mass_kg = 75.0", &format!("payload_mass_kg = {kg}"));
+        drop(&pedal_run(&t, 1.0, 10, 0.01).0)
+    };
+    let (alone, full) = (payload(0.0), payload(140.6));
+    // The payload at which the drop enters 000's ±10 % (1.35 %): the secant between one driver
+    // and the frame's capacity (the drop is close to linear in mass), checked by a run there.
+    let entering_kg = 75.0 + (1.5 * 0.9 - described) / (full - described) * (140.6 - 75.0);
+    let at_entering = payload(entering_kg);
+    assert!((at_entering - 1.5 * 0.9).abs() < 0.01, "{entering_kg} kg: {at_entering}");
+    // 000's Simulink has no controller loss (§III.B.2: the duties times the battery voltage).
+    let lossless = edit(&armature_linear, "efficiency = 0.95", "efficiency = 1.0");
+    let lossless = drop(&pedal_run(&lossless, 1.0, 10, 0.01).0);
+    // The field held at its 17.4 A limit instead of Table 6's law (a full-field controller).
+    let full_field = edit(
+        &armature_linear,
+        "coefficients = [0.08209956221, -0.0002969146574, 8.621285509e-06]",
+        "coefficients = [1.0]",
+    );
+    let full_field = drop(&pedal_run(&full_field, 1.0, 10, 0.01).0);
+
+    // The earlier brackets: 000's law with the pack held at 300 A by the chopper…
+    let (law_rows, law_s) = pedal_run(&alltrax, 1.0, 10, 0.01);
+    let law = drop(&law_rows);
+    assert!(law_s.peak_discharge_current_a <= 303.0, "{}", law_s.peak_discharge_current_a);
+    assert!(law_s.battery_limited_s > 0.1, "{}", law_s.battery_limited_s);
+    // …and torque control near the 300 A pack limit.
     let (tc_rows, tc_s) = pedal_run(&preset("muev"), 1.0, 10, 0.01);
     let torque_control = drop(&tc_rows);
     // The pack held near its limit after launch: the mean current from 1 s to 10 s within 2 % of
@@ -197,14 +278,37 @@ fn muev_fig15() -> Measured {
     let mean = after.iter().sum::<f64>() / after.len() as f64;
     assert!((mean - 300.0).abs() < 6.0, "{mean}");
     let ceiling = 300.0 * 10.0 / 3600.0 / 44.0 * 100.0;
-    // The evidence of the explanation: 1.5 % between the two controls, outside ±10 % of both.
-    assert!(law * 1.1 < 1.5 && heavy * 1.1 < 1.5, "{law} {heavy}");
+    // The evidence of the explanation: 000's configuration with one driver, with or without the
+    // field on the stage or the controller loss, with full field, and the vehicle alone, stays
+    // more than 10 % short of 1.5 %; it enters the tolerance only with more than 1.5 drivers'
+    // payload, as at the frame's full capacity; holding the pack at 300 A (torque control)
+    // overshoots it.
+    for (what, v) in [
+        ("described", described),
+        ("field linear", both_drop),
+        ("vehicle alone", alone),
+        ("lossless", lossless),
+        ("full field", full_field),
+        ("law, pack at 300 A", law),
+    ] {
+        assert!(v < 1.5 * 0.9, "{what}: {v}");
+    }
+    assert!((full - 1.5).abs() <= 0.1 * 1.5, "310 lb: {full}");
+    assert!(entering_kg > 1.5 * 75.0 && entering_kg < 140.6, "{entering_kg}");
     assert!(torque_control > 1.5 * 1.1 && torque_control <= ceiling, "{torque_control}");
     vec![
-        ("Alltrax law (000 Tables 5–6), one driver".into(), law, ""),
-        ("Alltrax law, 140.6 kg payload (the frame's 310 lb capacity)".into(), heavy, ""),
+        ("000's configuration: Table 5–6 law, armature saturated at 300 A on a linear stage, one 75 kg driver".into(), described, ""),
+        ("its armature current at 300 A for".into(), saturated_s, "s"),
+        (format!("its peak battery current (I_a + D_f·I_f through η = {eta})"), s.peak_discharge_current_a, "A"),
+        ("the field on a linear stage too (battery current I_a + I_f)".into(), both_drop, ""),
+        ("the vehicle alone, 180 kg (000 §III.C.2)".into(), alone, ""),
+        ("with the frame's 310 lb (140.6 kg) payload (§III.C)".into(), full, ""),
+        ("the payload from which it is within ±10 % (secant, checked to 0.01 %)".into(), entering_kg, "kg"),
+        ("no controller loss (η = 1, 000 §III.B.2)".into(), lossless, ""),
+        ("full field (held at its 17.4 A limit) instead of Table 6's law".into(), full_field, ""),
+        ("Table 5–6 law with the pack held at 300 A by the chopper".into(), law, ""),
         ("torque control near the 300 A pack limit (muev preset)".into(), torque_control, ""),
-        ("torque control: peak battery current (limit 300 A)".into(), tc_s.peak_discharge_current_a, "A"),
+        ("its peak battery current (limit 300 A)".into(), tc_s.peak_discharge_current_a, "A"),
         ("closed-form ceiling, 300 A for 10 s".into(), ceiling, ""),
     ]
 }

@@ -40,6 +40,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::params::{self, ParamError};
+use crate::power::Topology;
 use crate::table::Table1;
 
 /// Most polynomial coefficients per band.
@@ -198,7 +199,7 @@ impl Alltrax {
 
 /// One winding over one held control step, as the current-limit loop predicts it:
 /// `L·di/dt = d·V_bus − R·i − E` with R, L, E and V_bus held at their values at the step's start.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindingPrediction {
     /// Measured current at the step's start, A (≥ 0: one-quadrant chopper).
     pub current_a: f64,
@@ -208,6 +209,9 @@ pub struct WindingPrediction {
     pub time_constant_s: f64,
     /// Counter-EMF, V (the armature's K(i_f)·ω; 0 for a field winding).
     pub back_emf_v: f64,
+    /// The winding's converter: a chopper draws `d·i` from the bus, a linear stage `i`
+    /// ([`Topology::bus_ratio`]).
+    pub topology: Topology,
 }
 
 impl WindingPrediction {
@@ -233,12 +237,23 @@ impl WindingPrediction {
         ((max_current_a - self.current_a * a + ge) / gv).clamp(0.0, 1.0)
     }
 
+    /// The bus current at the end of a step of `dt_s` with `duty`, A: `d·i(Δt)` (a linear
+    /// stage: `i(Δt)`).
+    #[inline]
+    pub fn bus_current_after(&self, duty: f64, bus_voltage_v: f64, dt_s: f64) -> f64 {
+        self.topology.bus_ratio(duty) * self.current_after(duty, bus_voltage_v, dt_s)
+    }
+
     /// The largest duty `d` in [0, 1] whose bus current at the step's end, `d·i(Δt)`, is at most
-    /// `max_bus_current_a`: the positive root of `d²·g_V + d·(i·a − g_E) = I_max`.
+    /// `max_bus_current_a`: the positive root of `d²·g_V + d·(i·a − g_E) = I_max` (a linear
+    /// stage, whose bus current is `i(Δt)`: [`Self::max_duty_for_current`]).
     #[inline]
     pub fn max_duty_for_bus_current(&self, max_bus_current_a: f64, bus_voltage_v: f64, dt_s: f64) -> f64 {
         if max_bus_current_a <= 0.0 {
             return 0.0;
+        }
+        if self.topology == Topology::Linear {
+            return self.max_duty_for_current(max_bus_current_a, bus_voltage_v, dt_s);
         }
         let (a, gv, ge) = self.response(bus_voltage_v, dt_s);
         let b = self.current_a * a - ge;
@@ -290,7 +305,7 @@ pub fn limit_duties(
     let field_for_current = field.max_duty_for_current(limits.max_field_current_a, v, dt_s);
     let field_for_bus = field.max_duty_for_bus_current(i_bus, v, dt_s);
     let df = law.1.min(field_for_current).min(field_for_bus);
-    let left = i_bus - df * field.current_after(df, v, dt_s);
+    let left = i_bus - field.bus_current_after(df, v, dt_s);
     let armature_for_current = armature.max_duty_for_current(limits.max_armature_current_a, v, dt_s);
     let armature_for_bus = armature.max_duty_for_bus_current(left, v, dt_s);
     let da = law.0.min(armature_for_current).min(armature_for_bus);
@@ -352,6 +367,7 @@ coefficients = [0.08, -3e-4, 8e-6]
             resistance_ohm: 0.03,
             time_constant_s: 2.4e-3,
             back_emf_v: 6.0,
+            topology: Topology::OneQuadrant,
         };
         let (v, dt) = (36.0, 3e-4);
         let a = (-dt / 2.4e-3f64).exp();
@@ -362,6 +378,10 @@ coefficients = [0.08, -3e-4, 8e-6]
         let d = w.max_duty_for_bus_current(90.0, v, dt);
         assert!((d * end(d) - 90.0).abs() < 1e-9, "{}", d * end(d));
         assert_eq!(w.max_duty_for_bus_current(0.0, v, dt), 0.0);
+        // A linear stage's bus current is the winding current itself, whatever the duty.
+        let lw = WindingPrediction { topology: Topology::Linear, ..w };
+        let d = lw.max_duty_for_bus_current(150.0, v, dt);
+        assert!((end(d) - 150.0).abs() < 1e-9 && (lw.bus_current_after(d, v, dt) - 150.0).abs() < 1e-9);
         assert_eq!(w.max_duty_for_current(1e6, v, dt), 1.0);
         // A field (no EMF) at 10 A of 17.4 A, R_f = 1.35 Ω, τ_f = 0.293 s; armature as above.
         let f = WindingPrediction {
@@ -369,6 +389,7 @@ coefficients = [0.08, -3e-4, 8e-6]
             resistance_ohm: 1.35,
             time_constant_s: 0.293,
             back_emf_v: 0.0,
+            topology: Topology::OneQuadrant,
         };
         let lim = DutyLimits {
             max_armature_current_a: 600.0,

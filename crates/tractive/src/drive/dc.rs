@@ -69,7 +69,7 @@ use crate::machines::dc::{
     SeriesState,
 };
 use crate::power::current_limit::CurrentLimit;
-use crate::power::{Chopper, Converter, Topology};
+use crate::power::{Chopper, Converter};
 use crate::sim::step::Limits;
 
 /// Resolution of the torque back-off: 2⁻¹⁶ of the request. (2⁻¹² is visible: the references
@@ -97,6 +97,8 @@ pub struct DcDrive<'a> {
     pub controller: &'a DcController,
     /// The armature chopper.
     pub armature_chopper: &'a Chopper,
+    /// The field chopper (unused by machines without a field supply).
+    pub field_chopper: &'a Chopper,
     /// `[converter]`.
     pub converter: &'a Converter,
 }
@@ -105,7 +107,7 @@ pub struct DcDrive<'a> {
 /// none.
 #[inline(always)]
 fn conducting(armature_chopper: &Chopper, x: &[f64; 2]) -> [f64; 2] {
-    let a = if armature_chopper.topology == Topology::OneQuadrant { x[0].max(0.0) } else { x[0] };
+    let a = if armature_chopper.topology.reverses() { x[0] } else { x[0].max(0.0) };
     [a, x[1].max(0.0)]
 }
 
@@ -250,7 +252,7 @@ fn current_references(
     x: &[f64; 2],
 ) -> ([f64; 2], [f64; 2], f64) {
     let m = &d.q.machine;
-    let lo = if d.armature_chopper.topology == Topology::OneQuadrant { 0.0 } else { -i_max };
+    let lo = if d.armature_chopper.topology.reverses() { -i_max } else { 0.0 };
     let armature = c[0].clamp(lo, i_max);
     let field_loop = has_field_supply(m);
     let field = if field_loop {
@@ -309,6 +311,7 @@ pub fn control(
             resistance_ohm: r[k],
             time_constant_s: l[k] / r[k],
             back_emf_v: emf,
+            topology: [d.armature_chopper.topology, d.field_chopper.topology][k],
         };
         let limits = DutyLimits {
             max_armature_current_a: i_max,
@@ -403,6 +406,7 @@ pub fn control(
         resistance_ohm: rc[k],
         time_constant_s: lc[k] / rc[k],
         back_emf_v: emf,
+        topology: [d.armature_chopper.topology, d.field_chopper.topology][k],
     };
     let only_bus = DutyLimits {
         max_armature_current_a: f64::INFINITY,
@@ -476,7 +480,7 @@ pub fn evaluate_on_bus(
     let (va, vf) = (ca.output_voltage_v(v_bus), cf.output_voltage_v(v_bus));
     let (mut dx, o) = dc_eval(m, &xc, [va, vf], speed_radps);
     // A one-quadrant chopper cannot drive a winding current negative: it stays at zero.
-    if armature_chopper.topology == Topology::OneQuadrant && x[0] <= 0.0 && dx[0] < 0.0 {
+    if !armature_chopper.topology.reverses() && x[0] <= 0.0 && dx[0] < 0.0 {
         dx[0] = 0.0;
     }
     if x[1] <= 0.0 && dx[1] < 0.0 {

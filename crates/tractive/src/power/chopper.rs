@@ -23,6 +23,23 @@
 //! diode blocks — discontinuous conduction — and the winding sees its own back-emf until the next
 //! on edge.
 //!
+//! The **linear** stage (`topology = "linear"`) is not a chopper but what a converter without
+//! switching does: a series-pass element (a transistor in its active region, or the rheostat of
+//! a resistor controller) between the bus and the winding, set so the winding sees the same
+//! fraction `D` of the bus voltage, averaged only in name:
+//!
+//! ```text
+//!     V_out = D·V_bus − (V_s0 + r_s·I),   I_bus = I_out,   I_out ≥ 0
+//!     P_pass = V_bus·I_bus − V_out·I_out = (1 − D)·V_bus·I + (V_s0 + r_s·I)·I   (≥ 0)
+//! ```
+//!
+//! The bus current is the winding current whatever the duty, so a current limit held by a linear
+//! stage burns the voltage it does not pass (000 §III.D.2: its Simulink model saturates the
+//! armature current at 300 A with the armature on the battery at full throttle, and the "total
+//! battery current rises above 300 (A)" — the armature's plus the field's). `V_s0 + r_s·I` is
+//! the pass element's least drop (fully on); it has no freewheeling diode (its keys must be 0),
+//! no carrier (`model = "averaged"` only, `switching_frequency_hz` left out) and one quadrant.
+//!
 //! The switched model here integrates an R-L-E load ([`RleLoad`]: `L·di/dt = v − R·i − E`, with
 //! `E = E₀ + k_E·i` covering a separately excited winding at fixed speed, `k_E = 0`, and a series
 //! motor, `E₀ = 0`, `k_E = L_af·ω`) **exactly**: between events the circuit is linear, so
@@ -54,6 +71,24 @@ pub enum Topology {
     OneQuadrant,
     /// Half bridge S1/D1 + S2/D2: the current may reverse (regeneration into the bus).
     TwoQuadrant,
+    /// A series-pass (linear) stage, not switched: `V_out = D·V_bus − drop`, `I_bus = I_out`,
+    /// motoring only; the pass element dissipates what it does not pass (module header).
+    Linear,
+}
+
+impl Topology {
+    /// Whether the winding current may reverse through the stage (two-quadrant only).
+    #[inline(always)]
+    pub fn reverses(self) -> bool {
+        self == Self::TwoQuadrant
+    }
+
+    /// The bus current per ampere of winding current at `duty` (a fraction in [0, 1]): `D` for a
+    /// chopper, 1 for a linear stage.
+    #[inline(always)]
+    pub fn bus_ratio(self, duty: f64) -> f64 {
+        if self == Self::Linear { 1.0 } else { duty }
+    }
 }
 
 /// How the dynamic mode runs a chopper.
@@ -76,10 +111,11 @@ pub struct ChopperConfig {
     /// `"averaged"` (default) or `"switched"`.
     #[serde(default)]
     pub model: ChopperModel,
-    /// `"one_quadrant"` or `"two_quadrant"`.
+    /// `"one_quadrant"`, `"two_quadrant"` or `"linear"`.
     pub topology: Topology,
-    /// PWM carrier frequency f_sw, Hz, > 0.
-    pub switching_frequency_hz: f64,
+    /// PWM carrier frequency f_sw, Hz, > 0 (a chopper; a linear stage has none: leave it out).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub switching_frequency_hz: Option<f64>,
     /// Switch on-state slope resistance r_s (MOSFET R_ds,on), Ω, ≥ 0.
     pub switch_resistance_ohm: f64,
     /// Switch on-state threshold V_s0 (IGBT V_ce0; 0 for a MOSFET), V, ≥ 0.
@@ -97,7 +133,7 @@ pub struct Chopper {
     pub model: ChopperModel,
     /// The topology.
     pub topology: Topology,
-    /// f_sw, Hz.
+    /// f_sw, Hz (a linear stage: 0, unused).
     pub switching_frequency_hz: f64,
     /// r_s, Ω.
     pub switch_resistance_ohm: f64,
@@ -120,12 +156,15 @@ pub struct ChopperPowerBalance {
     pub switch_conduction_loss_w: f64,
     /// Conduction loss in the diodes, W (≥ 0).
     pub diode_conduction_loss_w: f64,
+    /// A linear stage's pass loss beyond its least drop, `(1 − D)·V_bus·I`, W (≥ 0; 0 for a
+    /// chopper).
+    pub pass_loss_w: f64,
 }
 
 impl ChopperPowerBalance {
     /// The sum of the losses, W.
     pub fn losses_w(&self) -> f64 {
-        self.switch_conduction_loss_w + self.diode_conduction_loss_w
+        self.switch_conduction_loss_w + self.diode_conduction_loss_w + self.pass_loss_w
     }
 
     /// `input − output − losses`, W: zero to rounding.
@@ -141,8 +180,8 @@ pub struct ChopperOutputs {
     pub duty: f64,
     /// Average voltage at the winding, V.
     pub output_voltage_v: f64,
-    /// Average current drawn from the bus, A (`D·I_out` plus nothing: conduction losses appear as
-    /// a lower output voltage).
+    /// Average current drawn from the bus, A (`D·I_out` for a chopper, `I_out` for a linear
+    /// stage; conduction losses appear as a lower output voltage).
     pub bus_current_a: f64,
     /// `true` for a one-quadrant chopper asked for a negative current: it cannot conduct it; the
     /// outputs are those at zero current and the caller must hold the winding current at 0.
@@ -157,6 +196,9 @@ pub struct ChopperOutputs {
 pub struct Conduction {
     /// The duty, clamped to [0, 1] (NaN → 0).
     pub duty: f64,
+    /// Bus current per ampere of winding current: the duty for a chopper, 1 for a linear stage
+    /// ([`Topology::bus_ratio`]).
+    pub bus_ratio: f64,
     /// The current that flows, A (0 where blocked).
     pub current_a: f64,
     /// The mean device drop, V, in the direction of the current.
@@ -170,10 +212,10 @@ pub struct Conduction {
 }
 
 impl Conduction {
-    /// Mean current drawn from the bus, A: `D·i`.
+    /// Mean current drawn from the bus, A: `D·i` (a linear stage: `i`).
     #[inline(always)]
     pub fn bus_current_a(&self) -> f64 {
-        self.duty * self.current_a
+        self.bus_ratio * self.current_a
     }
 
     /// Mean output voltage at bus voltage `v_bus`, V: `D·V_bus − drop`.
@@ -196,6 +238,7 @@ impl Conduction {
                 output_w: v_out * self.current_a,
                 switch_conduction_loss_w: self.switch_loss_w,
                 diode_conduction_loss_w: self.diode_loss_w,
+                pass_loss_w: (self.bus_ratio - self.duty) * v_bus * self.current_a,
             },
         }
     }
@@ -288,10 +331,44 @@ impl Chopper {
     /// Validates a `[…chopper]` table; `field` is its dotted path (e.g. `converter.armature`).
     pub fn from_config(c: &ChopperConfig, field: &str) -> Result<Self, ParamError> {
         let k = |key: &str| format!("{field}.{key}");
+        let switching_frequency_hz = match (c.topology, c.switching_frequency_hz) {
+            (Topology::Linear, None) => 0.0,
+            (Topology::Linear, Some(_)) => {
+                return Err(ParamError::invalid(
+                    k("switching_frequency_hz"),
+                    "a linear stage does not switch: leave the key out",
+                ));
+            }
+            (_, Some(f)) => params::positive(&k("switching_frequency_hz"), f)?,
+            (_, None) => {
+                return Err(ParamError::invalid(
+                    k("switching_frequency_hz"),
+                    "a chopper needs its PWM carrier frequency, Hz (> 0)",
+                ));
+            }
+        };
+        if c.topology == Topology::Linear {
+            if c.model == ChopperModel::Switched {
+                return Err(ParamError::invalid(
+                    k("model"),
+                    "a linear stage does not switch: use \"averaged\"",
+                ));
+            }
+            for (key, v) in
+                [("diode_resistance_ohm", c.diode_resistance_ohm), ("diode_forward_v", c.diode_forward_v)]
+            {
+                if v != 0.0 {
+                    return Err(ParamError::invalid(
+                        k(key),
+                        format!("a linear stage has no freewheeling diode: give 0, not {v}"),
+                    ));
+                }
+            }
+        }
         Ok(Self {
             model: c.model,
             topology: c.topology,
-            switching_frequency_hz: params::positive(&k("switching_frequency_hz"), c.switching_frequency_hz)?,
+            switching_frequency_hz,
             switch_resistance_ohm: params::non_negative(
                 &k("switch_resistance_ohm"),
                 c.switch_resistance_ohm,
@@ -370,10 +447,16 @@ impl Chopper {
     #[inline(always)]
     pub fn conduction(&self, duty: f64, i_out: f64) -> Conduction {
         let d = clamp_duty(duty);
-        let blocked = self.topology == Topology::OneQuadrant && i_out < 0.0;
+        let blocked = !self.topology.reverses() && i_out < 0.0;
         let i = if blocked || i_out.is_nan() { 0.0 } else { i_out };
         if self.is_ideal() {
-            return Conduction { duty: d, current_a: i, blocked, ..Conduction::default() };
+            return Conduction {
+                duty: d,
+                bus_ratio: self.topology.bus_ratio(d),
+                current_a: i,
+                blocked,
+                ..Conduction::default()
+            };
         }
         self.lossy_conduction(d, i, blocked)
     }
@@ -383,9 +466,16 @@ impl Chopper {
     #[inline(always)]
     pub fn ideal_conduction(&self, duty: f64, i_out: f64) -> Conduction {
         debug_assert!(self.is_ideal());
-        let blocked = self.topology == Topology::OneQuadrant && i_out < 0.0;
+        let blocked = !self.topology.reverses() && i_out < 0.0;
         let i = if blocked || i_out.is_nan() { 0.0 } else { i_out };
-        Conduction { duty: clamp_duty(duty), current_a: i, blocked, ..Conduction::default() }
+        let d = clamp_duty(duty);
+        Conduction {
+            duty: d,
+            bus_ratio: self.topology.bus_ratio(d),
+            current_a: i,
+            blocked,
+            ..Conduction::default()
+        }
     }
 
     #[inline(always)]
@@ -398,12 +488,18 @@ impl Chopper {
         );
         let j = i.abs();
         // Conduction: (fraction on) × (threshold + r·|i|) per device, the losses that times |i|.
+        // A linear stage's pass element is in the path all the time, and there is no diode.
         let (u_switch, u_diode) = (vs + rs * j, vd + rd * j);
-        let (f_switch, f_diode) = if i >= 0.0 { (d, 1.0 - d) } else { (1.0 - d, d) };
+        let (f_switch, f_diode) = match (self.topology, i >= 0.0) {
+            (Topology::Linear, _) => (1.0, 0.0),
+            (_, true) => (d, 1.0 - d),
+            (_, false) => (1.0 - d, d),
+        };
         // The mean drop opposes the current: (p_switch + p_diode)/i.
         let drop_v = if i == 0.0 { 0.0 } else { (f_switch * u_switch + f_diode * u_diode).copysign(i) };
         Conduction {
             duty: d,
+            bus_ratio: self.topology.bus_ratio(d),
             current_a: i,
             drop_v,
             switch_loss_w: f_switch * u_switch * j,
@@ -423,7 +519,11 @@ impl Chopper {
             self.diode_forward_v,
         );
         let r = load.resistance_ohm + load.emf_per_ampere_ohm;
-        let pos = (d * v_bus - d * vs - (1.0 - d) * vd - load.emf_v) / (r + d * rs + (1.0 - d) * rd);
+        let pos = if self.topology == Topology::Linear {
+            (d * v_bus - vs - load.emf_v) / (r + rs)
+        } else {
+            (d * v_bus - d * vs - (1.0 - d) * vd - load.emf_v) / (r + d * rs + (1.0 - d) * rd)
+        };
         if pos > 0.0 {
             return pos;
         }
@@ -491,13 +591,19 @@ impl Chopper {
     where
         O: FnMut(f64, f64, bool),
     {
+        if self.topology == Topology::Linear {
+            return Err(ParamError::invalid(
+                "topology",
+                "a linear stage does not switch: use the averaged model",
+            ));
+        }
         params::positive("load.resistance_ohm", load.resistance_ohm)?;
         params::positive("load.inductance_h", load.inductance_h)?;
         params::non_negative("load.emf_per_ampere_ohm", load.emf_per_ampere_ohm)?;
         params::positive("duration_s", duration_s)?;
         let d = clamp_duty(duty);
         let period = self.period_s();
-        let mut i = if self.topology == Topology::OneQuadrant { i0_a.max(0.0) } else { i0_a };
+        let mut i = if self.topology.reverses() { i0_a } else { i0_a.max(0.0) };
         let mut w = SwitchedWindow { min_current_a: i, max_current_a: i, ..Default::default() };
         w.energy.inductor_delta_j = -0.5 * load.inductance_h * i * i;
         observe(0.0, i, d > 0.0);
@@ -642,17 +748,20 @@ mod tests {
         let mut c = ChopperConfig {
             model: ChopperModel::Averaged,
             topology: Topology::TwoQuadrant,
-            switching_frequency_hz: 18e3,
+            switching_frequency_hz: Some(18e3),
             switch_resistance_ohm: 0.005,
             switch_threshold_v: 0.0,
             diode_resistance_ohm: 0.003,
             diode_forward_v: 0.7,
         };
         assert!(Chopper::from_config(&c, "converter.armature").is_ok());
-        c.switching_frequency_hz = 0.0;
+        c.switching_frequency_hz = Some(0.0);
         let e = Chopper::from_config(&c, "converter.armature").unwrap_err();
         assert_eq!(e.field(), "converter.armature.switching_frequency_hz");
-        c.switching_frequency_hz = 1e3;
+        c.switching_frequency_hz = None;
+        let e = Chopper::from_config(&c, "converter.armature").unwrap_err();
+        assert_eq!(e.field(), "converter.armature.switching_frequency_hz");
+        c.switching_frequency_hz = Some(1e3);
         c.diode_forward_v = -0.1;
         assert_eq!(Chopper::from_config(&c, "x").unwrap_err().field(), "x.diode_forward_v");
         let t: ChopperConfig = toml::from_str(
@@ -674,6 +783,54 @@ mod tests {
         assert_eq!(c.averaged(f64::NAN, 36.0, 1.0).duty, 0.0);
         let one = Chopper::ideal(Topology::OneQuadrant, 1e3).averaged(0.5, 36.0, -5.0);
         assert!(one.blocked && one.bus_current_a == 0.0);
+    }
+
+    #[test]
+    fn a_linear_stage_passes_the_winding_current_and_dissipates_the_rest() {
+        let cfg = |extra: &str| -> ChopperConfig {
+            toml::from_str(&format!(
+                "topology = \"linear\"\nswitch_resistance_ohm = 0.01\nswitch_threshold_v = 0.2\n\
+                 diode_resistance_ohm = 0.0\ndiode_forward_v = 0.0\n{extra}"
+            ))
+            .unwrap()
+        };
+        let c = Chopper::from_config(&cfg(""), "a").unwrap();
+        // V_out = D·V_bus − (V_s0 + r_s·I), I_bus = I, P_pass = (1 − D)·V_bus·I + (V_s0 + r_s·I)·I.
+        let (d, v, i) = (0.6, 36.0, 100.0);
+        let o = c.averaged(d, v, i);
+        assert!((o.output_voltage_v - (0.6 * 36.0 - 0.2 - 1.0)).abs() < 1e-12);
+        assert_eq!(o.bus_current_a, 100.0);
+        let b = o.power_balance;
+        assert!((b.pass_loss_w - 0.4 * 36.0 * 100.0).abs() < 1e-9);
+        assert!((b.switch_conduction_loss_w - 1.2 * 100.0).abs() < 1e-9);
+        assert!(b.residual_w().abs() < 1e-9 && b.diode_conduction_loss_w == 0.0);
+        // One quadrant: a reverse current is blocked.
+        assert!(c.averaged(0.5, v, -5.0).blocked);
+        // Steady state on R-L-E: (D·V − V_s0 − E)/(R + r_s).
+        let load = RleLoad { resistance_ohm: 0.05, inductance_h: 1e-3, emf_v: 10.0, emf_per_ampere_ohm: 0.0 };
+        let closed = (0.6 * 36.0 - 0.2 - 10.0) / 0.06;
+        assert!((c.averaged_steady_current_a(&load, 0.6, v) - closed).abs() < 1e-9);
+        assert!(c.simulate_rle(&load, 0.6, v, 0.0, 1e-3, |_, _, _| ()).is_err());
+        // An ideal linear stage still burns (1 − D)·V·I.
+        let ideal = Chopper::from_config(
+            &toml::from_str::<ChopperConfig>(
+                "topology = \"linear\"\nswitch_resistance_ohm = 0.0\nswitch_threshold_v = 0.0\n\
+             diode_resistance_ohm = 0.0\ndiode_forward_v = 0.0",
+            )
+            .unwrap(),
+            "a",
+        )
+        .unwrap();
+        let k = ideal.ideal_conduction(0.25, 8.0);
+        assert_eq!((k.bus_current_a(), k.output_voltage_v(36.0)), (8.0, 9.0));
+        assert!((k.at_bus(36.0).power_balance.pass_loss_w - 0.75 * 36.0 * 8.0).abs() < 1e-12);
+        // What a linear stage has not got is refused by key.
+        let e = |x: &str| Chopper::from_config(&cfg(x), "a").unwrap_err().field().to_owned();
+        assert_eq!(e("switching_frequency_hz = 1000.0"), "a.switching_frequency_hz");
+        assert_eq!(e("model = \"switched\""), "a.model");
+        let mut with_diode = cfg("");
+        with_diode.diode_forward_v = 0.7;
+        assert_eq!(Chopper::from_config(&with_diode, "a").unwrap_err().field(), "a.diode_forward_v");
     }
 
     #[test]
