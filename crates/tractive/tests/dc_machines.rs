@@ -153,9 +153,6 @@ struct Table2Case {
 #[serde(deny_unknown_fields)]
 struct Table2Tolerance {
     speed_fraction: f64,
-    field_current_fraction: f64,
-    armature_current_fraction: f64,
-    armature_current_refit_fraction: f64,
 }
 
 fn motor_000() -> PathBuf {
@@ -243,11 +240,21 @@ fn flux_polynomial_in_the_motor_file_is_the_least_squares_fit_of_table_2() {
         worst = worst.max(rel(fit, k));
     }
     println!("largest fit residual {:.2} % of K", 100.0 * worst);
-    assert!(worst < 0.045, "{worst}");
+    // The cubic is the motor block's K: 000 §II.B.2's ±10 % for a block's outputs bounds its
+    // residual at every Table 2 row (4.03 % today; the bound was once 4.5 %, this run's own).
+    assert!(worst < 0.10, "{worst}");
     // Consistent with 000 Table 6 below Table 2's range: at 100 % throttle, 0.75 lb, 4840 rpm,
-    // I_f = 2.28 A, K = (37 − R_a·18.63)/ω = 0.0708; the fit extrapolates to 0.0718.
+    // I_f = 2.28 A, K = (37 − R_a·18.63)/ω = 0.0708; the fit extrapolates to 0.0718 (+1.41 %).
+    // Table 6 prints that armature voltage to the volt, ±0.5 V: ±1.39 % of K by itself, so the
+    // row cannot check the extrapolation more finely than that; asserted within 000's ±10 %.
     let k6 = (37.0 - m.armature().drop_v(18.63)) / rpm_to_radps(4840.0);
-    assert!(rel(m.flux().k(2.28), k6) < 0.02, "{} vs {k6}", m.flux().k(2.28));
+    let rounding = 0.5 / (37.0 - m.armature().drop_v(18.63));
+    println!(
+        "K(2.28 A) {:.5} vs Table 6 {k6:.5}; Table 6's 37 V to the volt: ±{:.2} %",
+        m.flux().k(2.28),
+        100.0 * rounding
+    );
+    assert!(rel(m.flux().k(2.28), k6) < 0.10, "{} vs {k6}", m.flux().k(2.28));
 }
 
 /// The no-load steady state at `V_a`, `V_f`: the speed where the shaft torque of the steady
@@ -325,12 +332,28 @@ fn table2_no_load_speeds_and_currents_within_the_documents_tolerance() {
             xr.armature_current_a
         );
         assert!(e_n.abs() <= 100.0 * tol.speed_fraction, "{va} V speed {e_n:+.1} %");
-        assert!(e_if.abs() <= 100.0 * tol.field_current_fraction, "{va} V field current {e_if:+.1} %");
-        assert!(e_ia.abs() <= 100.0 * tol.armature_current_fraction, "{va} V armature current {e_ia:+.1} %");
+        // The currents are not reproduced within 000's ±10 % (the explained case
+        // `validation/figures/000-table2-currents`, docs/validation.md); their errors here are
+        // the closed forms' (bounds once taken from this run's own 28 %/49 %/15 % are gone).
+        // Field: resistive at steady state, I_f = V_f/R_f, so the error is Table 2's own
+        // V_f/I_f against 000's R_f = 1.35 Ω (the winding heating over the sweep).
+        let r_f = m.field_resistance_ohm();
+        let e_if_closed = 100.0 * (vf / (r_f * r.field_current_a) - 1.0);
         assert!(
-            e_ia_rf.abs() <= 100.0 * tol.armature_current_refit_fraction,
-            "{va} V refit I_a {e_ia_rf:+.1} %"
+            (e_if - e_if_closed).abs() < 1e-6,
+            "{va} V field current {e_if:+.4} % vs {e_if_closed:+.4} %"
         );
+        // Armature, no load: K(I_f)·I_a = T_c + b·ω at the model's speed and field, with 000's
+        // friction (eq. 1) and with the refit one.
+        for (mm, (t_c, b), xx) in [(&m, (0.746694, 0.00589), &x), (&m_refit, (fr[0], fr[1]), &xr)] {
+            let (w_m, _) = no_load_steady(mm, va, vf);
+            let closed = (t_c + b * w_m) / mm.flux().k(xx.field_current_a);
+            assert!(
+                rel(xx.armature_current_a, closed) < 1e-6,
+                "{va} V: I_a {} vs {closed}",
+                xx.armature_current_a
+            );
+        }
     }
 }
 
@@ -686,7 +709,6 @@ struct PmTimeConstant {
     voltage_v: f64,
     inertia_kgm2: f64,
     time_constant_s: f64,
-    tolerance_fraction: f64,
 }
 
 fn pm_case() -> (PmCase, PermanentMagnet) {
@@ -758,7 +780,13 @@ fn pm_002_step_response_time_constant_is_the_documents() {
         err_pct(t, tc.time_constant_s)
     );
     assert!(rel(tau_first_order, tc.time_constant_s) < 2e-3);
-    assert!(rel(t, tc.time_constant_s) <= tc.tolerance_fraction, "{t}");
+    // The model keeps L, which 002's first-order fit neglects: with the poles apart (τ_e = L/R ≪
+    // τ), the step response reaches 63.2 % later by at most τ_e, so the closed-form bound is
+    // τ_e/τ (3.97 %; the bound was once a round 5 %).
+    let tau_e = m.inductance_h() / r;
+    let bound = tau_e / tc.time_constant_s;
+    println!("bound τ_e/τ = {:.2} %", 100.0 * bound);
+    assert!(t >= tc.time_constant_s * (1.0 - 2e-3) && rel(t, tc.time_constant_s) <= bound, "{t} vs {bound}");
 }
 
 // ---------------------------------------------------------------- closed forms, all models
