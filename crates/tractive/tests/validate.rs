@@ -278,6 +278,7 @@ mod efficiency_map {
         let speed: Vec<f64> = t.iter().map(|t| (t / 6.0).min(1.0) * 15.0 / 3.6).collect();
         let cycle = DriveCycle::flat("start to 15 km/h", t, speed).unwrap();
         let signals = ["winding_current_1_a", "motor_speed_radps", "motor_torque_nm"];
+        let averaged_columns = std::cell::RefCell::new(Vec::new());
         let run = |model| {
             let mut c = v.config.clone();
             c.motor_controller.as_mut().unwrap().armature_chopper = Some(ChopperConfig {
@@ -293,6 +294,12 @@ mod efficiency_map {
             let o =
                 RunOptions { record: true, sample_s: Some(1e-4), dt_s: Some(5e-6), ..RunOptions::default() };
             let s = run_dynamic(&veh, &cycle, &o).unwrap().series.unwrap();
+            if model == ChopperModel::Averaged {
+                *averaged_columns.borrow_mut() = ["winding_current_1_a", "duty_1", "battery_voltage_v"]
+                    .iter()
+                    .map(|n| s.column(n).unwrap().to_vec())
+                    .collect();
+            }
             RunFolder {
                 source: format!("{model:?}"),
                 time_s: s.column("time_s").unwrap().to_vec(),
@@ -303,9 +310,31 @@ mod efficiency_map {
         for (name, paper) in signals.iter().zip([15.17, 18.72, 21.61]) {
             let m = r.signals[*name];
             eprintln!("{name}: SNR {:.2} dB (003: {paper} dB), NRMSE {:.3} %", m.snr_db, 100.0 * m.nrmse);
-            // Computed and finite: the two differ by the ripple, so the SNR is not infinite.
-            assert!(m.snr_db.is_finite() && m.snr_db > 0.0, "{name}: {}", m.snr_db);
+            // 003's figures compare two models that also differ in their friction terms (003
+            // Table 4), so they bound nothing here; the two chopper models of one vehicle agree far
+            // better than 003's pair.
+            assert!(m.snr_db > paper, "{name}: {}", m.snr_db);
         }
+        // A ceiling on the current's SNR in closed form: the switched current carries the CCM
+        // ripple the averaged one lacks, a triangle of Δi = V·D(1 − D)/(f·L) peak to peak
+        // (chopper.rs, T ≪ τ = 496 ms) whose mean square is Δi²/12, L = L_A + L_S = 58 mH (003
+        // Table 3); the error is at least that, so SNR ≤ 10·log10(Σi²/Σ(Δi²/12)) over the rows
+        // (0.2 dB for sampling the triangle at ten fixed phases). Today the ripple is ≈ 1/6 of
+        // the error power (67.0 dB ceiling, 59.5 dB): the rest is the duty's once-per-period
+        // sampling and the start, which have no closed form here.
+        let c = averaged_columns.borrow();
+        let (i, d, v_bus) = (&c[0], &c[1], &c[2]);
+        let l = 0.033 + 0.025;
+        let (mut signal, mut noise) = (0.0, 0.0);
+        for k in 0..i.len() {
+            let ripple = v_bus[k] * d[k] * (1.0 - d[k]) / (1000.0 * l);
+            signal += i[k] * i[k];
+            noise += ripple * ripple / 12.0;
+        }
+        let closed = 10.0 * (signal / noise).log10();
+        let got = r.signals["winding_current_1_a"].snr_db;
+        eprintln!("winding_current_1_a: SNR {got:.2} dB, ripple-only ceiling {closed:.2} dB");
+        assert!(got <= closed + 0.2, "{got} vs {closed}");
     }
 }
 
