@@ -66,3 +66,4 @@ pub mod table;
 pub mod units;
 pub mod validate;
 pub mod vehicle;
+pub mod xil;

@@ -30,6 +30,7 @@ mod snapshot;
 mod speed_governor;
 mod validate;
 mod validation_cases;
+mod xil_bench;
 
 /// A test file that is not declared above would never run: every `tests/*.rs` must be a module here.
 #[test]

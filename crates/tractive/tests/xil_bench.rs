@@ -1,0 +1,234 @@
+//! 004's virtual bench (issue 11): the motor under test in torque mode and the load machine in
+//! speed mode on one compliant shaft, with the bench friction, its feed-forward and the torque
+//! estimate from the phase currents — against closed forms, and its energy ledger.
+
+use tractive::bench::Bench;
+use tractive::machines::pmsm::dq::dq_to_abc;
+use tractive::mechanics::CompliantCoupling;
+use tractive::xil::torque_estimate::{DC_CURRENT_FILTER_HZ, measured_phase_currents_a, rms_current_a};
+use tractive::xil::{
+    BenchFriction, BenchLedger, FrictionCompensation, TorqueEstimator, VirtualBench, VirtualBenchParams,
+    speed_loop_for_bandwidth,
+};
+
+/// 004 Table 1 (stated again here so no expected value comes from the code under test).
+const K_T: f64 = 0.04533;
+const R_S: f64 = 0.36;
+const J_ROTOR: f64 = 7e-6;
+const V_BUS: f64 = 37.3;
+/// 004 Table 2: 279 mN·m without friction, 263 with: τ_f0 = 16 mN·m; 171.7 W and 151.2 W at
+/// 6 krpm: τ_f(628.3 rad/s) = 20.5 W / 628.3 rad/s = 32.6 mN·m, K_f = 16.6e-3/628.3.
+const TAU_F0: f64 = 0.016;
+const K_F: f64 =
+    (20.5 / (6000.0 * std::f64::consts::PI / 30.0) - 0.016) / (6000.0 * std::f64::consts::PI / 30.0);
+/// A small jaw coupling.
+const K_COUPLING: f64 = 20.0;
+const C_COUPLING: f64 = 1e-3;
+
+fn bench_pmsm_drive() -> tractive::drive::Drive {
+    let i_max = 0.279 / K_T;
+    let text = format!(
+        r#"
+name = "004 bench PMSM"
+[motor]
+model = "pmsm"
+pole_pairs = 4
+stator_resistance_ohm = {R_S}
+d_axis_inductance_h = 0.201e-3
+q_axis_inductance_h = 0.201e-3
+torque_constant_nm_per_a = {K_T}
+max_phase_current_peak_a = {i_max}
+max_speed_rpm = 6000.0
+rotor_inertia_kgm2 = {J_ROTOR}
+[motor.friction]
+coulomb_torque_nm = 0.0
+viscous_nm_s_per_rad = 0.0
+[motor_controller]
+max_armature_current_a = {i_max}
+max_speed_rpm = 6000.0
+current_loop_bandwidth_hz = 500.0
+[bench]
+load_inertia_kgm2 = 0.0
+supply_voltage_v = {V_BUS}
+"#
+    );
+    Bench::from_toml_str(&text, "004 bench", None).unwrap().controlled.unwrap().0
+}
+
+fn params(compensation: FrictionCompensation) -> VirtualBenchParams {
+    let drive = bench_pmsm_drive();
+    VirtualBenchParams {
+        motor: drive.clone(),
+        load: drive,
+        motor_inertia_kgm2: J_ROTOR,
+        load_inertia_kgm2: J_ROTOR,
+        coupling: CompliantCoupling { stiffness_nm_per_rad: K_COUPLING, damping_nm_s_per_rad: C_COUPLING },
+        friction: BenchFriction::new("friction", TAU_F0, K_F).unwrap(),
+        compensation,
+        supply_voltage_v: V_BUS,
+        supply_resistance_ohm: 0.0,
+        speed_loop: speed_loop_for_bandwidth(2.0 * J_ROTOR, 50.0, 0.279).unwrap(),
+        dc_filter_hz: DC_CURRENT_FILTER_HZ,
+    }
+}
+
+fn run(bench: &mut VirtualBench, seconds: f64, h: f64) {
+    for _ in 0..(seconds / h).round() as usize {
+        bench.advance(h).unwrap();
+    }
+}
+
+fn friction(w: f64) -> f64 {
+    w.signum() * (TAU_F0 + K_F * w.abs())
+}
+
+/// The shaft held at standstill by the load machine: the coupling's twist carries the torque
+/// (θ = τ/k), no friction, and each machine's DC power is its copper loss `1.5·R·(τ/K_t)²`. Eq. 7
+/// takes its sign from the DC current, which at standstill is the copper loss, always drawn: the
+/// estimate is `+|τ|` whatever the torque's direction (004's estimate cannot tell at 0 rpm).
+#[test]
+fn locked_shaft_carries_the_torque_in_the_coupling_twist() {
+    for tau in [0.12, -0.12] {
+        let mut b = VirtualBench::new(&params(FrictionCompensation::FeedForward), None).unwrap();
+        b.set_speed_reference_radps(0.0).unwrap();
+        b.set_torque_request_nm(tau).unwrap();
+        run(&mut b, 1.5, 1e-4);
+        let o = *b.outputs();
+        let twist = b.plant().output("coupling.twist_rad").unwrap();
+        let p_cu = 1.5 * R_S * (tau / K_T).powi(2);
+        eprintln!(
+            "locked, τ = {tau}: twist {twist:.6e} rad (τ/k {:.6e}), ω {:.2e}, P_dc mut {:.5} / load {:.5} W (1.5·R·i² {p_cu:.5}), τ̂ {:.5}",
+            tau / K_COUPLING,
+            o.motor_speed_radps,
+            o.motor_dc_power_w,
+            o.load_dc_power_w,
+            o.estimated_torque_nm
+        );
+        assert!((twist - tau / K_COUPLING).abs() < 1e-3 * (tau / K_COUPLING).abs(), "twist {twist}");
+        assert!(o.motor_speed_radps.abs() < 1e-3, "speed {}", o.motor_speed_radps);
+        assert!((o.coupling_torque_nm - tau).abs() < 1e-3 * tau.abs());
+        assert!((o.load_torque_nm + tau).abs() < 1e-3 * tau.abs(), "load {}", o.load_torque_nm);
+        assert!((o.motor_dc_power_w - p_cu).abs() < 1e-3 * p_cu, "mut P_dc {}", o.motor_dc_power_w);
+        assert!((o.load_dc_power_w - p_cu).abs() < 1e-3 * p_cu, "load P_dc {}", o.load_dc_power_w);
+        assert!((o.estimated_torque_nm - tau.abs()).abs() < 1e-3 * tau.abs(), "τ̂ {}", o.estimated_torque_nm);
+    }
+}
+
+/// At a steady speed the friction law holds: the motor under test gives the request plus
+/// τ_f(ω) (the feed-forward), the load takes exactly the request, the feedback torque is the
+/// request, the friction dissipates `τ_f(ω)·ω`, and the DC power is `τ_em·ω + 1.5·R·(τ_em/K_t)²`.
+/// Without the feed-forward the load takes the request less the friction.
+#[test]
+fn steady_speed_with_friction_follows_eq_5_and_its_feed_forward() {
+    let w = 300.0;
+    for (tau, comp) in [
+        (0.1, FrictionCompensation::FeedForward),
+        (-0.08, FrictionCompensation::FeedForward),
+        (0.1, FrictionCompensation::Off),
+    ] {
+        let mut b = VirtualBench::new(&params(comp), None).unwrap();
+        b.set_speed_reference_radps(w).unwrap();
+        b.set_torque_request_nm(tau).unwrap();
+        run(&mut b, 2.0, 1e-4);
+        let o = *b.outputs();
+        let tf = friction(w);
+        let t_em = match comp {
+            FrictionCompensation::FeedForward => tau + tf,
+            FrictionCompensation::Off => tau,
+        };
+        let p_dc = t_em * w + 1.5 * R_S * (t_em / K_T).powi(2);
+        eprintln!(
+            "steady {w} rad/s, τ {tau} ({comp:?}): τ_em {:.6} ({t_em:.6}), load {:.6}, friction {:.6} ({tf:.6}), τ̂ {:.6}, fb {:.6}, P_dc {:.5} ({p_dc:.5})",
+            o.motor_electromagnetic_torque_nm,
+            o.load_torque_nm,
+            o.friction_torque_nm,
+            o.estimated_torque_nm,
+            o.feedback_torque_nm,
+            o.motor_dc_power_w
+        );
+        assert!((o.load_speed_radps - w).abs() < 1e-3 * w, "speed {}", o.load_speed_radps);
+        assert!((o.friction_torque_nm - tf).abs() < 1e-9, "friction {}", o.friction_torque_nm);
+        assert!((o.motor_electromagnetic_torque_nm - t_em).abs() < 1e-3 * t_em.abs(), "τ_em");
+        assert!((o.load_torque_nm + (t_em - tf)).abs() < 1e-3 * t_em.abs(), "load {}", o.load_torque_nm);
+        assert!((o.motor_dc_power_w - p_dc).abs() < 1e-3 * p_dc.abs(), "P_dc {}", o.motor_dc_power_w);
+        // Eq. 7 at speed: the DC current has the torque's sign.
+        assert!((o.estimated_torque_nm - t_em).abs() < 1e-3 * t_em.abs(), "τ̂ {}", o.estimated_torque_nm);
+        if comp == FrictionCompensation::FeedForward {
+            assert!((o.feedback_torque_nm - tau).abs() < 1e-3 * tau.abs(), "fb {}", o.feedback_torque_nm);
+        }
+        // The friction's energy over a steady second is τ_f·ω·t.
+        let before = BenchLedger::of(&b).friction_loss_j;
+        run(&mut b, 1.0, 1e-4);
+        let e = BenchLedger::of(&b).friction_loss_j - before;
+        assert!((e - tf * w).abs() < 1e-4 * tf * w, "friction energy {e} vs {}", tf * w);
+    }
+}
+
+/// 004 eq. 6–7 on a balanced sinusoidal set: `K_t·√2·i_rms = K_t·|i_q|` for `i_d = 0`, at every
+/// angle, with the sign of the (filtered) DC current; the two-sensor reading `i_c = −i_a − i_b`
+/// is the third phase of a balanced set.
+#[test]
+fn torque_estimate_of_a_balanced_set_is_k_t_times_i_q() {
+    let dt = 1e-4;
+    for (iq, idc) in [(3.0, 0.8), (-2.5, -0.6)] {
+        let mut e = TorqueEstimator::new(K_T, DC_CURRENT_FILTER_HZ, dt).unwrap();
+        let w_e = 2.0 * std::f64::consts::PI * 200.0;
+        let mut last = 0.0;
+        for k in 0..20_000 {
+            let th = w_e * k as f64 * dt;
+            // The balanced set by hand: i_k = −i_q·sin(θ − k·2π/3).
+            let by_hand: Vec<f64> =
+                (0..3).map(|p| -iq * (th - p as f64 * 2.0 * std::f64::consts::FRAC_PI_3).sin()).collect();
+            let abc = measured_phase_currents_a(0.0, iq, th);
+            for p in 0..3 {
+                assert!((abc[p] - by_hand[p]).abs() < 1e-12);
+            }
+            assert!((rms_current_a(abc) - iq.abs() / 2f64.sqrt()).abs() < 1e-12);
+            last = e.update(abc, idc, dt).torque_nm;
+            if k > 100 {
+                assert!((last - K_T * iq).abs() < 1e-12, "{k}: {last} vs {}", K_T * iq);
+            }
+        }
+        assert!((last - K_T * iq).abs() < 1e-12);
+        // A d current adds to the RMS: eq. 7 then reads K_t·|i| (an over-estimate).
+        let rms = rms_current_a(dq_to_abc(-1.0, iq, 0.3));
+        assert!((K_T * 2f64.sqrt() * rms - K_T * 1f64.hypot(iq)).abs() < 1e-12);
+    }
+}
+
+/// The ledger closes along a transient with motoring, regeneration and reversals of the torque:
+/// what the two inverters took (measured) equals the losses, the bench friction, the damping and
+/// the change of the stored energy (the plant's channels and states).
+#[test]
+fn bench_energy_ledger_closes_along_a_transient() {
+    let mut b = VirtualBench::new(&params(FrictionCompensation::FeedForward), None).unwrap();
+    let h = 1e-4;
+    for k in 0..30_000 {
+        let t = k as f64 * h;
+        // Up to 400 rad/s and back to 50, with the torque reversing twice.
+        let w = 50.0 + 350.0 * (std::f64::consts::PI * t / 3.0).sin().max(0.0);
+        let tau = if t < 1.0 {
+            0.15
+        } else if t < 2.0 {
+            -0.1
+        } else {
+            0.05
+        };
+        b.set_speed_reference_radps(w).unwrap();
+        b.set_torque_request_nm(tau).unwrap();
+        b.advance(h).unwrap();
+    }
+    let l = BenchLedger::of(&b);
+    let audit = b.plant().audit();
+    eprintln!("bench ledger: {l:#?}\nplant audit residual {:.2e}", audit.residual_fraction);
+    assert!(l.residual_fraction < 5e-3, "ledger residual {}", l.residual_fraction);
+    assert!(l.residual_fraction < 1e-4, "in practice: {}", l.residual_fraction);
+    assert!(audit.residual_fraction < 1e-6, "plant audit {}", audit.residual_fraction);
+    // The supply delivered what both inverters drew, plus its own (zero-resistance) loss.
+    assert!(
+        (l.supply_j - (l.motor_dc_j + l.load_dc_j)).abs() < 1e-4 * (l.motor_dc_j.abs() + l.load_dc_j.abs())
+    );
+    let e = b.energy();
+    assert!(e.load_dc_gross_j > l.load_dc_j.abs() + 1.0, "the load motored and regenerated: {e:?}");
+    assert!(l.friction_loss_j > 0.0 && l.motor_loss_j > 0.0 && l.load_loss_j > 0.0);
+}
