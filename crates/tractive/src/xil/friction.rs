@@ -20,43 +20,74 @@
 use crate::machines::dc::{Friction, FrictionConfig};
 use crate::params::ParamError;
 
-/// 004 eq. 5's two coefficients.
+/// The bench's friction: 004 eq. 5 on the shaft line (`[friction]`), plus whatever the two
+/// machines' own `[*.friction]` hold (004's bench file gives them none).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BenchFriction {
-    /// The law, with the standstill smoothing of the machines' friction.
-    law: Friction,
-    /// τ_f0, N·m.
+    /// The shaft line's law, with the standstill smoothing of the machines' friction.
+    shaft: Friction,
+    /// The motor under test's and the load machine's own friction (inside their shaft torques).
+    machines: [Friction; 2],
+    /// τ_f0 of the shaft line (forward), N·m.
     pub static_nm: f64,
-    /// K_f, N·m·s/rad.
+    /// K_f of the shaft line (forward), N·m·s/rad.
     pub viscous_nm_s_per_rad: f64,
 }
 
+fn config(static_nm: f64, viscous_nm_s_per_rad: f64) -> FrictionConfig {
+    FrictionConfig {
+        coulomb_torque_nm: static_nm,
+        viscous_nm_s_per_rad,
+        reverse_coulomb_torque_nm: None,
+        reverse_viscous_nm_s_per_rad: None,
+        smoothing_speed_radps: None,
+    }
+}
+
 impl BenchFriction {
-    /// τ_f0 (N·m, ≥ 0) and K_f (N·m·s/rad, ≥ 0); `field` names the table in errors
-    /// (`<field>.coulomb_torque_nm`, `<field>.viscous_nm_s_per_rad`).
+    /// τ_f0 (N·m, ≥ 0) and K_f (N·m·s/rad, ≥ 0) of the shaft line, frictionless machines; `field`
+    /// names the table in errors (`<field>.coulomb_torque_nm`, `<field>.viscous_nm_s_per_rad`).
     pub fn new(field: &str, static_nm: f64, viscous_nm_s_per_rad: f64) -> Result<Self, ParamError> {
-        let c = FrictionConfig {
-            coulomb_torque_nm: static_nm,
-            viscous_nm_s_per_rad,
-            reverse_coulomb_torque_nm: None,
-            reverse_viscous_nm_s_per_rad: None,
-            smoothing_speed_radps: None,
-        };
-        Ok(Self { law: Friction::from_config(&c, field)?, static_nm, viscous_nm_s_per_rad })
+        let none = Friction::from_config(&config(0.0, 0.0), field)?;
+        let shaft = Friction::from_config(&config(static_nm, viscous_nm_s_per_rad), field)?;
+        Ok(Self { shaft, machines: [none, none], static_nm, viscous_nm_s_per_rad })
     }
 
-    /// The law as a shaft's bearing friction.
+    /// The shaft line's law as written (`[friction]`, validated) and the machines' own.
+    pub fn from_laws(
+        shaft: &FrictionConfig,
+        field: &str,
+        machines: [Friction; 2],
+    ) -> Result<Self, ParamError> {
+        Ok(Self {
+            shaft: Friction::from_config(shaft, field)?,
+            machines,
+            static_nm: shaft.coulomb_torque_nm,
+            viscous_nm_s_per_rad: shaft.viscous_nm_s_per_rad,
+        })
+    }
+
+    /// The shaft line's law, as a shaft's bearing friction.
     pub fn law(&self) -> Friction {
-        self.law
+        self.shaft
     }
 
-    /// τ_f(ω), N·m, opposing positive speed (smoothed at standstill).
+    /// The shaft line's τ_f(ω), N·m, opposing positive speed (smoothed at standstill).
     #[inline]
     pub fn torque_nm(&self, speed_radps: f64) -> f64 {
-        self.law.torque_nm(speed_radps)
+        self.shaft.torque_nm(speed_radps)
     }
 
-    /// 004 eq. 5 without the smoothing: `sign(ω)·(τ_f0 + K_f·|ω|)`, N·m.
+    /// All the friction the motor under test must overcome to pass its request on at ω: the shaft
+    /// line's and both machines' (the shafts turn together at steady state), N·m.
+    #[inline]
+    pub fn total_torque_nm(&self, speed_radps: f64) -> f64 {
+        self.shaft.torque_nm(speed_radps)
+            + self.machines[0].torque_nm(speed_radps)
+            + self.machines[1].torque_nm(speed_radps)
+    }
+
+    /// 004 eq. 5 on the shaft line without the smoothing: `sign(ω)·(τ_f0 + K_f·|ω|)`, N·m.
     #[inline]
     pub fn unsmoothed_torque_nm(&self, speed_radps: f64) -> f64 {
         if speed_radps == 0.0 {
@@ -80,7 +111,7 @@ impl FrictionCompensation {
     #[inline]
     pub fn reference_nm(self, friction: &BenchFriction, request_nm: f64, speed_radps: f64) -> f64 {
         match self {
-            Self::FeedForward => request_nm + friction.torque_nm(speed_radps),
+            Self::FeedForward => request_nm + friction.total_torque_nm(speed_radps),
             Self::Off => request_nm,
         }
     }

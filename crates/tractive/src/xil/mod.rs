@@ -15,7 +15,9 @@
 //! - [`torque_estimate`]: the torque from the phase currents (004 eq. 6–7);
 //! - [`virtual_bench`]: the two PMSMs on one compliant shaft as an open plant, stepped by
 //!   exchange periods in micro-steps;
-//! - [`bench_ledger`]: the bench's energy balance.
+//! - [`bench_ledger`]: the bench's energy balance;
+//! - [`bench_slave`]: the virtual bench as a co-simulation slave, with the scaling at its edge;
+//! - [`upscale`]: the bench's torque and speed back to the vehicle's battery (004 Figs. 14–17).
 //!
 //! # Equations
 //!
@@ -57,13 +59,17 @@
 //! bench; see `docs/xil.md`.
 
 pub mod bench_ledger;
+pub mod bench_slave;
 pub mod config;
 pub mod friction;
 pub mod torque_estimate;
+pub mod upscale;
 pub mod virtual_bench;
 
 pub use bench_ledger::BenchLedger;
 pub use config::{BenchMachine, Rating, XilBench, XilBenchConfig};
 pub use friction::{BenchFriction, FrictionCompensation};
 pub use torque_estimate::{TorqueEstimate, TorqueEstimator};
-pub use virtual_bench::{BenchEnergy, BenchOutputs, VirtualBench, VirtualBenchParams, speed_loop_for_bandwidth};
+pub use virtual_bench::{
+    BenchEnergy, BenchOutputs, VirtualBench, VirtualBenchParams, speed_loop_for_bandwidth,
+};

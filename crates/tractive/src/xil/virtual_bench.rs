@@ -465,3 +465,37 @@ impl VirtualBench {
         self.initial_stored
     }
 }
+
+impl VirtualBenchParams {
+    /// The virtual bench of a validated XiL bench file: its two drives, rotor inertias, coupling,
+    /// friction (`[friction]` on the shaft line, the machines' own inside them), supply, and the
+    /// load's speed loop tuned to `[load_speed_loop].bandwidth_hz` on both rotors
+    /// ([`speed_loop_for_bandwidth`], limits ± the load's torque at its current limit), with
+    /// 004's friction feed-forward and 5.12 Hz DC-current filter.
+    pub fn from_bench(b: &crate::xil::XilBench) -> Result<Self, ParamError> {
+        let load = pmsm_of(&b.load.drive, "load_motor")?;
+        let j = [b.motor.pmsm.rotor_inertia_kgm2, b.load.pmsm.rotor_inertia_kgm2];
+        let friction = BenchFriction::from_laws(
+            &b.config.friction,
+            "friction",
+            [b.motor.pmsm.friction, b.load.pmsm.friction],
+        )?;
+        Ok(Self {
+            motor: b.motor.drive.clone(),
+            load: b.load.drive.clone(),
+            motor_inertia_kgm2: j[0],
+            load_inertia_kgm2: j[1],
+            coupling: b.coupling,
+            friction,
+            compensation: FrictionCompensation::FeedForward,
+            supply_voltage_v: b.dc_bus_voltage_v,
+            supply_resistance_ohm: b.dc_bus_source_resistance_ohm,
+            speed_loop: speed_loop_for_bandwidth(
+                j[0] + j[1],
+                b.load_speed_loop_bandwidth_hz,
+                load.torque_constant_nm_per_a() * load.max_current_a,
+            )?,
+            dc_filter_hz: super::torque_estimate::DC_CURRENT_FILTER_HZ,
+        })
+    }
+}
