@@ -232,3 +232,90 @@ fn bench_energy_ledger_closes_along_a_transient() {
     assert!(e.load_dc_gross_j > l.load_dc_j.abs() + 1.0, "the load motored and regenerated: {e:?}");
     assert!(l.friction_loss_j > 0.0 && l.motor_loss_j > 0.0 && l.load_loss_j > 0.0);
 }
+
+mod closed_loop {
+    use tractive::cosim::Clock;
+    use tractive::cycle::DriveCycle;
+    use tractive::vehicle::Vehicle;
+    use tractive::xil::XilBench;
+    use tractive::xil::closed_loop::{ClosedLoopOptions, ClosedLoopRun, run_closed_loop};
+
+    /// 004 Table 2 without friction: k_τ = 279 mN·m / 270 N·m, k_ω = 6 krpm / 11.6 krpm.
+    const TORQUE_SCALE: f64 = 0.279 / 270.0;
+    const SPEED_SCALE: f64 = 6.0 / 11.6;
+
+    fn head(cycle: &DriveCycle, seconds: f64) -> DriveCycle {
+        let n = cycle.time_s().iter().take_while(|&&t| t <= seconds).count();
+        DriveCycle::new(
+            "nedc-head",
+            cycle.time_s()[..n].to_vec(),
+            cycle.speed_mps()[..n].to_vec(),
+            cycle.grade_rad()[..n].to_vec(),
+        )
+        .unwrap()
+    }
+
+    pub fn run(cycle: &DriveCycle, h: f64) -> ClosedLoopRun {
+        let i3 = Vehicle::load("bmw-i3").unwrap();
+        let bench = XilBench::load("bench-pmsm").unwrap();
+        let opts = ClosedLoopOptions::new(h, Clock::Offline, 0.1).unwrap();
+        let t = std::time::Instant::now();
+        let r = run_closed_loop(&i3, &bench, cycle, TORQUE_SCALE, SPEED_SCALE, &opts, &mut ()).unwrap();
+        eprintln!(
+            "{} ({} s) at H = {h} s: {:.1} s wall, {} exchanges, bench micro-step {:.3e} s ({} steps); overruns {}; \
+             speed rms error {:.4} km/h (max {:.3}); bench DC {:.4} Wh (air gap {:.4} Wh); upscaled {:.2} Wh/km, \
+             vehicle model {:.2} Wh/km over {:.1} m; ledger residual {:.2e} (plant {:.2e}); saturated {}; capped {}",
+            cycle.name(),
+            cycle.duration_s(),
+            t.elapsed().as_secs_f64(),
+            r.report.exchanges,
+            r.bench_micro_step_s,
+            r.bench_micro_steps,
+            r.report.overrun.overruns,
+            3.6 * r.figures.speed_rms_error_mps,
+            3.6 * r.figures.speed_max_error_mps,
+            r.bench_energy_wh(),
+            r.bench_energy.motor_air_gap_j / 3600.0,
+            r.upscaled_wh_per_km(),
+            r.vehicle_model_wh_per_km(),
+            r.figures.distance_m,
+            r.ledger.residual_fraction,
+            r.plant_audit_residual_fraction,
+            r.saturated_micro_steps,
+            r.figures.upscaled.capped_samples,
+        );
+        r
+    }
+
+    /// The loop on NEDC's first seconds (the first acceleration to 15 km/h and its stop): it
+    /// follows the trace, the bench's torque matches the request scaled down, and the ledger closes.
+    #[test]
+    fn closed_loop_follows_the_first_ece_hill() {
+        let nedc = DriveCycle::builtin("nedc").unwrap();
+        let seconds = if cfg!(debug_assertions) { 20.0 } else { 195.0 };
+        let r = run(&head(&nedc, seconds), 1e-4);
+        assert_eq!(r.report.overrun.overruns, 0);
+        assert!(3.6 * r.figures.speed_rms_error_mps < 1.0, "speed rms {}", r.figures.speed_rms_error_mps);
+        assert!(r.ledger.residual_fraction < 5e-3, "ledger {}", r.ledger.residual_fraction);
+        assert!(r.bench_energy.motor_dc_j > 0.0);
+    }
+}
+
+/// Issue 11's acceptance: the whole NEDC closed on the virtual bench, offline, at a 10 kHz master
+/// step: no overrun, the vehicle within 1 km/h RMS of the trace, the bench's ledger within 0.5 %.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release build only: 11.8 M exchanges of four slaves")]
+fn closed_loop_nedc_at_10_khz_meets_the_acceptance() {
+    let nedc = tractive::cycle::DriveCycle::builtin("nedc").unwrap();
+    let r = closed_loop::run(&nedc, 1e-4);
+    assert_eq!(r.report.exchanges, 11_800_000);
+    assert_eq!(r.report.overrun.overruns, 0);
+    assert!(
+        3.6 * r.figures.speed_rms_error_mps < 1.0,
+        "speed rms {} km/h",
+        3.6 * r.figures.speed_rms_error_mps
+    );
+    assert!(r.ledger.residual_fraction < 5e-3, "ledger {}", r.ledger.residual_fraction);
+    // NEDC's distance, 11.02 km (R83), within the driver's tracking.
+    assert!((r.figures.distance_m - 11_023.0).abs() < 50.0, "distance {}", r.figures.distance_m);
+}

@@ -17,7 +17,9 @@
 //!   exchange periods in micro-steps;
 //! - [`bench_ledger`]: the bench's energy balance;
 //! - [`bench_slave`]: the virtual bench as a co-simulation slave, with the scaling at its edge;
-//! - [`upscale`]: the bench's torque and speed back to the vehicle's battery (004 Figs. 14–17).
+//! - [`upscale`]: the bench's torque and speed back to the vehicle's battery (004 Figs. 14–17);
+//! - [`monitor`]: the loop's data logger (figures integrated as the run goes, decimated rows);
+//! - [`closed_loop`]: 004's loop — vehicle, driver/VCU, bench, logger — under the master.
 //!
 //! # Equations
 //!
@@ -60,8 +62,10 @@
 
 pub mod bench_ledger;
 pub mod bench_slave;
+pub mod closed_loop;
 pub mod config;
 pub mod friction;
+pub mod monitor;
 pub mod torque_estimate;
 pub mod upscale;
 pub mod virtual_bench;
