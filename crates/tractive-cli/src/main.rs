@@ -68,6 +68,8 @@ enum Command {
     Fit(commands::fit::FitArgs),
     /// Pack a vehicle or bench file into an FMI 2.0 or 3.0 co-simulation FMU.
     Fmu(commands::fmu::FmuArgs),
+    /// Scaled motor-in-the-loop testing (document 004): scale a vehicle's motor onto a bench.
+    Xil(commands::xil::XilArgs),
 }
 
 /// An error for the user, with its exit code.
@@ -109,6 +111,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => commands::validate::run(a),
         Command::Fit(a) => commands::fit::run(a),
         Command::Fmu(a) => commands::fmu::run(a),
+        Command::Xil(a) => commands::xil::run(a),
     };
     match result.and_then(|()| print::flush()) {
         Ok(()) => ExitCode::SUCCESS,

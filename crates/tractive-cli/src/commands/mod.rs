@@ -12,3 +12,5 @@ pub mod rigs;
 pub mod run;
 pub mod validate;
 pub mod vehicles;
+pub mod xil;
+pub mod xil_run;

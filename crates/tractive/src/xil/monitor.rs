@@ -12,7 +12,7 @@ use crate::cosim::{SignalSpec, Slave, SlaveError};
 use super::upscale::{UpscaleEnergy, Upscaler};
 
 /// The monitor's inputs: name, unit (the report's time-series columns, in this order).
-pub const COLUMNS: [(&str, &str); 14] = [
+pub const COLUMNS: [(&str, &str); 16] = [
     ("speed_ref_mps", "m/s"),
     ("speed_mps", "m/s"),
     ("torque_request_nm", "N*m"),
@@ -25,6 +25,8 @@ pub const COLUMNS: [(&str, &str); 14] = [
     ("bench_motor_speed_radps", "rad/s"),
     ("bench_load_torque_nm", "N*m"),
     ("bench_dc_power_w", "W"),
+    ("bench_load_dc_power_w", "W"),
+    ("bench_dc_energy_j", "J"),
     ("distance_m", "m"),
     ("battery_power_w", "W"),
 ];
@@ -33,8 +35,8 @@ const SPEED_REF: usize = 0;
 const SPEED: usize = 1;
 const MOTOR_TORQUE: usize = 3;
 const MOTOR_SPEED: usize = 4;
-const DISTANCE: usize = 12;
-const BATTERY_POWER: usize = 13;
+const DISTANCE: usize = 14;
+const BATTERY_POWER: usize = 15;
 
 /// What the monitor found over the run.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
