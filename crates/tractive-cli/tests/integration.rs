@@ -15,6 +15,7 @@ mod report;
 mod rig;
 mod signals;
 mod validate;
+mod xil_run;
 
 /// A test file that is not declared above would never run: every `tests/*.rs` must be a module here.
 #[test]
