@@ -13,4 +13,6 @@ pub mod run;
 pub mod validate;
 pub mod vehicles;
 pub mod xil;
+pub mod xil_benches;
+pub mod xil_scale;
 pub mod xil_run;

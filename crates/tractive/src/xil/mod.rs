@@ -66,12 +66,14 @@ pub mod closed_loop;
 pub mod config;
 pub mod friction;
 pub mod monitor;
+pub mod scale;
 pub mod torque_estimate;
 pub mod upscale;
 pub mod virtual_bench;
 
 pub use bench_ledger::BenchLedger;
 pub use config::{BenchMachine, Rating, XilBench, XilBenchConfig};
+pub use scale::{CycleScaling, Envelopes, MappedPoint, ScaleFactors, Scaling, WithFriction, scale};
 pub use friction::{BenchFriction, FrictionCompensation};
 pub use torque_estimate::{TorqueEstimate, TorqueEstimator};
 pub use virtual_bench::{
