@@ -16,8 +16,18 @@ fn hill(dir: &std::path::Path) -> String {
 }
 
 fn run(cycle: &str, extra: &[&str]) -> Output {
-    let mut args =
-        vec!["xil", "run", "--vehicle", "bmw-i3", "--bench", "bench-pmsm", "--cycle", cycle, "--master-step", "1e-3"];
+    let mut args = vec![
+        "xil",
+        "run",
+        "--vehicle",
+        "bmw-i3",
+        "--bench",
+        "bench-pmsm",
+        "--cycle",
+        cycle,
+        "--master-step",
+        "1e-3",
+    ];
     args.extend_from_slice(extra);
     tractive(&args)
 }
@@ -68,7 +78,7 @@ fn bad_input_exits_2_and_writes_nothing() {
     std::fs::write(&bad_bench, "name = \"x\"\n[motor]\nmodel = \"pmsm\"\n").unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["--master-step", "0"], "master_step_s"),
-        (vec!["--master-step", "-1e-4"], "master_step_s"),
+        (vec!["--master-step=-1e-4"], "master_step_s"),
         (vec!["--master-step", "1"], "master_step_s"),
         (vec!["--sample", "0"], "sample_s"),
     ];

@@ -319,3 +319,31 @@ fn closed_loop_nedc_at_10_khz_meets_the_acceptance() {
     // NEDC's distance, 11.02 km (R83), within the driver's tracking.
     assert!((r.figures.distance_m - 11_023.0).abs() < 50.0, "distance {}", r.figures.distance_m);
 }
+
+/// The upscaling's bench map at a grid point against its closed form for the preset's ideal
+/// inverter: `η̃ = τ̃·ω̃ / (τ_em·ω̃ + 1.5·R·(τ_em/K_t)²)`, `τ_em = τ̃ + τ_f(ω̃)`; the EV map is it
+/// plus 0.15 at the scaled point, and the battery power `P/(η·0.95)` motoring, `P·η·0.95` braking.
+#[test]
+fn upscaling_map_is_the_bench_map_plus_15_points_through_a_95_percent_converter() {
+    use tractive::xil::XilBench;
+    use tractive::xil::upscale::Upscaler;
+    let b = XilBench::load("bench-pmsm").unwrap();
+    let p = VirtualBenchParams::from_bench(&b).unwrap();
+    let (kt, kw) = (0.279 / 270.0, 6.0 / 11.6);
+    let up =
+        Upscaler::new(&b.motor.drive, &p.friction, 37.3, 0.279, 6000.0 * std::f64::consts::PI / 30.0, kt, kw)
+            .unwrap();
+    // Grid point 30 of 60 in speed, 20 of 40 in torque.
+    let (w, t) = (3000.0 * std::f64::consts::PI / 30.0, 0.1395);
+    let t_em = t + friction(w);
+    let eta = t * w / (t_em * w + 1.5 * R_S * (t_em / K_T).powi(2));
+    assert!((up.bench_efficiency(w, t) - eta).abs() < 1e-9, "{} vs {eta}", up.bench_efficiency(w, t));
+    let (w_ev, t_ev) = (w / kw, t / kt);
+    let (e, capped) = up.vehicle_efficiency(w_ev, t_ev);
+    assert!(!capped && (e - (eta + 0.15)).abs() < 1e-9, "{e}");
+    let (p_m, _) = up.battery_power_w(t_ev, w_ev);
+    assert!((p_m - t_ev * w_ev / ((eta + 0.15) * 0.95)).abs() < 1e-6 * p_m);
+    let (p_g, _) = up.battery_power_w(-t_ev, w_ev);
+    assert!((p_g + t_ev * w_ev * (eta + 0.15) * 0.95).abs() < 1e-6 * p_m);
+    assert_eq!(up.bench_efficiency(0.0, 0.1), 0.0);
+}

@@ -14,5 +14,5 @@ pub mod validate;
 pub mod vehicles;
 pub mod xil;
 pub mod xil_benches;
-pub mod xil_scale;
 pub mod xil_run;
+pub mod xil_scale;

@@ -14,6 +14,7 @@ use tractive::sim::{RunOptions, run_quasi_static};
 use tractive::vehicle::Vehicle;
 use tractive::xil::XilBench;
 use tractive::xil::closed_loop::{ClosedLoopError, ClosedLoopOptions, ClosedLoopRun, run_closed_loop};
+use tractive::xil::scale::{ScaleFactors, vehicle_rating};
 use tractive::xil::upscale::{CONVERTER_EFFICIENCY, EFFICIENCY_OFFSET};
 use tractive_report::{Axis, Block, Figure, Report, Section, Series, Table, write_html, write_plot_files};
 
@@ -145,9 +146,8 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
         let f = if e.to_string().contains("sample") { "sample" } else { "master-step" };
         CliError::Input(format!("--{f}: {e}"))
     })?;
-    let e = &vehicle.machine.envelope;
-    let (torque_scale, speed_scale) =
-        (bench.rating.max_torque_nm / e.max_torque_nm, bench.rating.max_speed_radps / e.max_speed_radps);
+    let k = ScaleFactors::new(&vehicle_rating(&vehicle), &bench.rating);
+    let (torque_scale, speed_scale) = (k.torque_scale, k.speed_scale);
     let mut specs: Vec<Spec> = a.out.iter().map(|d| Spec::folder("--out", d, &RUN_FOLDER)).collect();
     let slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;

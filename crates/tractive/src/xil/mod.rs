@@ -73,8 +73,8 @@ pub mod virtual_bench;
 
 pub use bench_ledger::BenchLedger;
 pub use config::{BenchMachine, Rating, XilBench, XilBenchConfig};
-pub use scale::{CycleScaling, Envelopes, MappedPoint, ScaleFactors, Scaling, WithFriction, scale};
 pub use friction::{BenchFriction, FrictionCompensation};
+pub use scale::{CycleScaling, Envelopes, MappedPoint, ScaleFactors, Scaling, WithFriction, scale};
 pub use torque_estimate::{TorqueEstimate, TorqueEstimator};
 pub use virtual_bench::{
     BenchEnergy, BenchOutputs, VirtualBench, VirtualBenchParams, speed_loop_for_bandwidth,
