@@ -335,7 +335,9 @@ fn upscaling_map_is_the_bench_map_plus_15_points_through_a_95_percent_converter(
             .unwrap();
     // Grid point 30 of 60 in speed, 20 of 40 in torque.
     let (w, t) = (3000.0 * std::f64::consts::PI / 30.0, 0.1395);
-    let t_em = t + friction(w);
+    // The preset's friction (its input figures; K_f = 2.646e-5 as the file rounds it).
+    let f = &b.config.friction;
+    let t_em = t + f.coulomb_torque_nm + f.viscous_nm_s_per_rad * w;
     let eta = t * w / (t_em * w + 1.5 * R_S * (t_em / K_T).powi(2));
     assert!((up.bench_efficiency(w, t) - eta).abs() < 1e-9, "{} vs {eta}", up.bench_efficiency(w, t));
     let (w_ev, t_ev) = (w / kw, t / kt);
