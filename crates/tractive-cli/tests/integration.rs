@@ -20,6 +20,7 @@ mod sweep;
 mod validate;
 mod xil;
 mod xil_slave;
+mod xil_run;
 
 /// A test file that is not declared above would never run: every `tests/*.rs` must be a module here.
 #[test]

@@ -35,7 +35,8 @@
 //! - [`sweep`]: parameter sweeps — vehicle-file keys over a grid or a Latin hypercube, run in
 //!   parallel, one row per run, streamed to resumable Parquet parts;
 //! - [`presets`]: the documents' vehicles and rigs, embedded;
-//! - [`xil`]: scaled motor-in-the-loop testing (004): the XiL bench file, dimensionless scaling;
+//! - [`xil`]: scaled motor-in-the-loop testing (004): the XiL bench file, dimensionless scaling,
+//!   the virtual bench (two PMSMs on one shaft, friction compensation, torque estimate);
 //! - [`validate`]: models replayed against measurements, and runs against runs (NRMSE, SNR, R²);
 //! - [`fuzzing`]: the loaders' entry points the fuzz targets and the corpus test share.
 //!

@@ -1,9 +1,10 @@
 //! `tractive xil …`: scaled motor-in-the-loop testing (document 004, issue 11). One file per
-//! subcommand (`xil_scale.rs`, `xil_benches.rs`, `xil_slave.rs`); a new one is a variant here and a file.
+//! subcommand (`xil_scale.rs`, `xil_benches.rs`, `xil_run.rs`, `xil_slave.rs`); a new one is a
+//! variant here and a file.
 
 use clap::{Args, Subcommand};
 
-use super::{xil_benches, xil_scale, xil_slave};
+use super::{xil_benches, xil_run, xil_scale, xil_slave};
 use crate::CliError;
 
 /// Arguments of `tractive xil`.
@@ -24,6 +25,10 @@ enum XilAction {
     /// Serve a co-simulation slave (the vehicle, or the driver with its VCU) over UDP, for a
     /// master in another process (docs/xil.md, docs/xil-frames.md).
     Slave(xil_slave::SlaveArgs),
+    /// Close 004's loop over a cycle: the vehicle model and its driver/VCU with the motor on the
+    /// virtual bench (scaled down and back up), offline or in wall-clock time; the bench's energy
+    /// upscaled to the vehicle's battery.
+    Run(xil_run::RunArgs),
 }
 
 /// Runs the command.
@@ -32,5 +37,6 @@ pub fn run(a: XilArgs) -> Result<(), CliError> {
         XilAction::Scale(s) => xil_scale::run(s),
         XilAction::Benches(b) => xil_benches::run(b),
         XilAction::Slave(s) => xil_slave::run(s),
+        XilAction::Run(r) => xil_run::run(r),
     }
 }

@@ -10,7 +10,16 @@
 //! - [`config`]: the XiL bench file (`docs/xil.md`, "Bench file") and its validation;
 //! - [`scale`]: the dimensionless groups, the scale factors between the vehicle's traction motor
 //!   and the bench, both normalised envelopes, and a cycle's operating points mapped onto the
-//!   bench with the overload listed (004 §5, Table 2, Fig. 10).
+//!   bench with the overload listed (004 §5, Table 2, Fig. 10);
+//! - [`friction`]: the bench friction (004 eq. 5) and its feed-forward compensation;
+//! - [`torque_estimate`]: the torque from the phase currents (004 eq. 6–7);
+//! - [`virtual_bench`]: the two PMSMs on one compliant shaft as an open plant, stepped by
+//!   exchange periods in micro-steps;
+//! - [`bench_ledger`]: the bench's energy balance;
+//! - [`bench_slave`]: the virtual bench as a co-simulation slave, with the scaling at its edge;
+//! - [`upscale`]: the bench's torque and speed back to the vehicle's battery (004 Figs. 14–17);
+//! - [`monitor`]: the loop's data logger (figures integrated as the run goes, decimated rows);
+//! - [`closed_loop`]: 004's loop — vehicle, driver/VCU, bench, logger — under the master.
 //!
 //! # Equations
 //!
@@ -51,9 +60,24 @@
 //! The torque estimate of the bench (004 eq. 6–7) and the co-simulation belong to the virtual
 //! bench; see `docs/xil.md`.
 
+pub mod bench_ledger;
+pub mod bench_slave;
+pub mod closed_loop;
 pub mod config;
+pub mod friction;
+pub mod monitor;
 pub mod scale;
+pub mod torque_estimate;
+pub mod upscale;
+pub mod virtual_bench;
+
+pub use bench_ledger::BenchLedger;
 pub use config::{BenchMachine, Rating, XilBench, XilBenchConfig};
+pub use friction::{BenchFriction, FrictionCompensation};
 pub use scale::{
     BenchCurve, CycleScaling, Envelopes, MappedPoint, ScaleFactors, Scaling, WithFriction, scale,
+};
+pub use torque_estimate::{TorqueEstimate, TorqueEstimator};
+pub use virtual_bench::{
+    BenchEnergy, BenchOutputs, VirtualBench, VirtualBenchParams, speed_loop_for_bandwidth,
 };
