@@ -19,8 +19,8 @@ mod signals;
 mod sweep;
 mod validate;
 mod xil;
-mod xil_slave;
 mod xil_run;
+mod xil_slave;
 
 /// A test file that is not declared above would never run: every `tests/*.rs` must be a module here.
 #[test]
