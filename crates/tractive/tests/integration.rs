@@ -38,21 +38,25 @@ mod validation_cases;
 mod xil_bench;
 mod xil_scale;
 
-/// A test file that is not declared above would never run: every `tests/*.rs` must be a module here.
+/// A test file that is not declared in its crate's `tests/integration.rs` would never run: in
+/// every crate of the workspace with such a binary, each `tests/*.rs` must be a module of it.
 #[test]
-fn every_test_file_is_a_module_of_this_binary() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
-    let root = std::fs::read_to_string(dir.join("integration.rs")).unwrap();
+fn every_test_file_is_a_module_of_its_crates_binary() {
+    let crates = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut missing = Vec::new();
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        let Some(stem) = path.file_stem().and_then(|s| s.to_str()) else { continue };
-        if path.extension().is_some_and(|e| e == "rs")
-            && stem != "integration"
-            && !root.contains(&format!("\nmod {stem};\n"))
-        {
-            missing.push(stem.to_string());
+    for krate in std::fs::read_dir(&crates).unwrap() {
+        let dir = krate.unwrap().path().join("tests");
+        let Ok(root) = std::fs::read_to_string(dir.join("integration.rs")) else { continue };
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let Some(stem) = path.file_stem().and_then(|s| s.to_str()) else { continue };
+            if path.extension().is_some_and(|e| e == "rs")
+                && stem != "integration"
+                && !root.contains(&format!("\nmod {stem};\n"))
+            {
+                missing.push(path.display().to_string());
+            }
         }
     }
-    assert!(missing.is_empty(), "tests/integration.rs does not declare: {missing:?}");
+    assert!(missing.is_empty(), "not declared in their tests/integration.rs: {missing:?}");
 }

@@ -87,7 +87,8 @@ pub struct DynamicStats {
     pub reversals: PedalReversals,
 }
 
-/// The plant's input slots the vehicle's controllers write.
+/// The plant's input slots the vehicle's controllers write (the driver and VCU of [`Dynamic`],
+/// or a co-simulation master through [`VehicleSlave`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Wiring {
     torque_ref: usize,
@@ -99,6 +100,24 @@ struct Wiring {
     bus_power_min: usize,
     grade: usize,
     friction_brake: usize,
+}
+
+impl Wiring {
+    /// The slots of `vehicle_plant`'s inputs, found by name.
+    fn of(plant: &Plant) -> Result<Self, PlantError> {
+        let slot = |name: &str| plant.input_index(name);
+        Ok(Self {
+            torque_ref: slot("motor.torque_ref_nm")?,
+            throttle: slot("motor.throttle")?,
+            brake: slot("motor.brake")?,
+            torque_max: slot("motor.torque_max_nm")?,
+            torque_min: slot("motor.torque_min_nm")?,
+            bus_power_max: slot("motor.bus_power_discharge_max_w")?,
+            bus_power_min: slot("motor.bus_power_charge_max_w")?,
+            grade: slot("vehicle.grade_rad")?,
+            friction_brake: slot("vehicle.friction_brake_torque_nm")?,
+        })
+    }
 }
 
 /// The vehicle-on-road plant: the battery (or dynamic store) on the DC bus with the auxiliaries,
@@ -251,18 +270,7 @@ impl Dynamic {
         let battery = vehicle.battery.initial_state(soc0)?;
         let mut plant = vehicle_plant(&vehicle, soc0)?;
         plant.set_bus_voltage_measurement(vehicle.battery.open_circuit_voltage_v(&battery));
-        let slot = |name: &str| plant.input_index(name);
-        let wiring = Wiring {
-            torque_ref: slot("motor.torque_ref_nm")?,
-            throttle: slot("motor.throttle")?,
-            brake: slot("motor.brake")?,
-            torque_max: slot("motor.torque_max_nm")?,
-            torque_min: slot("motor.torque_min_nm")?,
-            bus_power_max: slot("motor.bus_power_discharge_max_w")?,
-            bus_power_min: slot("motor.bus_power_charge_max_w")?,
-            grade: slot("vehicle.grade_rad")?,
-            friction_brake: slot("vehicle.friction_brake_torque_nm")?,
-        };
+        let wiring = Wiring::of(&plant)?;
         let initial_stored_j = plant.drives_stored_energy_j();
         let mut stats = RunStats { min_voltage_v: f64::INFINITY, ..RunStats::default() };
         if battery.soc <= vehicle.battery.soc_min() {

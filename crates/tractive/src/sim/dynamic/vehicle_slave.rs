@@ -16,7 +16,7 @@
 //! step's start), `battery_power_w` (W, terminal power at the last step's start, discharge
 //! positive).
 
-use super::{drive_torque_limits_nm, vehicle_plant};
+use super::{Wiring, drive_torque_limits_nm, vehicle_plant};
 use crate::cosim::{SignalSpec, Slave, SlaveError};
 use crate::params::{self, ParamError};
 use crate::plant::{Plant, PlantError};
@@ -30,27 +30,13 @@ const BRAKE: usize = 3;
 const GRADE: usize = 4;
 const INPUTS: usize = 5;
 
-/// The plant's input slots this slave writes.
-#[derive(Debug, Clone, Copy)]
-struct Slots {
-    torque_ref: usize,
-    throttle: usize,
-    brake: usize,
-    torque_max: usize,
-    torque_min: usize,
-    bus_power_max: usize,
-    bus_power_min: usize,
-    grade: usize,
-    friction_brake: usize,
-}
-
 /// The vehicle-on-road plant as a slave.
 #[derive(Debug, Clone)]
 pub struct VehicleSlave {
     name: String,
     vehicle: Vehicle,
     plant: Plant,
-    slots: Slots,
+    slots: Wiring,
     inputs: Vec<SignalSpec>,
     outputs: Vec<SignalSpec>,
     input: [f64; INPUTS],
@@ -71,18 +57,7 @@ impl VehicleSlave {
         let battery = vehicle.battery.initial_state(soc0)?;
         let mut plant = vehicle_plant(&vehicle, soc0)?;
         plant.set_bus_voltage_measurement(vehicle.battery.open_circuit_voltage_v(&battery));
-        let slot = |n: &str| plant.input_index(n);
-        let slots = Slots {
-            torque_ref: slot("motor.torque_ref_nm")?,
-            throttle: slot("motor.throttle")?,
-            brake: slot("motor.brake")?,
-            torque_max: slot("motor.torque_max_nm")?,
-            torque_min: slot("motor.torque_min_nm")?,
-            bus_power_max: slot("motor.bus_power_discharge_max_w")?,
-            bus_power_min: slot("motor.bus_power_charge_max_w")?,
-            grade: slot("vehicle.grade_rad")?,
-            friction_brake: slot("vehicle.friction_brake_torque_nm")?,
-        };
+        let slots = Wiring::of(&plant)?;
         let plant_step_s = plant_step_s.min(plant.drive(0).recommended_dt_s());
         let s = |n: &str, u: &str| SignalSpec::new(n, u);
         let mut me = Self {
