@@ -386,7 +386,10 @@ mod vehicle_and_driver {
         let (ct, cv) = (nedc.time_s(), nedc.speed_mps());
         let a_max =
             (1..ct.len()).map(|i| ((cv[i] - cv[i - 1]) / (ct[i] - ct[i - 1])).abs()).fold(0.0, f64::max);
-        assert!((a_max - 1.0417).abs() < 1e-3, "NEDC's largest acceleration 3.75 km/h/s: {a_max}");
+        // R83 Annex 4a: the ECE part's largest is 3.75 km/h/s (1.0417 m/s², the debug build's
+        // first 195 s); over the whole cycle it is the EUDC's final deceleration, 5 km/h/s (1.3889).
+        let a_expected = if cfg!(debug_assertions) { 3.75 / 3.6 } else { 5.0 / 3.6 };
+        assert!((a_max - a_expected).abs() < 1e-3, "NEDC's largest |acceleration| {a_expected}: {a_max}");
         let bound = 1.5 * a_max * h;
         let mut max = 0.0f64;
         let mut sq = 0.0;
