@@ -481,6 +481,10 @@ fn sigint_and_sigterm_leave_the_folder_as_it_was() {
 /// of the run (or pass) under way and its span, and that `--out` was not written.
 #[cfg(unix)]
 #[test]
+#[cfg_attr(
+    not(debug_assertions),
+    ignore = "debug build only: a release build finishes the 2 s bench before the signal comes (seen in release: \"stopped by SIGINT after the simulation\")"
+)]
 fn a_signal_says_where_compare_bench_and_rig_simulate_stopped() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
