@@ -67,38 +67,8 @@ fn every_preset_closes_the_audit_on_the_start_of_udds() {
     }
 }
 
-/// Heavy: every preset on every built-in cycle it can run — one whose quasi-static run follows
-/// the trace for at least 95 % of the time — in the dynamic mode (release builds only).
-#[cfg(not(debug_assertions))]
-#[test]
-fn audit_closes_for_every_preset_and_cycle_in_dynamic_mode() {
-    for p in VEHICLES {
-        let v = Vehicle::load(p.name).unwrap();
-        for c in DriveCycle::builtins() {
-            let cycle = DriveCycle::builtin(c.name).unwrap();
-            let q = tractive::sim::run_quasi_static(&v, &cycle, &tractive::sim::RunOptions::default())
-                .unwrap()
-                .summary;
-            if q.trace_miss_s > 0.05 * q.duration_s {
-                eprintln!(
-                    "{} cannot run {} (quasi-static trace miss {:.0} s): skipped",
-                    p.name, c.name, q.trace_miss_s
-                );
-                continue;
-            }
-            let s = dynamic(&v, &cycle, Some(0.01));
-            eprintln!(
-                "{} {}: audit {:.2e}, rms {:.3} m/s, trace miss {:.0} s",
-                p.name,
-                c.name,
-                s.audit_residual_fraction,
-                s.speed_rms_error_mps.unwrap(),
-                s.trace_miss_s
-            );
-            assert!(s.audit_residual_fraction < 5e-3, "{} {}: {}", p.name, c.name, s.audit_residual_fraction);
-        }
-    }
-}
+// Every preset on every built-in cycle it can drive closes its audit in the dynamic mode: the
+// release snapshot (`snapshot.rs`) holds it on the runs it makes anyway.
 
 #[test]
 fn steady_cruise_equals_the_quasi_static_answer() {

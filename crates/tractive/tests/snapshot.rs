@@ -7,7 +7,8 @@
 //! message which correction moved it and why.
 //!
 //! The dynamic half takes minutes in a debug build, so debug builds check the quasi-static half
-//! and say so; release builds check everything.
+//! and say so; release builds check everything, and that every dynamic run the preset can drive
+//! closes its energy audit.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -78,10 +79,31 @@ fn differences(path: &str, want: &Value, got: &Value, out: &mut Vec<String>) {
     }
 }
 
+/// The dynamic runs' energy audit closes within 0.5 % on every preset and cycle the preset can
+/// drive: one whose quasi-static run follows the trace for at least 95 % of the time.
+fn audits_close(got: &BTreeMap<String, Value>) {
+    let mut checked = 0;
+    for (key, d) in got.iter().filter(|(k, _)| k.ends_with("/dynamic")) {
+        let q = &got[&key.replace("/dynamic", "/quasi_static")];
+        let (miss, duration) = (q["trace_miss_s"].as_f64().unwrap(), q["duration_s"].as_f64().unwrap());
+        if miss > 0.05 * duration {
+            eprintln!("{key}: quasi-static trace miss {miss:.0} s of {duration:.0} s, audit not held");
+            continue;
+        }
+        let audit = d["audit_residual_fraction"].as_f64().unwrap();
+        assert!(audit < 5e-3, "{key}: audit {audit}");
+        checked += 1;
+    }
+    assert!(checked >= VEHICLES.len(), "only {checked} dynamic audits held");
+}
+
 #[test]
 fn every_preset_and_cycle_matches_the_committed_snapshot() {
     let with_dynamic = !cfg!(debug_assertions);
     let got = current(with_dynamic);
+    if with_dynamic {
+        audits_close(&got);
+    }
     if std::env::var_os("TRACTIVE_UPDATE_SNAPSHOT").is_some() {
         assert!(with_dynamic, "regenerate the snapshot with a release build (it holds the dynamic runs)");
         let text = serde_json::to_string_pretty(&got).unwrap();

@@ -301,14 +301,11 @@ mod closed_loop {
     }
 }
 
-/// Issue 11's acceptance: the whole NEDC closed on the virtual bench, offline, at a 10 kHz master
-/// step: no overrun, the vehicle within 1 km/h RMS of the trace, the bench's ledger within 0.5 %.
-#[test]
-#[cfg_attr(debug_assertions, ignore = "release build only: 11.8 M exchanges of four slaves")]
-fn closed_loop_nedc_at_10_khz_meets_the_acceptance() {
-    let nedc = tractive::cycle::DriveCycle::builtin("nedc").unwrap();
-    let r = closed_loop::run(&nedc, 1e-4);
-    assert_eq!(r.report.exchanges, 11_800_000);
+/// The checks of issue 11's acceptance run (`closed_loop_nedc_at_10_khz_meets_the_acceptance`) on
+/// one cycle: no overrun, the vehicle within 1 km/h RMS of the trace, the bench's ledger within
+/// 0.5 %, the distance within 50 m of `distance_m`.
+fn assert_closed_loop_acceptance(r: &tractive::xil::closed_loop::ClosedLoopRun, exchanges: u64, distance_m: f64) {
+    assert_eq!(r.report.exchanges, exchanges);
     assert_eq!(r.report.overrun.overruns, 0);
     assert!(
         3.6 * r.figures.speed_rms_error_mps < 1.0,
@@ -316,8 +313,44 @@ fn closed_loop_nedc_at_10_khz_meets_the_acceptance() {
         3.6 * r.figures.speed_rms_error_mps
     );
     assert!(r.ledger.residual_fraction < 5e-3, "ledger {}", r.ledger.residual_fraction);
+    assert!((r.figures.distance_m - distance_m).abs() < 50.0, "distance {}", r.figures.distance_m);
+}
+
+/// Issue 11's acceptance: the whole NEDC closed on the virtual bench, offline, at a 10 kHz master
+/// step. 11.8 M exchanges of four slaves take about 150 s in a release build, so the suite runs
+/// the NEDC's two different parts instead (the first ECE hill above, four times in the NEDC, and
+/// the EUDC below), and this run is asked for:
+/// `cargo test --release -p tractive --test integration xil_bench -- --ignored`.
+#[test]
+#[ignore = "the whole NEDC at 10 kHz (about 150 s in release): run with --ignored; the suite runs its ECE and EUDC parts"]
+fn closed_loop_nedc_at_10_khz_meets_the_acceptance() {
+    let nedc = tractive::cycle::DriveCycle::builtin("nedc").unwrap();
+    let r = closed_loop::run(&nedc, 1e-4);
     // NEDC's distance, 11.02 km (R83), within the driver's tracking.
-    assert!((r.figures.distance_m - 11_023.0).abs() < 50.0, "distance {}", r.figures.distance_m);
+    assert_closed_loop_acceptance(&r, 11_800_000, 11_023.0);
+}
+
+/// The NEDC's extra-urban part (EUDC, from rest at 780 s to 1180 s: to 120 km/h, the bench's
+/// highest speed and power) closed at 10 kHz meets the acceptance run's checks.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release build only: 4 M exchanges of four slaves")]
+fn closed_loop_eudc_at_10_khz_meets_the_acceptance_checks() {
+    let nedc = tractive::cycle::DriveCycle::builtin("nedc").unwrap();
+    let from = nedc.time_s().partition_point(|&t| t < 780.0);
+    let t0 = nedc.time_s()[from];
+    assert_eq!((t0, nedc.speed_mps()[from]), (780.0, 0.0), "the EUDC starts from rest at 780 s");
+    let eudc = tractive::cycle::DriveCycle::new(
+        "eudc",
+        nedc.time_s()[from..].iter().map(|t| t - t0).collect(),
+        nedc.speed_mps()[from..].to_vec(),
+        nedc.grade_rad()[from..].to_vec(),
+    )
+    .unwrap();
+    // The EUDC's distance, 6.955 km (R83 Annex 4a, part two).
+    let want: f64 = eudc.time_s().windows(2).zip(eudc.speed_mps().windows(2)).map(|(t, v)| (t[1] - t[0]) * (v[0] + v[1]) / 2.0).sum();
+    assert!((want - 6955.0).abs() < 10.0, "the trace's own distance {want} m");
+    let r = closed_loop::run(&eudc, 1e-4);
+    assert_closed_loop_acceptance(&r, 4_000_000, 6955.0);
 }
 
 /// The upscaling's bench map at a grid point against its closed form for the preset's ideal

@@ -6,7 +6,7 @@
 //! An adaptive solver's step-size memory has no byte form: such a plant refuses to save.
 
 use super::Plant;
-use crate::sim::state_bytes::{self, FNV_SEED, Reader, StateError, Visit, Visitor, Writer, fields, fnv1a};
+use crate::sim::state_bytes::{self, FNV_SEED, StateError, Visit, Visitor, fields, fnv1a};
 
 /// The kind word of a plant's state.
 pub const PLANT_STATE_KIND: u32 = 1;
@@ -29,24 +29,13 @@ impl Plant {
 
     /// The plant's state as bytes (the format of [`crate::sim::state_bytes`]).
     pub fn save_state(&self) -> Result<Vec<u8>, StateError> {
-        let mut w = Writer::default();
-        self.clone().visit_state(&mut w)?;
-        Ok(state_bytes::encode(PLANT_STATE_KIND, self.model_id(), &w.0))
+        state_bytes::save(self, PLANT_STATE_KIND, self.model_id(), Self::visit_state)
     }
 
     /// Restores a state [`Self::save_state`] wrote, from a plant of the same model; on an error
     /// the plant is as it was.
     pub fn restore_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        let (words, used) = state_bytes::decode(bytes, PLANT_STATE_KIND, self.model_id())?;
-        if used != bytes.len() {
-            return Err(StateError::Corrupt(format!("{} bytes after the state", bytes.len() - used)));
-        }
-        let mut copy = self.clone();
-        let mut r = Reader::new(&words);
-        copy.visit_state(&mut r)?;
-        r.check_consumed()?;
-        *self = copy;
-        Ok(())
+        state_bytes::restore(self, bytes, PLANT_STATE_KIND, self.model_id(), Self::visit_state)
     }
 
     /// Every word of the plant's state, in the format's order.

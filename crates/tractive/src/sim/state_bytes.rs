@@ -195,6 +195,39 @@ pub fn decode(bytes: &[u8], kind: u32, model_id: u64) -> Result<(Vec<f64>, usize
     Ok((words, need))
 }
 
+/// How a value visits every word of its state, in the format's order (a type's own
+/// `visit_state`): what [`save`] and [`restore`] walk.
+pub type VisitState<T> = fn(&mut T, &mut dyn Visitor) -> Result<(), StateError>;
+
+/// The state of `value` as bytes of `kind` and `model_id`. It visits a clone, so that a
+/// visitor that only reads can still take `&mut`.
+pub fn save<T: Clone>(value: &T, kind: u32, model_id: u64, visit: VisitState<T>) -> Result<Vec<u8>, StateError> {
+    let mut w = Writer::default();
+    visit(&mut value.clone(), &mut w)?;
+    Ok(encode(kind, model_id, &w.0))
+}
+
+/// Restores into `value` a state [`save`] wrote for the same `kind` and `model_id`, which must
+/// fill `bytes` exactly and be consumed word for word; on an error `value` is as it was.
+pub fn restore<T: Clone>(
+    value: &mut T,
+    bytes: &[u8],
+    kind: u32,
+    model_id: u64,
+    visit: VisitState<T>,
+) -> Result<(), StateError> {
+    let (words, used) = decode(bytes, kind, model_id)?;
+    if used != bytes.len() {
+        return Err(StateError::Corrupt(format!("{} bytes after the state", bytes.len() - used)));
+    }
+    let mut copy = value.clone();
+    let mut r = Reader::new(&words);
+    visit(&mut copy, &mut r)?;
+    r.check_consumed()?;
+    *value = copy;
+    Ok(())
+}
+
 impl Visit for f64 {
     fn visit(&mut self, v: &mut dyn Visitor) {
         v.real(self);

@@ -6,7 +6,7 @@
 //! record itself is not state: the next step writes it anew.
 
 use super::{Dynamic, DynamicStats, LastStep, RecordMark};
-use crate::sim::state_bytes::{self, FNV_SEED, Reader, StateError, Visit, Visitor, Writer, fields, fnv1a};
+use crate::sim::state_bytes::{self, FNV_SEED, StateError, Visit, Visitor, fields, fnv1a};
 
 /// The kind word of a dynamic run's state.
 pub const DYNAMIC_STATE_KIND: u32 = 2;
@@ -23,24 +23,13 @@ impl Dynamic {
     /// run built from the same vehicle file ([`Self::restore_state`]), it steps on bit for bit as
     /// this one would.
     pub fn save_state(&self) -> Result<Vec<u8>, StateError> {
-        let mut w = Writer::default();
-        self.clone().visit_state(&mut w)?;
-        Ok(state_bytes::encode(DYNAMIC_STATE_KIND, self.model_id(), &w.0))
+        state_bytes::save(self, DYNAMIC_STATE_KIND, self.model_id(), Self::visit_state)
     }
 
     /// Restores a state [`Self::save_state`] wrote, from a run of the same model; on an error
     /// the run is as it was.
     pub fn restore_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        let (words, used) = state_bytes::decode(bytes, DYNAMIC_STATE_KIND, self.model_id())?;
-        if used != bytes.len() {
-            return Err(StateError::Corrupt(format!("{} bytes after the state", bytes.len() - used)));
-        }
-        let mut copy = self.clone();
-        let mut r = Reader::new(&words);
-        copy.visit_state(&mut r)?;
-        r.check_consumed()?;
-        *self = copy;
-        Ok(())
+        state_bytes::restore(self, bytes, DYNAMIC_STATE_KIND, self.model_id(), Self::visit_state)
     }
 
     fn visit_state(&mut self, v: &mut dyn Visitor) -> Result<(), StateError> {
