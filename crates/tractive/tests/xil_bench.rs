@@ -304,7 +304,11 @@ mod closed_loop {
 /// The checks of issue 11's acceptance run (`closed_loop_nedc_at_10_khz_meets_the_acceptance`) on
 /// one cycle: no overrun, the vehicle within 1 km/h RMS of the trace, the bench's ledger within
 /// 0.5 %, the distance within 50 m of `distance_m`.
-fn assert_closed_loop_acceptance(r: &tractive::xil::closed_loop::ClosedLoopRun, exchanges: u64, distance_m: f64) {
+fn assert_closed_loop_acceptance(
+    r: &tractive::xil::closed_loop::ClosedLoopRun,
+    exchanges: u64,
+    distance_m: f64,
+) {
     assert_eq!(r.report.exchanges, exchanges);
     assert_eq!(r.report.overrun.overruns, 0);
     assert!(
@@ -347,7 +351,12 @@ fn closed_loop_eudc_at_10_khz_meets_the_acceptance_checks() {
     )
     .unwrap();
     // The EUDC's distance, 6.955 km (R83 Annex 4a, part two).
-    let want: f64 = eudc.time_s().windows(2).zip(eudc.speed_mps().windows(2)).map(|(t, v)| (t[1] - t[0]) * (v[0] + v[1]) / 2.0).sum();
+    let want: f64 = eudc
+        .time_s()
+        .windows(2)
+        .zip(eudc.speed_mps().windows(2))
+        .map(|(t, v)| (t[1] - t[0]) * (v[0] + v[1]) / 2.0)
+        .sum();
     assert!((want - 6955.0).abs() < 10.0, "the trace's own distance {want} m");
     let r = closed_loop::run(&eudc, 1e-4);
     assert_closed_loop_acceptance(&r, 4_000_000, 6955.0);

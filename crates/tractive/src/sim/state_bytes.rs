@@ -201,7 +201,12 @@ pub type VisitState<T> = fn(&mut T, &mut dyn Visitor) -> Result<(), StateError>;
 
 /// The state of `value` as bytes of `kind` and `model_id`. It visits a clone, so that a
 /// visitor that only reads can still take `&mut`.
-pub fn save<T: Clone>(value: &T, kind: u32, model_id: u64, visit: VisitState<T>) -> Result<Vec<u8>, StateError> {
+pub fn save<T: Clone>(
+    value: &T,
+    kind: u32,
+    model_id: u64,
+    visit: VisitState<T>,
+) -> Result<Vec<u8>, StateError> {
     let mut w = Writer::default();
     visit(&mut value.clone(), &mut w)?;
     Ok(encode(kind, model_id, &w.0))
