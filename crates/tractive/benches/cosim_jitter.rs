@@ -29,15 +29,9 @@ fn main() {
             let mut m = MasterBuilder::new()
                 .slave(drv, SlaveOptions::default())
                 .slave(veh, SlaveOptions::default())
-                .connect("vehicle.speed_mps", "driver.speed_mps")
-                .connect("vehicle.torque_max_nm", "driver.torque_max_nm")
-                .connect("vehicle.torque_min_nm", "driver.torque_min_nm")
-                .connect("vehicle.soc", "driver.soc")
-                .connect("driver.torque_request_nm", "vehicle.torque_request_nm")
-                .connect("driver.friction_brake_torque_nm", "vehicle.friction_brake_torque_nm")
-                .connect("driver.throttle", "vehicle.throttle")
-                .connect("driver.brake", "vehicle.brake")
-                .connect("driver.grade_rad", "vehicle.grade_rad")
+                .connect_all(&tractive::sim::dynamic::driver_slave::VEHICLE_TO_DRIVER)
+                .connect_all(&tractive::sim::dynamic::driver_slave::DRIVER_TORQUE_TO_VEHICLE)
+                .connect_all(&tractive::sim::dynamic::driver_slave::DRIVER_TO_VEHICLE)
                 .build(MasterOptions::new(h, 0.0).unwrap())
                 .unwrap();
             let realtime = if rt {

@@ -261,6 +261,11 @@ impl<'a> MasterBuilder<'a> {
         self
     }
 
+    /// Connects every `(from, to)` pair of `links`, as [`Self::connect`] does each.
+    pub fn connect_all<'l>(self, links: impl IntoIterator<Item = &'l (&'l str, &'l str)>) -> Self {
+        links.into_iter().fold(self, |b, (from, to)| b.connect(from, to))
+    }
+
     /// Fixes input `to` (`slave.signal`) at `value` for the whole run.
     pub fn constant(mut self, to: &str, value: f64) -> Self {
         self.constants.push((to.to_owned(), value));

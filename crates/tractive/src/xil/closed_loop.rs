@@ -21,6 +21,7 @@ use crate::cosim::{Clock, ExchangeLog, MasterBuilder, MasterError, MasterOptions
 use crate::cycle::DriveCycle;
 use crate::params::{self, ParamError};
 use crate::plant::PlantError;
+use crate::sim::dynamic::driver_slave::{DRIVER_TO_VEHICLE, VEHICLE_TO_DRIVER};
 use crate::sim::dynamic::{DriverSlave, VehicleSlave};
 use crate::vehicle::Vehicle;
 
@@ -157,17 +158,11 @@ pub fn run_closed_loop(
             .slave(&mut vehicle_slave, one)
             .slave(&mut bench_slave, one)
             .slave(&mut monitor, one)
-            .connect("vehicle.speed_mps", "driver.speed_mps")
-            .connect("vehicle.torque_max_nm", "driver.torque_max_nm")
-            .connect("vehicle.torque_min_nm", "driver.torque_min_nm")
-            .connect("vehicle.soc", "driver.soc")
+            .connect_all(&VEHICLE_TO_DRIVER)
             .connect("driver.torque_request_nm", "bench.torque_request_nm")
             .connect("vehicle.speed_mps", "bench.vehicle_speed_mps")
             .connect("bench.motor_torque_nm", "vehicle.torque_request_nm")
-            .connect("driver.friction_brake_torque_nm", "vehicle.friction_brake_torque_nm")
-            .connect("driver.throttle", "vehicle.throttle")
-            .connect("driver.brake", "vehicle.brake")
-            .connect("driver.grade_rad", "vehicle.grade_rad");
+            .connect_all(&DRIVER_TO_VEHICLE);
         for (name, _) in COLUMNS {
             let from = match name {
                 "speed_ref_mps" | "torque_request_nm" => format!("{DRIVER}.{name}"),

@@ -20,6 +20,29 @@ use crate::cosim::{SignalSpec, Slave, SlaveError};
 use crate::cycle::{Cursor, DriveCycle};
 use crate::vehicle::Vehicle;
 
+/// What a [`super::VehicleSlave`] named `vehicle` feeds back to a [`DriverSlave`] named
+/// `driver`: its speed, the drive's torque limits now, and the SOC, as `(from, to)`.
+pub const VEHICLE_TO_DRIVER: [(&str, &str); 4] = [
+    ("vehicle.speed_mps", "driver.speed_mps"),
+    ("vehicle.torque_max_nm", "driver.torque_max_nm"),
+    ("vehicle.torque_min_nm", "driver.torque_min_nm"),
+    ("vehicle.soc", "driver.soc"),
+];
+
+/// The driver's pedals, friction brake and the cycle's grade to the vehicle, as `(from, to)`:
+/// every driver output the vehicle takes but the torque request, which a bench in the loop
+/// (004) takes instead ([`DRIVER_TORQUE_TO_VEHICLE`] when the vehicle takes it itself).
+pub const DRIVER_TO_VEHICLE: [(&str, &str); 4] = [
+    ("driver.friction_brake_torque_nm", "vehicle.friction_brake_torque_nm"),
+    ("driver.throttle", "vehicle.throttle"),
+    ("driver.brake", "vehicle.brake"),
+    ("driver.grade_rad", "vehicle.grade_rad"),
+];
+
+/// The driver's torque request straight to the vehicle's drive.
+pub const DRIVER_TORQUE_TO_VEHICLE: [(&str, &str); 1] =
+    [("driver.torque_request_nm", "vehicle.torque_request_nm")];
+
 const SPEED: usize = 0;
 const TORQUE_MAX: usize = 1;
 const TORQUE_MIN: usize = 2;
