@@ -162,6 +162,52 @@ fn compare_report_and_plots_show_the_numbers_of_the_out_files() {
     assert_eq!(checked, 23, "sourced series in the compare report");
 }
 
+/// A long run's report is made from the rows a display shows (bounded memory), and still names
+/// each plotted point's row in `--out`'s time series: UDDS × 8, 10 960 rows.
+#[test]
+fn a_long_runs_report_points_are_the_out_files_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = tractive_in(
+        dir.path(),
+        &["run", "--cycle", "udds", "--repeat", "8", "--no-range", "--report", "r.html", "--out", "out"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = check_report(&dir.path().join("r.html"), &RUN_SECTIONS, &RUN_FIGURES);
+    let (header, cols) = read_csv(&dir.path().join("out").join("timeseries.csv"));
+    let rows = cols[0].len();
+    assert_eq!(rows, 10_960);
+    let mut checked = 0;
+    for f in embedded(&html, "figure-data") {
+        for g in f["groups"].as_array().unwrap() {
+            let index: Vec<usize> =
+                g["index"].as_array().unwrap().iter().map(|i| i.as_u64().unwrap() as usize).collect();
+            for s in g["series"].as_array().unwrap() {
+                let Some(src) = s.get("source").filter(|v| !v.is_null()) else { continue };
+                assert_eq!(g["samples"].as_u64().unwrap() as usize, rows, "{}", f["id"]);
+                let col = |k: &str| {
+                    let name = src[k]["column"].as_str().unwrap();
+                    (
+                        &cols[header.iter().position(|h| h == name).unwrap()],
+                        src[k]["factor"].as_f64().unwrap(),
+                    )
+                };
+                let ((xc, xf), (yc, yf)) = (col("x"), col("y"));
+                let (x, y) = (floats(&g["x"]), floats(&s["y"]));
+                for (k, &i) in index.iter().enumerate() {
+                    close(x[k], xc[i] * xf, &format!("{} x[{k}]", f["id"]));
+                    close(y[k], yc[i] * yf, &format!("{} '{}' y[{k}]", f["id"], s["name"]));
+                }
+                if f["interactive"].as_bool().unwrap() {
+                    assert_eq!((index[0], index[index.len() - 1]), (0, rows - 1), "{}", f["id"]);
+                    assert!(index.len() < rows / 2, "{}: {} of {rows}", f["id"], index.len());
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 21, "sourced series in the run report");
+}
+
 #[test]
 fn json_stays_pure_json_with_a_report() {
     let dir = tempfile::tempdir().unwrap();

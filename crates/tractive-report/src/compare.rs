@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use tractive::cycle::{CycleStats, DriveCycle};
 use tractive::machines::Envelope;
-use tractive::sim::{Summary, TimeSeries};
+use tractive::sim::Summary;
 use tractive::units::KMH_PER_MPS;
 use tractive::vehicle::VehicleConfig;
 
@@ -25,6 +25,7 @@ use crate::energy::FlowPanel;
 use crate::figure::{Axis, Figure};
 use crate::html::{Block, Report, Section, Table};
 use crate::plot::tick_label;
+use crate::recorder::Rows;
 use crate::run_figures::{Columns, dynamic_figures, operating_points, overlay_figure, unresolved_note};
 use crate::sections::{about_section, cycle_statistics_section, definitions_section, plots_note};
 use crate::tables::{keys_table, summary_table};
@@ -37,12 +38,12 @@ pub struct CompareView<'a> {
     pub title: &'a str,
     /// The quasi-static run's summary.
     pub quasi_static: &'a Summary,
-    /// Its recorded time series.
-    pub quasi_static_series: &'a TimeSeries,
+    /// Its recorded rows (every row, or what a [`crate::DisplayRecorder`] kept).
+    pub quasi_static_series: Rows<'a>,
     /// The dynamic run's summary.
     pub dynamic: &'a Summary,
-    /// Its recorded time series (with `tractive::sim::DYNAMIC_SIGNALS`).
-    pub dynamic_series: &'a TimeSeries,
+    /// Its recorded rows (with `tractive::sim::DYNAMIC_SIGNALS`).
+    pub dynamic_series: Rows<'a>,
     /// The dynamic integration step taken, s.
     pub dynamic_dt_s: f64,
     /// The dynamic recording interval, s.
@@ -264,7 +265,7 @@ pub fn compare_report<'a>(v: &CompareView<'a>) -> Result<Report<'a>, ReportError
         machine's winding currents and the converter's duty cycles.";
     let mut dynamic = Section::new("dynamic-signals", "Dynamic mode: pedals, winding currents, duties")
         .with(Block::Paragraph(DYNAMIC_ONLY.into()));
-    if let Some(note) = unresolved_note(v.dynamic_series) {
+    if let Some(note) = unresolved_note(v.dynamic_series.series()) {
         dynamic = dynamic.with(Block::Paragraph(note));
     }
     for f in dynamic_figures(&d)? {
@@ -291,7 +292,7 @@ pub fn compare_report<'a>(v: &CompareView<'a>) -> Result<Report<'a>, ReportError
     .with(dynamic)
     .with(cycle_statistics_section(v.cycle, v.cycle_stats)?)
     .with(definitions_section(v.vehicle, v.cycle, Some(settings))?)
-    .with(about_section(v.dynamic_series)))
+    .with(about_section(v.dynamic_series.series())))
 }
 
 /// The report of a comparison as one self-contained HTML string.

@@ -24,14 +24,7 @@ pub fn m4_indices(x: &[f64], y: &[f64], buckets: usize) -> Vec<usize> {
     }
     let by_x = x[..n].windows(2).all(|w| w[0] <= w[1]) && x[0].is_finite() && x[n - 1].is_finite();
     let (x0, span) = if by_x { (x[0], x[n - 1] - x[0]) } else { (0.0, (n - 1) as f64) };
-    let bucket_of = |i: usize| -> usize {
-        let xi = if by_x { x[i] } else { i as f64 };
-        if span > 0.0 {
-            (((xi - x0) / span) * buckets as f64).floor().clamp(0.0, (buckets - 1) as f64) as usize
-        } else {
-            0
-        }
-    };
+    let bucket_of = |i: usize| -> usize { bucket_of(if by_x { x[i] } else { i as f64 }, x0, span, buckets) };
     let mut out = Vec::with_capacity(4 * buckets);
     let mut start = 0;
     while start < n {
@@ -64,6 +57,17 @@ pub fn m4_indices(x: &[f64], y: &[f64], buckets: usize) -> Vec<usize> {
         start = end;
     }
     out
+}
+
+/// The column of `x` among `buckets` equal columns over `[x0, x0 + span]` (the last one closed;
+/// anything outside clamped to the first or last; 0 when `span` is not positive) — the bucketing
+/// of [`m4_indices`], shared with [`crate::recorder::DisplayRecorder`] so both cut alike.
+pub fn bucket_of(x: f64, x0: f64, span: f64, buckets: usize) -> usize {
+    if span > 0.0 {
+        (((x - x0) / span) * buckets as f64).floor().clamp(0.0, (buckets - 1) as f64) as usize
+    } else {
+        0
+    }
 }
 
 /// The union of the M4 indices of each of `ys` over the shared `x`, ascending.

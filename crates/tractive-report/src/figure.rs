@@ -97,6 +97,18 @@ pub struct Series<'a> {
     /// A target or a measurement, drawn as a wide pale line under the others so a series that
     /// follows it exactly stays visible on top.
     pub reference: bool,
+    /// Where the points are some of a longer recording's rows
+    /// ([`crate::recorder::DisplayRecorder`]): each point's row in it, and its length.
+    pub original: Option<Original<'a>>,
+}
+
+/// The rows of a longer recording that a series' points are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Original<'a> {
+    /// The recording's row number of each point, ascending.
+    pub rows: Cow<'a, [usize]>,
+    /// Rows the recording has in all.
+    pub samples: usize,
 }
 
 impl<'a> Series<'a> {
@@ -109,6 +121,7 @@ impl<'a> Series<'a> {
             kind: SeriesKind::Line,
             source: None,
             reference: false,
+            original: None,
         }
     }
 
@@ -130,6 +143,12 @@ impl<'a> Series<'a> {
     /// The same series, noting the recorded columns it was computed from.
     pub fn with_source(mut self, source: Source) -> Self {
         self.source = Some(source);
+        self
+    }
+
+    /// The same series, its points being the rows `original` of a longer recording.
+    pub fn with_original(mut self, original: Option<Original<'a>>) -> Self {
+        self.original = original;
         self
     }
 
@@ -183,7 +202,10 @@ impl<'a> Figure<'a> {
         let mut groups: Vec<GroupData> = Vec::new();
         let mut members: Vec<Vec<&Series<'_>>> = Vec::new();
         for s in &self.series {
-            match members.iter().position(|m| same_x(&m[0].x, &s.x) && m[0].kind == s.kind) {
+            match members
+                .iter()
+                .position(|m| same_x(&m[0].x, &s.x) && m[0].kind == s.kind && m[0].original == s.original)
+            {
                 Some(g) => members[g].push(s),
                 None => members.push(vec![s]),
             }
@@ -206,8 +228,12 @@ impl<'a> Figure<'a> {
                     all
                 }
             };
+            let (samples, original) = match &m[0].original {
+                Some(o) => (o.samples, index.iter().map(|&i| o.rows[i]).collect()),
+                None => (n, index.clone()),
+            };
             groups.push(GroupData {
-                samples: n,
+                samples,
                 x: index.iter().map(|&i| x[i]).collect(),
                 series: m
                     .iter()
@@ -219,7 +245,7 @@ impl<'a> Figure<'a> {
                         reference: s.reference,
                     })
                     .collect(),
-                index,
+                index: original,
             });
         }
         FigureData {
@@ -259,9 +285,10 @@ pub struct FigureData {
 /// Series that share one x, decimated together.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GroupData {
-    /// Samples before decimation.
+    /// Samples before decimation (the whole recording's rows, where the series' points were
+    /// some of them).
     pub samples: usize,
-    /// Index of each kept point in the original samples, ascending.
+    /// Index of each kept point in the original samples (the recording's rows), ascending.
     pub index: Vec<usize>,
     /// x of each kept point.
     pub x: Vec<f64>,

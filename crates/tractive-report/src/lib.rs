@@ -18,6 +18,10 @@
 //!   difference), the cycle statistics, the definitions and "About this file", shared by every
 //!   report.
 //!
+//! [`DisplayRecorder`] (`recorder.rs`) records a run for them in bounded memory: every pixel
+//! column's first, last, lowest and highest row of every signal, and the operating points on a
+//! grid, as whole original rows that keep their row numbers ([`Rows`]).
+//!
 //! For one run, [`RunView`] borrows what the run produced; [`write_plots`] writes an SVG and a
 //! PNG per figure, [`render_report`]/[`write_report`] the HTML report (sections: summary, energy
 //! flow, plots, cycle statistics, definitions, about). For `compare`, [`CompareView`] borrows
@@ -36,6 +40,7 @@ pub mod energy;
 pub mod figure;
 pub mod html;
 pub mod plot;
+pub mod recorder;
 pub mod run_figures;
 pub mod sections;
 pub mod tables;
@@ -52,8 +57,9 @@ pub use compare::{
     write_compare_report,
 };
 pub use energy::{EnergyFlow, FlowPanel};
-pub use figure::{Axis, Figure, FigureData, Scaled, Series, SeriesKind, Source};
+pub use figure::{Axis, Figure, FigureData, Original, Scaled, Series, SeriesKind, Source};
 pub use html::{Block, Report, Section, Table};
+pub use recorder::{Display, DisplayRecorder, Rows, ScatterPoints};
 pub use sections::{about_section, cycle_csv, cycle_statistics_section, definitions_section, plots_note};
 pub use tables::{format_number, headline_table, key_table, keys_table, summary_table};
 pub use validate::{validation_figures, write_validation_plots};
@@ -62,7 +68,7 @@ pub use xil_scale::{ImageFormat, write_xil_scale_plot, xil_scale_figure};
 use plot::Drawable;
 use tractive::cycle::{CycleStats, DriveCycle};
 use tractive::machines::Envelope;
-use tractive::sim::{Summary, TimeSeries};
+use tractive::sim::Summary;
 use tractive::vehicle::VehicleConfig;
 
 /// Anything that stops a plot or a report from being made or written.
@@ -105,8 +111,8 @@ pub struct RunView<'a> {
     pub title: &'a str,
     /// The run's summary.
     pub summary: &'a Summary,
-    /// The recorded time series.
-    pub series: &'a TimeSeries,
+    /// The recorded rows: every row, or what a [`DisplayRecorder`] kept (bounded memory).
+    pub series: Rows<'a>,
     /// The vehicle file used (printed back as TOML).
     pub vehicle: &'a VehicleConfig,
     /// The drive cycle driven (after any scaling, repetition, resampling).
@@ -186,7 +192,7 @@ pub fn run_sections<'a>(run: &RunView<'a>) -> Result<Vec<Section<'a>>, ReportErr
     let energy =
         Section::new("energy-flow", "Energy flow").with(Block::EnergyFlow(vec![FlowPanel::of_run(s)]));
     let mut plots = Section::new("plots", "Plots").with(plots_note());
-    if let Some(note) = run_figures::unresolved_note(run.series) {
+    if let Some(note) = run_figures::unresolved_note(run.series.series()) {
         plots = plots.with(Block::Paragraph(note));
     }
     for f in figures(run)? {
@@ -205,7 +211,7 @@ pub fn run_report<'a>(run: &RunView<'a>) -> Result<Report<'a>, ReportError> {
     for sec in run_sections(run)? {
         r = r.with(sec);
     }
-    Ok(r.with(about_section(run.series)))
+    Ok(r.with(about_section(run.series.series())))
 }
 
 /// The report of a run as one self-contained HTML string.

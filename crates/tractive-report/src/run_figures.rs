@@ -13,14 +13,22 @@ use tractive::sim::{DYNAMIC_SIGNALS, TimeSeries};
 use tractive::units::{KMH_PER_MPS, RADPS_PER_RPM};
 
 use crate::ReportError;
-use crate::figure::{Axis, Figure, Scaled, Series, Source};
+use crate::figure::{Axis, Figure, Original, Scaled, Series, Source};
+use crate::recorder::Rows;
 
 /// Runs longer than this (s) are plotted over hours instead of seconds.
 pub const HOURS_ABOVE_S: f64 = 3.0 * 3600.0;
 
+/// The plotted time per second for a run spanning `span_s`: 1 (seconds), or 1/3600 (hours)
+/// past [`HOURS_ABOVE_S`].
+pub fn time_factor(span_s: f64) -> f64 {
+    if span_s > HOURS_ABOVE_S { 1.0 / 3600.0 } else { 1.0 }
+}
+
 /// Reads columns of a time series as display series over a shared time axis.
 pub struct Columns<'a> {
     ts: &'a TimeSeries,
+    rows: Rows<'a>,
     time: Cow<'a, [f64]>,
     time_scale: Scaled,
     run: Option<String>,
@@ -29,27 +37,34 @@ pub struct Columns<'a> {
 }
 
 impl<'a> Columns<'a> {
-    /// The time axis of `ts`: seconds, or hours past [`HOURS_ABOVE_S`].
-    pub fn new(ts: &'a TimeSeries) -> Result<Self, ReportError> {
-        let t = column(ts, "time_s")?;
+    /// The time axis of `rows`: seconds, or hours past [`HOURS_ABOVE_S`].
+    pub fn new(rows: impl Into<Rows<'a>>) -> Result<Self, ReportError> {
+        let rows = rows.into();
+        let t = column(rows.series(), "time_s")?;
         let span = match (t.first(), t.last()) {
             (Some(a), Some(b)) => b - a,
             _ => 0.0,
         };
-        let (unit, factor) = if span > HOURS_ABOVE_S { ("h", 1.0 / 3600.0) } else { ("s", 1.0) };
-        Self::with_time(ts, unit, factor)
+        let factor = time_factor(span);
+        Self::with_time(rows, if factor == 1.0 { "s" } else { "h" }, factor)
     }
 
-    /// The columns of `ts` on the time axis of `other`, so both can share a figure.
-    pub fn on_time_axis_of(ts: &'a TimeSeries, other: &Columns<'_>) -> Result<Self, ReportError> {
-        Self::with_time(ts, &other.time_axis.unit, other.time_scale.factor)
+    /// The columns of `rows` on the time axis of `other`, so both can share a figure.
+    pub fn on_time_axis_of(rows: impl Into<Rows<'a>>, other: &Columns<'_>) -> Result<Self, ReportError> {
+        Self::with_time(rows.into(), &other.time_axis.unit, other.time_scale.factor)
     }
 
-    fn with_time(ts: &'a TimeSeries, unit: &str, factor: f64) -> Result<Self, ReportError> {
+    fn with_time(rows: Rows<'a>, unit: &str, factor: f64) -> Result<Self, ReportError> {
+        let ts = rows.series();
         let t = column(ts, "time_s")?;
         let time_scale = Scaled { column: "time_s".into(), factor };
         let time = if factor == 1.0 { Cow::Borrowed(t) } else { Cow::Owned(time_scale.apply(t)) };
-        Ok(Self { ts, time, time_scale, run: None, time_axis: Axis::new("time", unit) })
+        Ok(Self { ts, rows, time, time_scale, run: None, time_axis: Axis::new("time", unit) })
+    }
+
+    /// The kept rows' original row numbers, for a series over them.
+    fn original(&self) -> Option<Original<'a>> {
+        self.rows.original().map(|r| Original { rows: Cow::Borrowed(r), samples: self.rows.samples() })
     }
 
     /// The same columns, their series' sources naming the recorded time series `run`
@@ -69,10 +84,12 @@ impl<'a> Columns<'a> {
         let y_scale = Scaled { column: name.into(), factor };
         let y = if factor == 1.0 { Cow::Borrowed(col) } else { Cow::Owned(y_scale.apply(col)) };
         Ok(Series::line(legend, self.time.clone(), y)
-            .with_source(self.source(self.time_scale.clone(), y_scale)))
+            .with_source(self.source(self.time_scale.clone(), y_scale))
+            .with_original(self.original()))
     }
 
-    /// One point per sample: column `x` × `x_factor` against column `y` × `y_factor`.
+    /// One point per sample: column `x` × `x_factor` against column `y` × `y_factor` (of a
+    /// decimated recording, the points it kept for this pair if it kept them apart).
     pub fn points(
         &self,
         legend: &str,
@@ -81,9 +98,15 @@ impl<'a> Columns<'a> {
     ) -> Result<Series<'a>, ReportError> {
         let x_scale = Scaled { column: x.into(), factor: x_factor };
         let y_scale = Scaled { column: y.into(), factor: y_factor };
-        let xs = x_scale.apply(column(self.ts, x)?);
-        let ys = y_scale.apply(column(self.ts, y)?);
-        Ok(Series::points(legend, xs, ys).with_source(self.source(x_scale, y_scale)))
+        let (xs, ys, original) = match self.rows.scatter(x, y) {
+            Some(p) => (
+                x_scale.apply(&p.x),
+                y_scale.apply(&p.y),
+                Some(Original { rows: Cow::Borrowed(&p.rows[..]), samples: self.rows.samples() }),
+            ),
+            None => (x_scale.apply(column(self.ts, x)?), y_scale.apply(column(self.ts, y)?), self.original()),
+        };
+        Ok(Series::points(legend, xs, ys).with_source(self.source(x_scale, y_scale)).with_original(original))
     }
 
     /// A time figure with one line per `(legend, column, factor)`.
@@ -134,10 +157,11 @@ const RPM_PER_RADPS: f64 = 1.0 / RADPS_PER_RPM;
 /// The figures of a run, in report order; a dynamic run's series adds [`dynamic_figures`].
 /// `envelope` adds the motor's torque limits to the operating-point plot.
 pub fn run_figures<'a>(
-    ts: &'a TimeSeries,
+    rows: impl Into<Rows<'a>>,
     envelope: Option<&Envelope>,
 ) -> Result<Vec<Figure<'a>>, ReportError> {
-    let c = Columns::new(ts)?;
+    let c = Columns::new(rows)?;
+    let ts = c.ts;
     let speed = Figure::new(
         "speed",
         "Vehicle speed against the cycle",

@@ -53,14 +53,26 @@ pub fn definitions_section<'a>(
     if let Some(text) = settings {
         s = s.with(Block::Paragraph(text));
     }
-    Ok(s.with(Block::Text { title: "vehicle file (TOML)".into(), text: vehicle_toml, open: true }).with(
-        Block::Text {
-            title: format!("drive cycle {} (CSV, {} rows)", c.name(), c.len()),
-            text: cycle_csv(c),
-            open: false,
-        },
-    ))
+    s = s.with(Block::Text { title: "vehicle file (TOML)".into(), text: vehicle_toml, open: true });
+    if c.len() > MAX_EMBEDDED_CYCLE_ROWS {
+        return Ok(s.with(Block::Paragraph(format!(
+            "The drive cycle {} has {} rows, more than the {MAX_EMBEDDED_CYCLE_ROWS} this report embeds \
+             (about 30 bytes each): rebuild it from its name and the command's --scale, --repeat and \
+             --dt, or read it from the time series' time_s and speed_ref_mps columns.",
+            c.name(),
+            c.len()
+        ))));
+    }
+    Ok(s.with(Block::Text {
+        title: format!("drive cycle {} (CSV, {} rows)", c.name(), c.len()),
+        text: cycle_csv(c),
+        open: false,
+    }))
 }
+
+/// The longest cycle a report embeds as CSV, rows (about 6 MB of text); a longer one is named,
+/// so a report's size and memory stay bounded however long the run.
+pub const MAX_EMBEDDED_CYCLE_ROWS: usize = 200_000;
 
 /// The "About this file" section: generator, the recorded columns of `series` with their units,
 /// kinds (the recording rule) and meanings, and the vendored licences.

@@ -263,7 +263,7 @@ fn a_dynamic_run_report_adds_pedals_windings_and_duties() {
     let view = RunView {
         title: &title,
         summary: &c.dynamic,
-        series: &c.dynamic_series,
+        series: (&c.dynamic_series).into(),
         vehicle: &c.vehicle.config,
         cycle: &c.cycle,
         cycle_stats: &c.stats,
@@ -275,7 +275,7 @@ fn a_dynamic_run_report_adds_pedals_windings_and_duties() {
     assert_eq!(&ids[ids.len() - 3..], DYNAMIC_ONLY);
     assert_eq!(series, 21 + 6);
     // The quasi-static report of the same case has none of them.
-    let qs = RunView { summary: &c.quasi_static, series: &c.quasi_static_series, ..view };
+    let qs = RunView { summary: &c.quasi_static, series: (&c.quasi_static_series).into(), ..view };
     let html = render_report(&qs).unwrap();
     assert!(DYNAMIC_ONLY.iter().all(|f| !html.contains(&format!("data-figure=\"{f}\""))));
 }

@@ -12,4 +12,5 @@ mod browser;
 mod common;
 mod compare;
 mod long_run;
+mod recorder;
 mod report;

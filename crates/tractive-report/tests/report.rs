@@ -213,6 +213,6 @@ fn plot_files_are_svg_and_png_with_titles_axes_and_legends() {
 fn an_empty_series_is_an_error_not_an_empty_report() {
     let run = Run::new("bmw-i3", "nedc", 1);
     let empty = tractive::sim::TimeSeries::default();
-    let view = tractive_report::RunView { series: &empty, ..run.view() };
+    let view = tractive_report::RunView { series: (&empty).into(), ..run.view() };
     assert_eq!(render_report(&view).unwrap_err(), tractive_report::ReportError::EmptySeries);
 }

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 use tractive::sim::{RunOptions, Summary};
-use tractive_report::Differences;
 use tractive_report::plot::tick_label;
+use tractive_report::{Differences, DisplayRecorder};
 
 use super::report_args::{CompareRuns, ReportArgs};
 use super::run::{
@@ -92,28 +92,33 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    let record = a.report.wants_series();
-    let (qs, qs_series) = run_quasi_static(
+    // Plots and a report record the rows a display shows, in bounded memory.
+    let mut displays = a
+        .report
+        .wants_series()
+        .then(|| (DisplayRecorder::for_run(&cycle, false), DisplayRecorder::for_run(&cycle, true)));
+    let qs = run_quasi_static(
         vehicle.clone(),
         &cycle,
         a.case.soc0,
         false,
-        record,
         sinks.as_mut().map(|s| &mut s.0),
+        displays.as_mut().map(|d| &mut d.0),
     )?;
-    let (dy, dy_series) = run_dynamic(
+    let dy = run_dynamic(
         vehicle.clone(),
         &cycle,
         &RunOptions {
             soc0: a.case.soc0,
-            record,
             dt_s: Some(dt),
             sample_s: Some(a.sample),
             solver: Some(solver),
             ..RunOptions::default()
         },
         sinks.as_mut().map(|s| &mut s.1),
+        displays.as_mut().map(|d| &mut d.1),
     )?;
+    let displays = displays.map(|(q, d)| (q.finish(), d.finish()));
     let diff = Differences::between(&qs, &dy);
     let c = Comparison {
         soc_final_difference: diff.soc_final_difference,
@@ -135,9 +140,9 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     }
     let runs = CompareRuns {
         quasi_static: &c.quasi_static,
-        quasi_static_series: qs_series.as_ref(),
+        quasi_static_series: displays.as_ref().map(|d| &d.0),
         dynamic: &c.dynamic,
-        dynamic_series: dy_series.as_ref(),
+        dynamic_series: displays.as_ref().map(|d| &d.1),
         dt_s: dt,
         sample_s: a.sample,
     };

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use tractive::cycle::DriveCycle;
-use tractive::sim::{Summary, TimeSeries};
+use tractive::sim::Summary;
 use tractive::vehicle::Vehicle;
-use tractive_report::{CompareView, ReportError, RunView};
+use tractive_report::{CompareView, Display, ReportError, RunView};
 
 use crate::CliError;
 use crate::outputs::{Outputs, PLOT_FOLDER, Slot, Spec};
@@ -44,11 +44,12 @@ impl ReportArgs {
     }
 
     /// Writes the plots and the report a finished run asked for; returns one line per output
-    /// for the user. `series` must be `Some` when [`ReportArgs::wants_series`] is true.
+    /// for the user. `series` (the rows a [`tractive_report::DisplayRecorder`] kept) must be
+    /// `Some` when [`ReportArgs::wants_series`] is true.
     pub fn emit(
         &self,
         summary: &Summary,
-        series: Option<&TimeSeries>,
+        series: Option<&Display>,
         vehicle: &Vehicle,
         cycle: &DriveCycle,
         outs: &mut Outputs,
@@ -63,7 +64,7 @@ impl ReportArgs {
         let view = RunView {
             title: &title,
             summary,
-            series,
+            series: series.into(),
             vehicle: &vehicle.config,
             cycle,
             cycle_stats: &stats,
@@ -96,9 +97,9 @@ impl ReportArgs {
         let view = CompareView {
             title: &title,
             quasi_static: qs,
-            quasi_static_series: recorded(runs.quasi_static_series)?,
+            quasi_static_series: recorded(runs.quasi_static_series)?.into(),
             dynamic: dy,
-            dynamic_series: recorded(runs.dynamic_series)?,
+            dynamic_series: recorded(runs.dynamic_series)?.into(),
             dynamic_dt_s: runs.dt_s,
             dynamic_sample_s: runs.sample_s,
             vehicle: &vehicle.config,
@@ -175,19 +176,19 @@ pub struct ReportSlots {
 pub struct CompareRuns<'a> {
     /// The quasi-static run's summary.
     pub quasi_static: &'a Summary,
-    /// Its time series, if recorded.
-    pub quasi_static_series: Option<&'a TimeSeries>,
+    /// Its recorded rows, if recorded.
+    pub quasi_static_series: Option<&'a Display>,
     /// The dynamic run's summary.
     pub dynamic: &'a Summary,
-    /// Its time series, if recorded.
-    pub dynamic_series: Option<&'a TimeSeries>,
+    /// Its recorded rows, if recorded.
+    pub dynamic_series: Option<&'a Display>,
     /// The dynamic integration step, s.
     pub dt_s: f64,
     /// The dynamic recording interval, s.
     pub sample_s: f64,
 }
 
-fn recorded(series: Option<&TimeSeries>) -> Result<&TimeSeries, CliError> {
+fn recorded(series: Option<&Display>) -> Result<&Display, CliError> {
     series.ok_or_else(|| CliError::Other("--plot/--report: the run recorded no time series".into()))
 }
 

@@ -11,9 +11,9 @@ use tractive::output::{SeriesWriter, StreamTargets};
 use tractive::plant::PlantError;
 use tractive::sim::{
     DYNAMIC_SIGNALS, RangeLap, RangeObserver, Recorder, RunOptions, SIGNALS, Solver, StepRecord, Summary,
-    TimeSeries,
 };
 use tractive::vehicle::Vehicle;
+use tractive_report::DisplayRecorder;
 
 use crate::outputs::{Outputs, RUN_FOLDER, Spec};
 use crate::table::render;
@@ -114,25 +114,26 @@ impl CaseArgs {
     }
 }
 
-/// Runs the dynamic mode (`opts`: SOC, recording, step — capped at the drive's recommended
-/// step —, sampling, solver); returns the summary and, if `opts.record`, the time series. Every
-/// row also goes to `sink`.
+/// Runs the dynamic mode (`opts`: SOC, step — capped at the drive's recommended step —,
+/// sampling, solver); returns the summary. Every row also goes to `sink` (the streamed files)
+/// and `display` (the bounded recording for plots and a report).
 pub fn run_dynamic(
     vehicle: Vehicle,
     cycle: &DriveCycle,
     opts: &RunOptions,
     sink: Option<&mut SeriesWriter>,
-) -> Result<(Summary, Option<TimeSeries>), CliError> {
+    display: Option<&mut DisplayRecorder>,
+) -> Result<Summary, CliError> {
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
     let progress = Progress::new(bar, format!("{} on {}, dynamic", vehicle.name, cycle.name()), cycle);
-    let mut observers = Observers { progress, sink };
+    let mut observers = Observers { progress, sink, display };
     let out = tractive::sim::run_dynamic_observed(&vehicle, cycle, opts, &mut observers);
     observers.progress.finish();
     let out = out.map_err(|e| match e {
         PlantError::Param(_) | PlantError::BadStep { .. } | PlantError::NonFiniteInput { .. } => input(e),
         other => CliError::Other(format!("the dynamic run stopped: {other}")),
     })?;
-    Ok((checked(out.summary)?, out.series))
+    checked(out.summary)
 }
 
 /// Arguments of `tractive run`.
@@ -265,16 +266,21 @@ impl RangeObserver for Progress {
     }
 }
 
-/// What a run reports each row to: the progress, and the streamed time series if `--out`.
+/// What a run reports each row to: the progress, the streamed time series if `--out`, the
+/// bounded recording if `--plot` or `--report`.
 struct Observers<'a> {
     progress: Progress,
     sink: Option<&'a mut SeriesWriter>,
+    display: Option<&'a mut DisplayRecorder>,
 }
 
 impl Recorder for Observers<'_> {
     fn record(&mut self, step: &StepRecord) {
         if let Some(s) = self.sink.as_deref_mut() {
             s.record(step);
+        }
+        if let Some(d) = self.display.as_deref_mut() {
+            d.record(step);
         }
         self.progress.record(step);
     }
@@ -398,34 +404,41 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     });
     let report_slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;
-    // The time series streams into the run folder's staging as the rows arrive (memory does not
-    // grow with the run); a report keeps its own copy.
+    // The time series streams into the run folder's staging as the rows arrive, and plots and a
+    // report record the rows a display shows (memory does not grow with the run either way).
     let out_dir = out_slot.map(|slot| outs.path(slot)).transpose()?;
     let mut sink = out_dir.as_deref().map(|d| series_writer(d, a.format, solver.is_some())).transpose()?;
-    let record = a.report.wants_series();
+    let mut display = a.report.wants_series().then(|| DisplayRecorder::for_run(&cycle, solver.is_some()));
     let step_s = match solver {
         Some(_) => Some(dynamic_step(&vehicle, a.case.soc0, a.dt)?),
         None => None,
     };
-    let (summary, series) = match solver {
+    let summary = match solver {
         Some(solver) => {
             let opts = RunOptions {
                 soc0: a.case.soc0,
-                record,
                 dt_s: a.dt,
                 sample_s: Some(a.sample.unwrap_or(tractive::sim::DEFAULT_SAMPLE_S)),
                 solver: Some(solver),
                 ..RunOptions::default()
             };
-            run_dynamic(vehicle.clone(), &cycle, &opts, sink.as_mut())?
+            run_dynamic(vehicle.clone(), &cycle, &opts, sink.as_mut(), display.as_mut())?
         }
-        None => run_quasi_static(vehicle.clone(), &cycle, a.case.soc0, !a.no_range, record, sink.as_mut())?,
+        None => run_quasi_static(
+            vehicle.clone(),
+            &cycle,
+            a.case.soc0,
+            !a.no_range,
+            sink.as_mut(),
+            display.as_mut(),
+        )?,
     };
+    let display = display.map(DisplayRecorder::finish);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Other(e.to_string()))?;
     if let (Some(dir), Some(sink)) = (&out_dir, sink) {
         finish_outputs(dir, sink, &json)?;
     }
-    let notes = a.report.emit(&summary, series.as_ref(), &vehicle, &cycle, &mut outs, &report_slots)?;
+    let notes = a.report.emit(&summary, display.as_ref(), &vehicle, &cycle, &mut outs, &report_slots)?;
     outs.commit()?;
     if a.json {
         outln!("{json}")?;
@@ -444,27 +457,28 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Runs the quasi-static mode; returns the summary and, if `record`, the time series.
+/// Runs the quasi-static mode; returns the summary. Every row also goes to `sink` and `display`
+/// ([`run_dynamic`]).
 pub fn run_quasi_static(
     vehicle: Vehicle,
     cycle: &DriveCycle,
     soc0: Option<f64>,
     range: bool,
-    record: bool,
     sink: Option<&mut SeriesWriter>,
-) -> Result<(Summary, Option<TimeSeries>), CliError> {
+    display: Option<&mut DisplayRecorder>,
+) -> Result<Summary, CliError> {
     let bar = ProgressBar::with_draw_target(Some(cycle.len() as u64), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{spinner} simulating {pos}/{len} steps {wide_bar} {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let progress = Progress::new(bar, format!("{} on {}, quasi-static", vehicle.name, cycle.name()), cycle);
-    let mut observers = Observers { progress, sink };
-    let opts = RunOptions { soc0, record, range, ..RunOptions::default() };
+    let mut observers = Observers { progress, sink, display };
+    let opts = RunOptions { soc0, range, ..RunOptions::default() };
     let out = tractive::sim::run_quasi_static_observed(&vehicle, cycle, &opts, &mut observers);
     observers.progress.finish();
     let out = out.map_err(soc0_error)?;
-    Ok((checked(out.summary)?, out.series))
+    checked(out.summary)
 }
 
 /// Prints a summary as a table; `step_s` is a dynamic run's integration step.

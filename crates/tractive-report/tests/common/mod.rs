@@ -56,7 +56,7 @@ impl Run {
         RunView {
             title: &self.title,
             summary: &self.summary,
-            series: &self.series,
+            series: (&self.series).into(),
             vehicle: &self.vehicle.config,
             cycle: &self.cycle,
             cycle_stats: &self.stats,
@@ -109,9 +109,9 @@ impl Compare {
         CompareView {
             title: &self.title,
             quasi_static: &self.quasi_static,
-            quasi_static_series: &self.quasi_static_series,
+            quasi_static_series: (&self.quasi_static_series).into(),
             dynamic: &self.dynamic,
-            dynamic_series: &self.dynamic_series,
+            dynamic_series: (&self.dynamic_series).into(),
             dynamic_dt_s: self.dt_s,
             dynamic_sample_s: self.sample_s,
             vehicle: &self.vehicle.config,
