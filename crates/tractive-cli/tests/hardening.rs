@@ -639,10 +639,39 @@ fn ten_million_rows_to_parquet_stay_within_500_mb() {
     let d = dir.path();
     // An i3 with 2000 strings, so the battery lasts the 7299 laps.
     let (car, _) = edited(d, "bmw-i3", "strings_in_parallel = 1", "strings_in_parallel = 2000");
+    let peak_kb = peak_rss_kb(d, &["--format", "parquet", "--out", "res"], &car);
+    let rows = tractive::cycle::DriveCycle::builtin("udds").unwrap().len() * 7299 - 7298;
+    assert!(rows > 9_990_000, "{rows}");
+    assert!(peak_kb > 0 && peak_kb < 500_000, "peak RSS {peak_kb} kB for {rows} rows");
+    eprintln!("peak RSS {peak_kb} kB for {rows} rows");
+}
+
+/// The same 10 million rows with `--report` and `--plot` as well stay within 500 MB (they held
+/// every row before, 0.55 kB a row: 5.5 GB). Release only:
+/// `cargo test --release -p tractive-cli --test integration hardening::ten_million`.
+#[cfg(target_os = "linux")]
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release build only")]
+fn ten_million_rows_with_a_report_and_plots_stay_within_500_mb() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (car, _) = edited(d, "bmw-i3", "strings_in_parallel = 1", "strings_in_parallel = 2000");
+    let args = ["--format", "parquet", "--out", "res", "--report", "r.html", "--plot", "p"];
+    let peak_kb = peak_rss_kb(d, &args, &car);
+    let html = std::fs::read_to_string(d.join("r.html")).unwrap();
+    assert!(html.len() < 20_000_000, "report {} bytes", html.len());
+    assert!(d.join("p").join("speed.png").is_file());
+    assert!(peak_kb > 0 && peak_kb < 500_000, "peak RSS {peak_kb} kB with --report --plot");
+    eprintln!("peak RSS {peak_kb} kB with --report --plot, report {} bytes", html.len());
+}
+
+/// The peak RSS (VmHWM) of `tractive run` of `car` over UDDS × 7299 (10 M rows) with `args`.
+#[cfg(target_os = "linux")]
+fn peak_rss_kb(d: &Path, args: &[&str], car: &Path) -> u64 {
     let mut child = bin()
         .current_dir(d)
-        .args(["run", "--no-range", "--vehicle", &path(&car), "--cycle", "udds", "--repeat", "7299"])
-        .args(["--format", "parquet", "--out", "res"])
+        .args(["run", "--no-range", "--vehicle", &path(car), "--cycle", "udds", "--repeat", "7299"])
+        .args(args)
         .stdout(Stdio::null())
         .spawn()
         .unwrap();
@@ -658,8 +687,5 @@ fn ten_million_rows_to_parquet_stay_within_500_mb() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     assert!(child.wait().unwrap().success());
-    let rows = tractive::cycle::DriveCycle::builtin("udds").unwrap().len() * 7299 - 7298;
-    assert!(rows > 9_990_000, "{rows}");
-    assert!(peak_kb > 0 && peak_kb < 500_000, "peak RSS {peak_kb} kB for {rows} rows");
-    eprintln!("peak RSS {peak_kb} kB for {rows} rows");
+    peak_kb
 }

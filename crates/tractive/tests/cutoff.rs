@@ -89,3 +89,35 @@ fn elba_stops_at_its_floor_in_both_modes() {
     let (tq, td) = (q.battery_cutoff_at_s.unwrap(), d.battery_cutoff_at_s.unwrap());
     assert!((tq - td).abs() < 60.0, "quasi-static {tq} s, dynamic {td} s");
 }
+
+/// The same 10 Ah MUEV in the dynamic mode, from SOC 0.2: the driver's throttle full, the
+/// vehicle stalls at the pack's power peak, and the run stops there (`max_power`) instead of
+/// standing at the peak to the cycle's end with the SOC running down (it did: the drive's
+/// current-limit loop held the pack at 99.5 % of its peak power, under the 99.9 % the check
+/// asked for). Bounded in steps, not wall time: the run ends within 300 simulated seconds of
+/// UDDS's 1369 (every row recorded is 1 s of steps).
+#[test]
+fn a_small_shepherd_pack_stops_at_its_power_peak_in_the_dynamic_mode() {
+    let v = edited("muev", "capacity_ah = 44.0", "capacity_ah = 10.0");
+    let cycle = DriveCycle::builtin("udds").unwrap();
+    let opts = RunOptions { soc0: Some(0.2), record: true, ..RunOptions::default() };
+    let out = tractive::sim::run_dynamic(&v, &cycle, &opts).unwrap();
+    let (s, rows) = (out.summary, out.series.unwrap().len());
+    let t = s.battery_cutoff_at_s.unwrap_or_else(|| panic!("no cut-off: {s:?}"));
+    assert_eq!(s.battery_cutoff, Some("max_power"));
+    assert_eq!(s.battery_empty_at_s, None);
+    assert!((s.duration_s - t).abs() < 1e-9 && t < 300.0, "stopped at {t} s, ran {} s", s.duration_s);
+    assert!(rows <= 302, "{rows} rows of 1 s");
+    assert!(s.soc_final > 0.0 && s.distance_km < s.cycle_distance_km, "{s:?}");
+    s.check().unwrap();
+    // At the stop the pack gives its peak a²/(4b) (000 eq. 19, three 12 V batteries, E₀ = 12 V,
+    // K = 0.04/3 Ω, Q = 10 Ah), and that is about what the field takes at rest (17.4 A through
+    // 1.35 Ω behind the 95 % converter, as in the quasi-static case above) — within 10 %: the
+    // field current has fallen with the bus voltage.
+    let (e0, k, q) = (12.0, 0.04 / 3.0, 10.0);
+    let it = (1.0 - s.soc_final) * q;
+    let (a, b) = (3.0 * (e0 - k * q / (q - it) * it), 3.0 * k * q / (q - it));
+    let peak_w = a * a / (4.0 * b);
+    let field_w = 17.4 * 17.4 * 1.35 / 0.95;
+    assert!(peak_w < field_w * 1.1, "peak {peak_w} W, field at rated current {field_w} W");
+}
