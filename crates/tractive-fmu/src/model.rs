@@ -132,12 +132,23 @@ impl Grid {
 }
 
 impl Model {
-    /// Builds the model from the file's text (`base_dir` resolves relative paths in it).
+    /// Builds the model from the file's text (`base_dir` resolves relative paths in it); errors
+    /// call the file "the vehicle file" or "the bench file".
     pub fn build(source: Source, text: &str, base_dir: Option<&Path>) -> Result<Self, String> {
+        Self::build_named(source, text, base_dir, None)
+    }
+
+    /// [`Model::build`], its errors naming the file `name` (the path a user gave) if given.
+    pub fn build_named(
+        source: Source,
+        text: &str,
+        base_dir: Option<&Path>,
+        name: Option<&str>,
+    ) -> Result<Self, String> {
         match source {
             Source::Vehicle { driver } => {
-                let vehicle =
-                    Vehicle::from_toml_str(text, "the vehicle file", base_dir).map_err(|e| e.to_string())?;
+                let vehicle = Vehicle::from_toml_str(text, name.unwrap_or("the vehicle file"), base_dir)
+                    .map_err(|e| e.to_string())?;
                 let parts = match driver {
                     DriverKind::Builtin => {
                         if let Some(tractive::control::DriverConfig::OpenLoop(_)) = &vehicle.config.driver {
@@ -160,8 +171,8 @@ impl Model {
                 Ok(Self::Vehicle(Box::new(VehicleModel { sim, grid: Grid::at(0.0), driver, signals, out })))
             }
             Source::Bench => {
-                let bench =
-                    Bench::from_toml_str(text, "the bench file", base_dir).map_err(|e| e.to_string())?;
+                let bench = Bench::from_toml_str(text, name.unwrap_or("the bench file"), base_dir)
+                    .map_err(|e| e.to_string())?;
                 let mut inputs: Vec<&'static str> =
                     bench.terminals.voltage_inputs().into_iter().flatten().collect();
                 inputs.push("load_torque_nm");

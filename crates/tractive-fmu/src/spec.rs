@@ -115,7 +115,17 @@ impl Spec {
     /// The spec of `config` with the file's `text` (the file's folder resolves relative paths in
     /// it). The model is built once with the file as written, to list its signals.
     pub fn new(config: Config, text: String, base_dir: Option<&Path>) -> Result<Self, String> {
-        let model = Model::build(config.source, &text, base_dir)?;
+        Self::new_named(config, text, base_dir, None)
+    }
+
+    /// [`Spec::new`], its errors naming the file `name` (the path a user gave) if given.
+    pub fn new_named(
+        config: Config,
+        text: String,
+        base_dir: Option<&Path>,
+        name: Option<&str>,
+    ) -> Result<Self, String> {
+        let model = Model::build_named(config.source, &text, base_dir, name)?;
         let inputs = model.inputs();
         let mut variables = vec![Variable {
             name: "time".into(),

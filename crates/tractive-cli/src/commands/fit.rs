@@ -94,28 +94,28 @@ pub struct DcMotorArgs {
     #[arg(long, value_enum, default_value = "voltage")]
     drive: DriveArg,
     /// --drive current-loop: the driver's proportional gain, V/A.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     kp: Option<f64>,
     /// --drive current-loop: the driver's integral gain, V/(A·s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     ki: Option<f64>,
     /// R, Ω, when no --locked-rotor is given.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     armature_resistance_ohm: Option<f64>,
     /// L, H, when no --locked-rotor is given (with one: the starting guess).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     armature_inductance_h: Option<f64>,
     /// K, V·s/rad, when no --back-emf is given.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     flux_constant_v_s_per_rad: Option<f64>,
     /// T_c, N·m, when no --steady-state is given.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     coulomb_torque_nm: Option<f64>,
     /// d_m, N·m·s/rad, when no --steady-state is given.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     viscous_nm_s_per_rad: Option<f64>,
     /// J, kg·m², when no step or coast-down is given.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rotor_inertia_kgm2: Option<f64>,
     #[command(flatten)]
     output: OutputArgs,
@@ -137,13 +137,13 @@ pub struct FluxArgs {
     #[arg(long)]
     no_load: PathBuf,
     /// R_a, Ω (or --armature-resistance-table).
-    #[arg(long, conflicts_with = "armature_resistance_table")]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "armature_resistance_table")]
     armature_resistance_ohm: Option<f64>,
     /// R_a(I_a) points: armature_voltage_v, armature_current_a (000 Table 1).
     #[arg(long)]
     armature_resistance_table: Option<PathBuf>,
     /// Polynomial terms, 1 to 5.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3)]
     degree: usize,
     /// The form written.
     #[arg(long, value_enum, default_value = "polynomial")]
@@ -159,10 +159,10 @@ pub struct CoastDownArgs {
     #[arg(long)]
     input: PathBuf,
     /// Equivalent mass m_e, kg (test mass plus rotating inertia referred to the wheel).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mass_kg: f64,
     /// Samples slower than this are left out, m/s.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     min_speed_mps: f64,
     #[command(flatten)]
     output: OutputArgs,
@@ -181,7 +181,7 @@ pub struct CalibrationArgs {
     #[arg(long)]
     y: String,
     /// Polynomial degree, 1 to 6.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 2)]
     degree: usize,
     #[command(flatten)]
     output: OutputArgs,
@@ -240,7 +240,35 @@ fn to_json<T: serde::Serialize>(v: &T) -> Result<Value, CliError> {
     serde_json::to_value(v).map_err(|e| CliError::Other(e.to_string()))
 }
 
+/// A number flag's value checked by `check` (a library range check), its error named after the
+/// flag typed.
+fn flag(
+    name: &str,
+    v: Option<f64>,
+    check: fn(&str, f64) -> Result<f64, tractive::params::ParamError>,
+) -> Result<Option<f64>, CliError> {
+    v.map(|x| check(name, x).map_err(|e| crate::flags::param(name, e, ""))).transpose()
+}
+
+/// A whole-number flag within `[min, max]`, named after the flag.
+fn whole(name: &str, v: usize, min: usize, max: usize) -> Result<usize, CliError> {
+    if (min..=max).contains(&v) {
+        Ok(v)
+    } else {
+        Err(CliError::Input(format!("`{name}` = {v} is out of range; allowed: {min} to {max}")))
+    }
+}
+
 fn dc_motor(a: DcMotorArgs) -> Result<(), CliError> {
+    use tractive::params::{non_negative, positive};
+    flag("--kp", a.kp, positive)?;
+    flag("--ki", a.ki, positive)?;
+    flag("--armature-resistance-ohm", a.armature_resistance_ohm, positive)?;
+    flag("--armature-inductance-h", a.armature_inductance_h, positive)?;
+    flag("--flux-constant-v-s-per-rad", a.flux_constant_v_s_per_rad, positive)?;
+    flag("--coulomb-torque-nm", a.coulomb_torque_nm, non_negative)?;
+    flag("--viscous-nm-s-per-rad", a.viscous_nm_s_per_rad, non_negative)?;
+    flag("--rotor-inertia-kgm2", a.rotor_inertia_kgm2, positive)?;
     let drive = match (a.drive, a.kp, a.ki) {
         (DriveArg::Voltage, None, None) => CircuitDrive::Voltage,
         (DriveArg::Voltage, _, _) => {
@@ -286,6 +314,8 @@ fn dc_motor(a: DcMotorArgs) -> Result<(), CliError> {
 }
 
 fn flux(a: FluxArgs) -> Result<(), CliError> {
+    flag("--armature-resistance-ohm", a.armature_resistance_ohm, tractive::params::positive)?;
+    whole("--degree", a.degree, 1, 5)?;
     let data = TestData::from_path(&a.no_load).map_err(input)?;
     let ra = match (&a.armature_resistance_ohm, &a.armature_resistance_table) {
         (Some(r), None) => ArmatureResistance::Constant(*r),
@@ -312,6 +342,9 @@ fn flux(a: FluxArgs) -> Result<(), CliError> {
 }
 
 fn coast_down(a: CoastDownArgs) -> Result<(), CliError> {
+    // The library's ranges (`fit::coast_down`), named after the flags.
+    flag("--mass-kg", Some(a.mass_kg), |f, v| tractive::params::within(f, v, 0.001, 1e7))?;
+    flag("--min-speed-mps", Some(a.min_speed_mps), |f, v| tractive::params::within(f, v, 0.0, 1000.0))?;
     let data = TestData::from_path(&a.input).map_err(input)?;
     let f = fit_coast_down(&data, &CoastDownOptions { mass_kg: a.mass_kg, min_speed_mps: a.min_speed_mps })
         .map_err(input)?;
@@ -321,6 +354,7 @@ fn coast_down(a: CoastDownArgs) -> Result<(), CliError> {
 }
 
 fn calibration(a: CalibrationArgs) -> Result<(), CliError> {
+    whole("--degree", a.degree, 1, 6)?;
     let data = TestData::from_path(&a.input).map_err(input)?;
     let f = fit_calibration(&data, &a.x, &a.y, a.degree).map_err(input)?;
     let header = provenance(&[("--input", &Some(a.input.clone()))]);

@@ -27,10 +27,10 @@ pub struct EfficiencyMapArgs {
     #[arg(long, value_name = "points.csv")]
     pub steady_state: Option<PathBuf>,
     /// Speed points of the tabulated grid, 3 … 1000.
-    #[arg(long, default_value_t = MapGrid::default().speeds)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = MapGrid::default().speeds)]
     pub speeds: usize,
     /// Torque points of the tabulated grid, 3 … 1000.
-    #[arg(long, default_value_t = MapGrid::default().torques)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = MapGrid::default().torques)]
     pub torques: usize,
     /// The `[motor]` section written (TOML).
     #[arg(short = 'o', long = "output", value_name = "map.toml")]

@@ -176,7 +176,13 @@ pub fn run(a: FmuArgs) -> Result<(), CliError> {
         return Err(CliError::Input(format!("-o {}: an FMU file's name ends in .fmu", a.out.display())));
     }
     let (source, text, file, base_dir) = read_source(&a)?;
-    let spec = Spec::new(Config { source, file }, text, base_dir.as_deref()).map_err(CliError::Input)?;
+    // Errors name the file the user gave (a preset's are its own).
+    let name = match (&a.vehicle, &a.bench) {
+        (Some(v), _) => tractive::presets::vehicle(v).is_none().then(|| v.clone()),
+        (None, b) => b.as_ref().map(|b| b.display().to_string()),
+    };
+    let spec = Spec::new_named(Config { source, file }, text, base_dir.as_deref(), name.as_deref())
+        .map_err(CliError::Input)?;
     self_contained(&spec)?;
     let binary_path = library()?;
     let binary = std::fs::read(&binary_path)

@@ -59,13 +59,13 @@ pub struct OptimizeArgs {
     #[arg(long, value_enum, default_value = "pso")]
     pub method: MethodName,
     /// Solver iterations (default: 40 for pso, 200 for nelder-mead).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub iterations: Option<u64>,
     /// Particles of the swarm.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 16)]
     pub particles: usize,
     /// Seed of the swarm's random numbers.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
     pub seed: u64,
     /// Print the outcome as JSON instead of the table.
     #[arg(long)]
@@ -125,6 +125,31 @@ fn objective(a: &OptimizeArgs) -> Result<Objective, CliError> {
     }
 }
 
+/// Each `--vary` bound is a value its key may take: a bound the vehicle file refuses for that key
+/// (a negative gear ratio, a mass outside its plausible range) is bad input, named by the flag,
+/// not a box the search would spend its budget learning is infeasible. (A bound refused only in
+/// combination with another key's value is the search's business.)
+fn bounds_in_range(vehicle: &Vehicle, vary: &[(String, f64, f64)]) -> Result<(), CliError> {
+    for (key, min, max) in vary {
+        for (which, x) in [("MIN", *min), ("MAX", *max)] {
+            let Err(e) =
+                optimize::keys::with_values(&vehicle.config, vehicle.base_dir.as_deref(), &[(key, x)])
+            else {
+                continue;
+            };
+            let f = e.field();
+            if f == key || key.strip_prefix(f).is_some_and(|rest| rest.starts_with('[')) {
+                return Err(CliError::Input(format!(
+                    "`--vary {key}={}:{}`: {which} is not a value of the key: {e}",
+                    Number(*min),
+                    Number(*max)
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
     let vehicle = Vehicle::load(&a.vehicle).map_err(input)?;
@@ -154,6 +179,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
     };
     let problem =
         Problem::new(vehicle, &vary, objective, cycle).map_err(|e| CliError::Input(e.to_string()))?;
+    bounds_in_range(&problem.vehicle, &vary)?;
     let outcome = optimize::optimize(&problem, method).map_err(|e| CliError::Input(e.to_string()))?;
     if a.json {
         let json = serde_json::to_string_pretty(&outcome).map_err(|e| CliError::Other(e.to_string()))?;

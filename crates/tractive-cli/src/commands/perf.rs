@@ -27,7 +27,7 @@ pub struct PerfArgs {
     #[arg(long = "grade-at", value_name = "KMH", allow_negative_numbers = true)]
     pub grade_at: Vec<f64>,
     /// An acceleration time also from FROM to TO km/h, as `FROM:TO` (repeatable).
-    #[arg(long, value_name = "FROM:TO")]
+    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
     pub accel: Vec<String>,
     /// Initial state of charge, 0–1 (default: the vehicle file's).
     #[arg(long, allow_negative_numbers = true)]

@@ -45,13 +45,13 @@ pub struct SlaveArgs {
     #[arg(long, default_value = "nedc")]
     cycle: String,
     /// The vehicle slave's largest RK4 step, s (shortened to what the drive's windings allow).
-    #[arg(long, default_value_t = 1e-3, value_name = "S")]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1e-3, value_name = "S")]
     plant_step: f64,
     /// Stop (exit 1) when no request comes for this long, s.
-    #[arg(long, default_value_t = 60.0, value_name = "S")]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 60.0, value_name = "S")]
     idle_timeout: f64,
     /// The slave id it answers to (docs/xil-frames.md).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
     slave_id: u32,
 }
 
