@@ -9,6 +9,7 @@
 
 mod bad_input;
 mod bad_input_more;
+mod bad_input_newer;
 mod bench;
 mod cli;
 mod fit;
