@@ -689,3 +689,19 @@ fn peak_rss_kb(d: &Path, args: &[&str], car: &Path) -> u64 {
     assert!(child.wait().unwrap().success());
     peak_kb
 }
+
+/// `tractive cycles` fits a terminal: it was 200 columns wide with each source as the table's last
+/// column; the sources are listed under it, wrapped at 100.
+#[test]
+fn the_cycle_listing_fits_in_100_columns() {
+    let o = bin().arg("cycles").output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let widest = text.lines().map(|l| l.chars().count()).max().unwrap();
+    assert!(widest <= 100, "{widest} columns:\n{text}");
+    for b in tractive::cycle::DriveCycle::builtins() {
+        // Every source is there, as words (a long one wraps).
+        let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
+        assert!(flat.contains(&format!("{} {}", b.name, b.description)), "{}", b.name);
+    }
+}
