@@ -553,17 +553,22 @@ impl Dynamic {
         // power peak (nothing, or what holds the machine ready and the auxiliaries): it cannot
         // carry the vehicle, and the run stops here (`run`). A pack at its current limit, as in
         // every hard launch, is not a cut-off. "All it can" is within 0.1 % of the floor's power
-        // (P rises with I there), and within 1 % of the peak's: P(I) is flat at the peak,
-        // P = P_peak·(1 − (1 − I/I_peak)²), and the drive's current-limit loop holds the bus
-        // current a few per cent under I_peak (a 10 Ah MUEV stalls at 0.92–0.94 I_peak, 0.995
-        // P_peak: with 0.1 % it stood at the peak to the cycle's end, tests/cutoff.rs).
+        // (P rises with I there); at the peak, within 1 % of it and the vehicle not gaining
+        // speed: P(I) is flat there, P = P_peak·(1 − (1 − I/I_peak)²), and the drive's
+        // current-limit loop holds the bus current a few per cent under I_peak (a 10 Ah MUEV
+        // stalls at 0.92–0.94 I_peak, 0.995 P_peak: with 0.1 % it stood at the peak to the
+        // cycle's end, tests/cutoff.rs), while a launch at the peak gains speed.
+        let at_capability = |max_w: f64, limit: BatteryLimit| match limit {
+            BatteryLimit::MaxPower => p >= max_w * (1.0 - 1e-2) && v1 <= v0,
+            _ => p >= max_w * (1.0 - 1e-3) - 1e-9,
+        };
         if st.battery_cutoff_at_s.is_none()
             && pedals.throttle >= 1.0
             && v1 < DYNAMIC_TRACE_TOLERANCE_MPS
             && v_ref_end > v1 + DYNAMIC_TRACE_TOLERANCE_MPS
             && let Some((max_w, limit @ (BatteryLimit::MinVoltage | BatteryLimit::MaxPower))) =
                 self.plant.store_discharge_capability()
-            && p >= max_w * (1.0 - if limit == BatteryLimit::MaxPower { 1e-2 } else { 1e-3 }) - 1e-9
+            && at_capability(max_w, limit)
         {
             st.battery_cutoff_at_s = Some(time_s);
             st.battery_cutoff = Some(limit);
