@@ -629,6 +629,34 @@ fn a_dynamic_run_prints_its_step() {
     assert!(first.ends_with("(dynamic, step 0.318 ms)"), "{first}");
 }
 
+/// When stderr is not a terminal (here a pipe), a run that takes longer than the notice delay
+/// says so once and says when it ends; a short run under the 5 s default says nothing, and a
+/// delay that is not a number of seconds is said and the default kept (issue 15: runs of
+/// 20-40 s showed nothing in a log). `TRACTIVE_NOTICE_AFTER_S=0` makes every run due.
+#[test]
+fn a_run_longer_than_the_notice_delay_says_when_it_starts_and_ends_in_a_log() {
+    let run = |env: Option<&str>| {
+        let mut c = bin();
+        c.args(["run", "--vehicle", "bmw-i3", "--cycle", "udds", "--repeat", "4", "--no-range"]);
+        if let Some(v) = env {
+            c.env("TRACTIVE_NOTICE_AFTER_S", v);
+        } else {
+            c.env_remove("TRACTIVE_NOTICE_AFTER_S");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let due = run(Some("0"));
+    assert!(due.contains("tractive: BMW i3 (60 Ah) on udds x4") && due.contains("still running after 0 s\n"), "{due}");
+    assert!(due.contains("finished in"), "{due}");
+    let quiet = run(None);
+    assert!(!quiet.contains("still running") && !quiet.contains("finished in"), "{quiet}");
+    let bad = run(Some("soon"));
+    assert!(bad.contains("TRACTIVE_NOTICE_AFTER_S=soon is not a number of seconds ≥ 0; using 5 s"), "{bad}");
+    assert!(!bad.contains("still running"), "{bad}");
+}
+
 /// 10 million rows to Parquet stay within 500 MB (4.6 GB before the rows streamed). Release only:
 /// `cargo test --release -p tractive-cli --test integration hardening::ten_million`.
 #[cfg(target_os = "linux")]

@@ -177,7 +177,8 @@ pub struct RunArgs {
 }
 
 /// Shows a progress bar only once a run has taken longer than a second, on a terminal; when
-/// stderr is not a terminal (a log, CI), one line once the run has taken [`QUIET_NOTICE`] and one
+/// stderr is not a terminal (a log, CI), one line once the run has taken [`QUIET_NOTICE`] (or
+/// [`NOTICE_AFTER_VAR`]) and one
 /// when it ends, so a long run is never silent.
 pub struct Progress {
     bar: ProgressBar,
@@ -188,10 +189,38 @@ pub struct Progress {
     what: String,
     terminal: bool,
     announced: bool,
+    /// How long before a non-terminal stderr hears of the run.
+    notice_after: Duration,
 }
 
-/// How long a run goes before a non-terminal stderr hears of it.
+/// How long a run goes before a non-terminal stderr hears of it, unless the environment's
+/// [`NOTICE_AFTER_VAR`] says otherwise.
 pub const QUIET_NOTICE: Duration = Duration::from_secs(5);
+
+/// The environment variable that sets [`QUIET_NOTICE`] in seconds (`0`: every run says when it
+/// starts and ends, for a log that wants them all).
+pub const NOTICE_AFTER_VAR: &str = "TRACTIVE_NOTICE_AFTER_S";
+
+/// [`QUIET_NOTICE`], or the environment's [`NOTICE_AFTER_VAR`] if it is a number of seconds
+/// ≥ 0; another value is said on stderr and the default kept.
+fn notice_after() -> Duration {
+    let Some(text) = std::env::var_os(NOTICE_AFTER_VAR) else { return QUIET_NOTICE };
+    match text
+        .to_str()
+        .and_then(|t| t.trim().parse::<f64>().ok())
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
+    {
+        Some(d) => d,
+        None => {
+            crate::print::note(&format!(
+                "tractive: {NOTICE_AFTER_VAR}={} is not a number of seconds ≥ 0; using {} s",
+                text.to_string_lossy(),
+                QUIET_NOTICE.as_secs()
+            ));
+            QUIET_NOTICE
+        }
+    }
+}
 
 impl Progress {
     /// A progress report for `what` over `cycle`, drawn on `bar` once due; a signal's last line
@@ -208,6 +237,7 @@ impl Progress {
             what,
             terminal: std::io::stderr().is_terminal(),
             announced: false,
+            notice_after: notice_after(),
         }
     }
 
@@ -219,12 +249,13 @@ impl Progress {
                 self.bar.set_draw_target(ProgressDrawTarget::stderr());
                 self.shown = true;
             }
-        } else if !self.announced && elapsed > QUIET_NOTICE {
+        } else if !self.announced && elapsed >= self.notice_after {
+            let message = self.bar.message();
+            let at = if message.is_empty() { String::new() } else { format!(" ({message})") };
             crate::print::note(&format!(
-                "tractive: {} still running after {:.0} s ({})",
+                "tractive: {} still running after {:.0} s{at}",
                 self.what,
-                elapsed.as_secs_f64(),
-                self.bar.message()
+                elapsed.as_secs_f64()
             ));
             self.announced = true;
         }
