@@ -95,10 +95,11 @@ pub fn dynamic(dt_s: Option<f64>, sample_s: Option<f64>) -> Result<(), CliError>
 /// library's range ([`DynamicOptions::with_solver`]); RK4 given one is an error rather than a
 /// tolerance silently ignored.
 pub fn solver(solver: Solver, rtol_given: bool) -> Result<Solver, CliError> {
-    if matches!(solver, Solver::Rk4) && rtol_given {
-        return Err(CliError::Input(
-            "`--rtol` applies to --solver dopri5 and rodas4 only (rk4 takes fixed steps)".into(),
-        ));
+    if matches!(solver, Solver::Rk4 | Solver::ExpMidpoint) && rtol_given {
+        return Err(CliError::Input(format!(
+            "`--rtol` applies to --solver dopri5 and rodas4 only ({} takes fixed steps)",
+            solver.name()
+        )));
     }
     DynamicOptions::new(VEHICLE_CONTROL_PERIOD_S, DEFAULT_SAMPLE_S)
         .and_then(|o| o.with_solver(solver))

@@ -8,12 +8,15 @@
 //!   the drive backs its torque off every millisecond — the costly part of the cycle.
 //! - `muev_udds_first_100s_0p1ms_1M_steps`: its first 100 s (no limit reached), the per-step cost
 //!   of the plant and the current loops alone.
+//! - `muev_udds_exp_midpoint_0p5ms_2.7M_steps`: the whole UDDS with the exponential midpoint rule
+//!   at 0.5 ms (`--solver exp-midpoint`'s default step for the MUEV), which meets the issue's
+//!   accuracy against the 0.01 ms reference (BENCHMARKS.md, "work-precision").
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
 use tractive::cycle::DriveCycle;
-use tractive::sim::{Dynamic, DynamicOptions};
+use tractive::sim::{Dynamic, DynamicOptions, Solver};
 use tractive::vehicle::Vehicle;
 
 fn benches(c: &mut Criterion) {
@@ -43,6 +46,15 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let mut sim = fresh.clone();
             sim.run(black_box(&udds), &opts, &mut ()).expect("run");
+            black_box(sim.soc())
+        })
+    });
+    let exp =
+        DynamicOptions::new(0.5e-3, 1.0).and_then(|o| o.with_solver(Solver::ExpMidpoint)).expect("options");
+    group.bench_function("muev_udds_exp_midpoint_0p5ms_2.7M_steps", |b| {
+        b.iter(|| {
+            let mut sim = fresh.clone();
+            sim.run(black_box(&udds), &exp, &mut ()).expect("run");
             black_box(sim.soc())
         })
     });

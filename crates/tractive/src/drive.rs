@@ -676,6 +676,33 @@ impl Drive {
         }
     }
 
+    /// The decay rates `λ = −R/L` of the two electrical states, 1/s (0 where a slot is not a
+    /// winding), at states `x` and commands `cmd`, with the bus's Thevenin resistance
+    /// `bus_resistance_ohm` behind a chopper: the linear part of the windings' equations that
+    /// the exponential integrator steps exactly (`plant/exponential.rs`). DC drives: the circuits'
+    /// resistances plus the bus seen through the choppers ([`dc::winding_rates_per_s`]); a PMSM:
+    /// `R_s/L_d`, `R_s/L_q` (the inverter's DC side is a power demand: no bus term); an efficiency
+    /// map has no windings.
+    pub fn winding_rates_per_s(&self, x: &[f64; 2], cmd: &DriveCommand, bus_resistance_ohm: f64) -> [f64; 2] {
+        let pmsm = |m: &crate::machines::pmsm::Pmsm| {
+            [-m.stator_resistance_ohm / m.d_inductance_h, -m.stator_resistance_ohm / m.q_inductance_h]
+        };
+        match self {
+            Drive::Dc { q, armature_chopper, field_chopper, converter, .. } => dc::winding_rates_per_s(
+                &q.machine,
+                x,
+                Some((armature_chopper, field_chopper, converter, bus_resistance_ohm)),
+                cmd,
+            ),
+            Drive::Pmsm { q, .. } => pmsm(&q.machine),
+            Drive::Terminals(t) => match t.as_ref() {
+                terminals::TerminalMachine::Dc(m) => dc::winding_rates_per_s(m, x, None, cmd),
+                terminals::TerminalMachine::Pmsm(m) => pmsm(m),
+            },
+            Drive::Map { .. } => [0.0; 2],
+        }
+    }
+
     /// Whether a chopper of the drive is switched ([`ChopperModel::Switched`]).
     pub fn has_switched_chopper(&self) -> bool {
         matches!(self, Drive::Dc { armature_chopper: a, field_chopper: f, .. }

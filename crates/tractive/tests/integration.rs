@@ -18,6 +18,7 @@ mod dc_machines;
 mod drives;
 mod dynamic;
 mod dynamics_parts;
+mod exp_midpoint;
 mod fasthabits;
 mod fit;
 mod fuzz_corpus;

@@ -77,7 +77,7 @@ pub fn run(a: CompareArgs) -> Result<(), CliError> {
     });
     let report_slots = a.report.plan(&mut specs);
     let mut outs = Outputs::check(&specs)?;
-    let dt = dynamic_step(&vehicle, a.case.soc0, Some(a.dt))?;
+    let dt = dynamic_step(&vehicle, a.case.soc0, solver, Some(a.dt))?;
     // Each mode's time series streams into the staging as its rows arrive (memory does not grow
     // with the run); only a report keeps the rows (docs: its memory bound).
     let out_dir = out_slot.map(|slot| outs.path(slot)).transpose()?;

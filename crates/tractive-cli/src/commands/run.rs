@@ -45,6 +45,9 @@ pub enum SolverArg {
     Dopri5,
     /// RODAS4, a stiff (Rosenbrock) solver with error control inside each control step.
     Rodas4,
+    /// Exponential midpoint: the windings' R-L decay exact, the rest by the midpoint rule; one
+    /// step per control step at half RK4's cost, no step limit from the windings.
+    ExpMidpoint,
 }
 
 impl SolverArg {
@@ -56,6 +59,7 @@ impl SolverArg {
             SolverArg::Rk4 => Solver::Rk4,
             SolverArg::Dopri5 => Solver::Dopri5 { rtol: tol },
             SolverArg::Rodas4 => Solver::Rodas4 { rtol: tol },
+            SolverArg::ExpMidpoint => Solver::ExpMidpoint,
         };
         flags::solver(s, rtol.is_some())
     }
@@ -159,9 +163,9 @@ pub struct RunArgs {
     /// spacing, 1 s; 0: every step).
     #[arg(long, allow_negative_numbers = true)]
     sample: Option<f64>,
-    /// Dynamic mode: the integrator.
-    #[arg(long, value_enum, ignore_case = true, default_value = "rk4")]
-    solver: SolverArg,
+    /// Dynamic mode: the integrator (default: the vehicle file's `[dynamic] solver`, else rk4).
+    #[arg(long, value_enum, ignore_case = true)]
+    solver: Option<SolverArg>,
     /// Dynamic mode, --solver dopri5 or rodas4: relative tolerance, 1e-12 to 1e-2 (default 1e-6).
     #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
@@ -351,10 +355,32 @@ fn cutoff_words(limit: &str) -> &'static str {
 
 /// The step a dynamic run takes: `dt` (checked by the caller), shortened to what the drive's
 /// windings allow (`None`: that step), s — the step [`run_dynamic`] uses, so a table can state it.
-pub fn dynamic_step(vehicle: &Vehicle, soc0: Option<f64>, dt: Option<f64>) -> Result<f64, CliError> {
+pub fn dynamic_step(
+    vehicle: &Vehicle,
+    soc0: Option<f64>,
+    solver: Solver,
+    dt: Option<f64>,
+) -> Result<f64, CliError> {
     let parts = vehicle.dynamic_parts().map_err(input)?;
     let sim = tractive::sim::Dynamic::new(vehicle.clone(), parts, soc0).map_err(input)?;
-    Ok(tractive::sim::dynamic_step_s(&sim, dt))
+    Ok(tractive::sim::dynamic_solver_and_step(&sim, Some(solver), dt).1)
+}
+
+/// The dynamic run's solver: `--solver` (with `--rtol`), else the vehicle file's `[dynamic]`
+/// solver (`--rtol` then replaces its tolerance, an adaptive one's only), else RK4.
+fn resolve_solver(arg: Option<SolverArg>, rtol: Option<f64>, vehicle: &Vehicle) -> Result<Solver, CliError> {
+    match (arg, vehicle.dynamic.map(|d| d.solver)) {
+        (Some(a), _) => a.solver(rtol),
+        (None, Some(file)) => {
+            let s = match (file, rtol) {
+                (Solver::Dopri5 { .. }, Some(r)) => Solver::Dopri5 { rtol: r },
+                (Solver::Rodas4 { .. }, Some(r)) => Solver::Rodas4 { rtol: r },
+                (s, _) => s,
+            };
+            flags::solver(s, rtol.is_some())
+        }
+        (None, None) => SolverArg::Rk4.solver(rtol),
+    }
 }
 
 /// `--soc0` outside the vehicle's SOC window, named after the flag.
@@ -377,7 +403,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let solver = match a.mode {
         Mode::Dynamic => {
             flags::dynamic(a.dt, a.sample)?;
-            Some(a.solver.solver(a.rtol)?)
+            Some(resolve_solver(a.solver, a.rtol, &vehicle)?)
         }
         Mode::QuasiStatic => {
             for (flag, given) in [("--sample", a.sample.is_some()), ("--rtol", a.rtol.is_some())] {
@@ -404,7 +430,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let mut sink = out_dir.as_deref().map(|d| series_writer(d, a.format, solver.is_some())).transpose()?;
     let record = a.report.wants_series();
     let step_s = match solver {
-        Some(_) => Some(dynamic_step(&vehicle, a.case.soc0, a.dt)?),
+        Some(s) => Some(dynamic_step(&vehicle, a.case.soc0, s, a.dt)?),
         None => None,
     };
     let (summary, series) = match solver {

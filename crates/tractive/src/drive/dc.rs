@@ -504,6 +504,36 @@ pub fn evaluate_on_bus(
     (eval, b)
 }
 
+/// The windings' decay rates `λ = −(R + r_bus)/L`, 1/s, at currents `x` and duties `cmd`: each
+/// circuit's resistance (the armature's `R_a(i_a)`, the field's `R_f`) plus the bus's Thevenin
+/// resistance `b` (Ω) seen through its chopper, `r_bus = D²·b/η` (the winding draws `D·i/η` from
+/// the bus, whose voltage sags by `b` per ampere, and sees `D` of that sag). This is the diagonal
+/// of the windings' Jacobian without R_a's slope and the back-EMF's field dependence: the linear
+/// part the exponential step integrates exactly (`plant/exponential.rs`). A winding that is not a
+/// state of this machine (a series or PM machine's second slot) gets 0.
+pub fn winding_rates_per_s(
+    m: &DcMachine,
+    x: &[f64; 2],
+    bus: Option<(&Chopper, &Chopper, &Converter, f64)>,
+    cmd: &DriveCommand,
+) -> [f64; 2] {
+    let (r, l) = dc_circuits(m, x);
+    // `bus`: the choppers, the converter and `b`, Ω (none: a machine at its terminals).
+    let seen = |k: usize| {
+        bus.map_or(0.0, |(a, f, conv, b)| {
+            let d = [a, f][k].topology.bus_ratio(cmd.duty[k].clamp(0.0, 1.0));
+            d * d * b / conv.efficiency
+        })
+    };
+    let armature = -(r[0] + seen(0)) / l[0];
+    let field = match m {
+        DcMachine::SeparatelyExcited(_) => -(r[1] + seen(1)) / l[1],
+        DcMachine::Shunt(_) => -r[1] / l[1],
+        DcMachine::Series(_) | DcMachine::PermanentMagnet(_) => 0.0,
+    };
+    [armature, field]
+}
+
 /// Energy stored in the windings, J.
 #[inline]
 pub fn stored_energy_j(m: &DcMachine, armature_chopper: &Chopper, x: &[f64; 2]) -> f64 {

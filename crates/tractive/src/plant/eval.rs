@@ -720,7 +720,7 @@ pub fn rk4_step(
 }
 
 /// A right-hand side the RK4 stages call: `KEEP` for the first stage, whose values are kept.
-trait Rhs {
+pub(crate) trait Rhs {
     fn eval<const KEEP: bool>(&self, x: &State, dx: &mut State, ev: &mut Eval);
 }
 
@@ -805,6 +805,69 @@ fn rk4_with<R: Rhs>(
     for i in m..n {
         x[i] = rk4::update(x[i], c, k1[i], k2[i], k3[i], k4[i]);
     }
+    finite
+}
+
+/// One exponential-midpoint step of `dt` with the inputs held ([`super::exponential`]): the
+/// windings' decay rates at the step's start from each drive, then the two stages on the same
+/// right-hand sides (and the same vehicle-on-road instance) as [`rk4_step`]. Returns whether every
+/// physical state stayed finite; the first stage's values go to `start`.
+#[inline]
+pub fn exp_midpoint_step(
+    p: &Parts,
+    h: &Held,
+    x: &mut State,
+    k: &mut [State; 5],
+    dt: f64,
+    start: &mut Eval,
+    scratch: &mut Eval,
+) -> bool {
+    use super::exponential::{Winding, exp_midpoint_with};
+    // The bus's Thevenin resistance at the step's start, seen by the drives on it.
+    let b = p.bus.as_ref().map_or(0.0, |bus| thevenin(bus, h, &store_state(bus.at(), x)).1);
+    let mut windings = [Winding::default(); 2 * MAX_DRIVES];
+    let mut count = 0;
+    for (j, d) in p.drives.iter().enumerate() {
+        let xd = [x[d.offset], x[d.offset + 1]];
+        let rates = d.drive.winding_rates_per_s(&xd, &h.cmd[j], if d.on_bus { b } else { 0.0 });
+        for (w, rate) in rates.into_iter().enumerate() {
+            // A winding slow against the step (|λh| < 0.01: 000's field, τ_f = 0.29 s) is no
+            // stiffer than the speed: the midpoint rule is as good for it, and saves an `exp_m1`.
+            if rate * dt < -0.01 && rate.is_finite() && count < windings.len() {
+                windings[count] = Winding { slot: d.offset + w, rate_per_s: rate };
+                count += 1;
+            }
+        }
+    }
+    let windings = &windings[..count];
+    let finite = match (p.schedule, &p.bus, p.drives.first(), &p.nodes[0].kind) {
+        (Schedule::Vehicle, Some(bus), Some(d), NodeKind::Vehicle(veh)) => {
+            let l = &VEHICLE_LAYOUT;
+            let f = VehicleRhs { veh, bus, d, h };
+            exp_midpoint_with(&f, windings, (l.physical, l.total), x, k, dt, start, scratch)
+        }
+        (Schedule::Vehicle, ..) => {
+            let l = &VEHICLE_LAYOUT;
+            exp_midpoint_with(
+                &SingleRhs { p, l, h },
+                windings,
+                (l.physical, l.total),
+                x,
+                k,
+                dt,
+                start,
+                scratch,
+            )
+        }
+        (Schedule::Single(l), ..) => {
+            let f = SingleRhs { p, l: &l, h };
+            exp_midpoint_with(&f, windings, (l.physical, l.total), x, k, dt, start, scratch)
+        }
+        (Schedule::General, ..) => {
+            exp_midpoint_with(&GeneralRhs { p, h }, windings, (p.n_physical, p.n), x, k, dt, start, scratch)
+        }
+    };
+    p.clamp_states(x);
     finite
 }
 

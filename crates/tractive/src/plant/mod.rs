@@ -36,6 +36,7 @@
 
 pub mod energy;
 pub mod eval;
+pub mod exponential;
 pub mod parts;
 mod signals;
 mod state;
@@ -131,6 +132,32 @@ pub enum Solver {
         /// Relative tolerance.
         rtol: f64,
     },
+    /// The exponential midpoint rule, one step per step: the windings' R-L decay (with the bus
+    /// seen through the choppers) integrated exactly, everything else by the explicit midpoint
+    /// rule; two right-hand sides per step against RK4's four, and no step limit from the
+    /// windings' time constants ([`exponential`]).
+    ExpMidpoint,
+}
+
+impl Solver {
+    /// The solver's name in vehicle files and on the command line (`rk4`, `dopri5`, `rodas4`,
+    /// `exp-midpoint`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Solver::Rk4 => "rk4",
+            Solver::Dopri5 { .. } => "dopri5",
+            Solver::Rodas4 { .. } => "rodas4",
+            Solver::ExpMidpoint => "exp-midpoint",
+        }
+    }
+}
+
+/// The fixed-step method a plant without an adaptive solver takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+enum FixedMethod {
+    #[default]
+    Rk4,
+    ExpMidpoint,
 }
 
 /// A pack's state and its Thevenin source `(a, b)` (V, Ω), sampled at a step's start.
@@ -224,6 +251,8 @@ pub struct Plant {
     /// The inner stages' values (not read; kept to avoid zeroing one each step).
     scratch: Eval,
     adaptive: Option<Adaptive>,
+    /// The fixed-step method, when `adaptive` is `None`.
+    fixed: FixedMethod,
     initial_stored_j: f64,
 }
 
@@ -357,6 +386,7 @@ impl PlantBuilder {
             start: Eval::default(),
             scratch: Eval::default(),
             adaptive: None,
+            fixed: FixedMethod::Rk4,
             initial_stored_j: 0.0,
             parts,
         };
@@ -608,8 +638,9 @@ impl Plant {
                 .and_then(|o| o.with_initial_step(max_step_s))
         };
         let n = self.parts.n;
+        self.fixed = if solver == Solver::ExpMidpoint { FixedMethod::ExpMidpoint } else { FixedMethod::Rk4 };
         self.adaptive = match solver {
-            Solver::Rk4 => None,
+            Solver::Rk4 | Solver::ExpMidpoint => None,
             Solver::Dopri5 { rtol } => Some(Adaptive::Dopri5(Dopri5::new(n, opts(rtol).map_err(err)?))),
             Solver::Rodas4 { rtol } => Some(Adaptive::Rodas4(Rodas4::new(n, opts(rtol).map_err(err)?))),
         };
@@ -725,6 +756,15 @@ impl Plant {
         }
         let t0 = self.time_s;
         let finite = match &mut self.adaptive {
+            None if self.fixed == FixedMethod::ExpMidpoint => eval::exp_midpoint_step(
+                &self.parts,
+                &self.held,
+                &mut self.x,
+                &mut self.stages,
+                h_s,
+                &mut self.start,
+                &mut self.scratch,
+            ),
             None => eval::rk4_step(
                 &self.parts,
                 &self.held,

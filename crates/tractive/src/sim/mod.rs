@@ -11,7 +11,9 @@ pub mod state_bytes;
 pub mod step;
 pub mod summary;
 
-pub use dynamic::{Dynamic, DynamicOptions, DynamicParts, Solver, vehicle_plant};
+pub use dynamic::{
+    Dynamic, DynamicOptions, DynamicParts, EXP_MIDPOINT_STEPS_PER_CONTROL_PERIOD, Solver, vehicle_plant,
+};
 pub use ledger::{Audit, EnergyLedger};
 pub use quasi_static::{QuasiStatic, RunStats, SimState, TRACE_MISS_TOLERANCE_MPS};
 pub use range::{RangeEstimate, RangeLap, RangeObserver, RangeStop, estimate_range, estimate_range_observed};
@@ -48,12 +50,13 @@ pub struct RunOptions {
     pub record: bool,
     /// Estimate the range by repeating the cycle to the SOC floor (quasi-static mode).
     pub range: bool,
-    /// Dynamic mode: the integration step, s (default, and upper bound: what the drive's windings
-    /// allow with explicit RK4, [`Dynamic::recommended_dt_s`]; a longer step is shortened to it).
+    /// Dynamic mode: the integration step, s (default: the file's `[dynamic] step_s`, else the
+    /// solver's own, [`Dynamic::default_step_s`]; a step beyond what the solver allows,
+    /// [`Dynamic::max_step_s`], is shortened to it).
     pub dt_s: Option<f64>,
     /// Dynamic mode: the recording interval, s (default [`DEFAULT_SAMPLE_S`]).
     pub sample_s: Option<f64>,
-    /// Dynamic mode: the integrator (default RK4).
+    /// Dynamic mode: the integrator (default: the vehicle file's `[dynamic] solver`, else RK4).
     pub solver: Option<Solver>,
 }
 
@@ -92,6 +95,17 @@ pub fn dynamic_step_s(sim: &Dynamic, dt_s: Option<f64>) -> f64 {
     dt_s.map_or(allowed, |d| d.min(allowed))
 }
 
+/// The solver and step a dynamic run takes: `solver`, else the vehicle file's `[dynamic]`
+/// solver, else RK4; `dt_s`, else the file's `step_s`, else the solver's own step
+/// ([`Dynamic::default_step_s`]) — shortened to the longest the solver allows
+/// ([`Dynamic::max_step_s`]), s.
+pub fn dynamic_solver_and_step(sim: &Dynamic, solver: Option<Solver>, dt_s: Option<f64>) -> (Solver, f64) {
+    let file = sim.vehicle().dynamic;
+    let solver = solver.or(file.map(|f| f.solver)).unwrap_or(Solver::Rk4);
+    let dt = dt_s.or(file.and_then(|f| f.step_s)).unwrap_or(sim.default_step_s(solver));
+    (solver, dt.min(sim.max_step_s(solver)))
+}
+
 /// Runs `vehicle` over `cycle` in the dynamic mode (`opts`: SOC, recording, step, sampling,
 /// solver). A bad option is an error naming it; a solver failure stops the run with the error.
 pub fn run_dynamic(
@@ -114,9 +128,8 @@ pub fn run_dynamic_observed<O: Recorder>(
     if let Some(dt) = opts.dt_s {
         crate::params::within("--dt", dt, 1e-7, 1.0)?;
     }
-    let dt = dynamic_step_s(&sim, opts.dt_s);
-    let d = DynamicOptions::new(dt, opts.sample_s.unwrap_or(DEFAULT_SAMPLE_S))?
-        .with_solver(opts.solver.unwrap_or(Solver::Rk4))?;
+    let (solver, dt) = dynamic_solver_and_step(&sim, opts.solver, opts.dt_s);
+    let d = DynamicOptions::new(dt, opts.sample_s.unwrap_or(DEFAULT_SAMPLE_S))?.with_solver(solver)?;
     let rows = (cycle.duration_s() / d.sample_s.max(d.dt_s)) as usize + 2;
     let mut series = opts.record.then(|| TimeSeries::dynamic(rows));
     match series.as_mut() {

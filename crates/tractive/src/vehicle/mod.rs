@@ -9,6 +9,7 @@ pub mod auxiliary;
 pub mod body;
 pub mod brakes;
 pub mod driveline;
+pub mod dynamic;
 pub mod environment;
 pub mod requirements;
 pub mod road_load;
@@ -31,6 +32,7 @@ pub use auxiliary::{Auxiliaries, AuxiliaryConfig};
 pub use body::{Body, BodyConfig, RotatingInertiaConfig};
 pub use brakes::{Brakes, BrakesConfig};
 pub use driveline::{Driveline, DrivelineConfig};
+pub use dynamic::{DynamicConfig, DynamicSettings, SolverName};
 pub use environment::{AirConfig, Environment, EnvironmentConfig};
 pub use requirements::{Requirements, RequirementsConfig};
 pub use road_load::{GradeForce, RoadForces, RoadLoad, RoadLoadConfig, RollingConfig};
@@ -78,6 +80,10 @@ pub struct VehicleConfig {
     /// `[vcu]`, dynamic mode only (default: all braking regenerative within the limits).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vcu: Option<VcuConfig>,
+    /// `[dynamic]`: the dynamic mode's solver and step when the command line gives none
+    /// (default: RK4 at the drive's own step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dynamic: Option<DynamicConfig>,
     /// `[requirements]`: what `tractive perf` checks and `tractive optimize` holds; never an
     /// input to a simulation (`vehicle/requirements.rs`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -119,6 +125,8 @@ pub struct Vehicle {
     pub auxiliaries: Auxiliaries,
     /// `[requirements]` (none: an empty set); read by `perf` and `optimize` only.
     pub requirements: Requirements,
+    /// `[dynamic]`, if given: the dynamic mode's solver and step.
+    pub dynamic: Option<DynamicSettings>,
     /// The file it came from, for reports and `vehicles show`.
     pub config: VehicleConfig,
     /// The folder of the file, for the relative paths in it.
@@ -166,6 +174,7 @@ impl Vehicle {
                 .map(Requirements::from_config)
                 .transpose()?
                 .unwrap_or_default(),
+            dynamic: c.dynamic.as_ref().map(DynamicSettings::from_config).transpose()?,
             config: c.clone(),
             base_dir: base_dir.map(Path::to_path_buf),
         };

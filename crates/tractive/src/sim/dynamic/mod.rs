@@ -47,6 +47,11 @@ pub const DYNAMIC_TRACE_TOLERANCE_MPS: f64 = 0.5;
 /// the drive's current loops run every step.
 pub const VEHICLE_CONTROL_PERIOD_S: f64 = 1e-3;
 
+/// Steps per [`VEHICLE_CONTROL_PERIOD_S`] the exponential midpoint rule takes by default: its
+/// windings set no step limit, the current loops (which run once per step) and the accuracy
+/// do (BENCHMARKS.md, "work-precision").
+pub const EXP_MIDPOINT_STEPS_PER_CONTROL_PERIOD: f64 = 2.0;
+
 /// Options of a dynamic run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DynamicOptions {
@@ -331,6 +336,29 @@ impl Dynamic {
     /// The largest step the drive's electrical states allow with the fixed-step RK4, s.
     pub fn recommended_dt_s(&self) -> f64 {
         self.plant.drive(0).recommended_dt_s()
+    }
+
+    /// The step `solver` takes by default, s: RK4's and the adaptive solvers'
+    /// [`Self::recommended_dt_s`]; the exponential midpoint rule, whose windings set no step limit,
+    /// [`EXP_MIDPOINT_STEPS_PER_CONTROL_PERIOD`] steps per vehicle-control period (or RK4's step,
+    /// if longer: an efficiency-map drive).
+    pub fn default_step_s(&self, solver: Solver) -> f64 {
+        match solver {
+            Solver::ExpMidpoint => (VEHICLE_CONTROL_PERIOD_S / EXP_MIDPOINT_STEPS_PER_CONTROL_PERIOD)
+                .max(self.recommended_dt_s()),
+            _ => self.recommended_dt_s(),
+        }
+    }
+
+    /// The longest step `solver` takes, s (a longer one asked for is shortened to it): RK4's
+    /// stability limit ([`Self::recommended_dt_s`]) for it and the adaptive solvers (which step
+    /// at most that far between control updates); for the exponential midpoint rule one
+    /// vehicle-control period (or RK4's step, if longer).
+    pub fn max_step_s(&self, solver: Solver) -> f64 {
+        match solver {
+            Solver::ExpMidpoint => VEHICLE_CONTROL_PERIOD_S.max(self.recommended_dt_s()),
+            _ => self.recommended_dt_s(),
+        }
     }
 
     /// The driver's look-ahead, s: [`Self::step`] wants the reference this far ahead too.
