@@ -248,8 +248,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let ms = 1e-3;
     // Every method's error here is dominated by the control step (the drives' current loops run
     // once per step): the adaptive solvers step at most one control step at a time, so they too
-    // are run at several control steps, at rtol 1e-6 (and DOPRI5 once at 1e-3: the tolerance
-    // does not move them).
+    // are run at several control steps, at rtol 1e-6 (DOPRI5 at 0.1 ms and rtol 1e-3 measured the
+    // same errors as at 1e-6: the tolerance does not move them).
     let mut plan: Vec<(&'static str, Solver, f64)> = Vec::new();
     for dt in [0.05, 0.1, 0.2, 0.32, 0.5] {
         plan.push(("rk4", Solver::Rk4, dt * ms));
@@ -257,10 +257,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for dt in [0.1, 0.2, 0.32, 0.5, 0.8, 1.0] {
         plan.push(("exp-midpoint", Solver::ExpMidpoint, dt * ms));
     }
-    for (dt, rtol) in [(0.1, 1e-3), (0.1, 1e-6), (0.32, 1e-6), (1.0, 1e-6)] {
-        plan.push(("dopri5", Solver::Dopri5 { rtol }, dt * ms));
+    for dt in [0.1, 0.5] {
+        plan.push(("dopri5", Solver::Dopri5 { rtol: 1e-6 }, dt * ms));
     }
-    for dt in [0.2, 0.5, 1.0] {
+    for dt in [0.5, 1.0] {
         plan.push(("rodas4", Solver::Rodas4 { rtol: 1e-6 }, dt * ms));
     }
     let mut rows = Vec::new();

@@ -136,7 +136,7 @@ mod tests {
         assert!((half - rl_step(i0, v, r, l, 1e-3)).abs() < 1e-10);
     }
 
-    /// φ₁ near and away from zero: its series `1 + z/2 + z²/6` and `(e^z − 1)/z`; the pair
+    /// φ₁ near and away from zero: its series `1 + z/2 + z²/6 + z³/24` and `(e^z − 1)/z`; the pair
     /// `(φ₁(z/2), φ₁(z))` from one `exp_m1` equals the two evaluated apart.
     #[test]
     fn phi1_matches_its_series_and_its_definition() {
@@ -146,7 +146,7 @@ mod tests {
             assert!((whole - phi1(z)).abs() < 1e-14 * whole.abs(), "{z}");
         }
         for z in [0.0, 1e-12, -1e-9, 1e-6, -1e-4] {
-            let series = 1.0 + z / 2.0 + z * z / 6.0;
+            let series = 1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0;
             assert!((phi1(z) - series).abs() < 1e-15, "{z}");
         }
         for z in [-50.0, -2.0, -0.5, 0.3] {
