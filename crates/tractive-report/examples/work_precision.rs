@@ -113,8 +113,8 @@ fn read_reference(path: &Path, seconds: usize) -> Option<Outcome> {
     };
     for line in text.lines() {
         if let Some(kv) = line.strip_prefix("# ") {
-            let (k, v) = kv.split_once(',')?;
-            let v: f64 = v.parse().ok()?;
+            // The first comment is prose; the others are `key,value`.
+            let Some((k, Ok(v))) = kv.split_once(',').map(|(k, v)| (k, v.parse::<f64>())) else { continue };
             match k {
                 "seconds" if v as usize != seconds => return None,
                 "soc_final" => o.soc = v,
@@ -251,10 +251,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // are run at several control steps, at rtol 1e-6 (DOPRI5 at 0.1 ms and rtol 1e-3 measured the
     // same errors as at 1e-6: the tolerance does not move them).
     let mut plan: Vec<(&'static str, Solver, f64)> = Vec::new();
-    for dt in [0.05, 0.1, 0.2, 0.32, 0.5] {
+    for dt in [0.1, 0.2, 0.32, 0.5] {
         plan.push(("rk4", Solver::Rk4, dt * ms));
     }
-    for dt in [0.1, 0.2, 0.32, 0.5, 0.8, 1.0] {
+    for dt in [0.1, 0.2, 0.32, 0.5, 1.0] {
         plan.push(("exp-midpoint", Solver::ExpMidpoint, dt * ms));
     }
     for dt in [0.1, 0.5] {

@@ -8,9 +8,9 @@
 //!   the drive backs its torque off every millisecond — the costly part of the cycle.
 //! - `muev_udds_first_100s_0p1ms_1M_steps`: its first 100 s (no limit reached), the per-step cost
 //!   of the plant and the current loops alone.
-//! - `muev_udds_exp_midpoint_0p5ms_2.7M_steps`: the whole UDDS with the exponential midpoint rule
-//!   at 0.5 ms (`--solver exp-midpoint`'s default step for the MUEV), which meets the issue's
-//!   accuracy against the 0.01 ms reference (BENCHMARKS.md, "work-precision").
+//! - `muev_udds_exp_midpoint_0p32ms_4.3M_steps`: the whole UDDS with the exponential midpoint
+//!   rule at the MUEV's own 0.32 ms step (`--solver exp-midpoint`; its errors against the
+//!   0.01 ms reference: BENCHMARKS.md, "work-precision").
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -50,8 +50,8 @@ fn benches(c: &mut Criterion) {
         })
     });
     let exp =
-        DynamicOptions::new(0.5e-3, 1.0).and_then(|o| o.with_solver(Solver::ExpMidpoint)).expect("options");
-    group.bench_function("muev_udds_exp_midpoint_0p5ms_2.7M_steps", |b| {
+        DynamicOptions::new(0.32e-3, 1.0).and_then(|o| o.with_solver(Solver::ExpMidpoint)).expect("options");
+    group.bench_function("muev_udds_exp_midpoint_0p32ms_4.3M_steps", |b| {
         b.iter(|| {
             let mut sim = fresh.clone();
             sim.run(black_box(&udds), &exp, &mut ()).expect("run");

@@ -12,7 +12,8 @@ use tractive::plant::{DriveMode, Initial, PlantBuilder, Solver};
 use tractive::sim::{Dynamic, DynamicOptions, Limits, Recorder, StepRecord};
 use tractive::vehicle::Vehicle;
 
-/// The step the MUEV runs exp-midpoint at in these tests (and in BENCHMARKS.md's figure), s.
+/// The step the short MUEV runs take here, s: half the 1 ms control period, longer than RK4's
+/// 0.32 ms limit for this drive.
 const MUEV_STEP_S: f64 = 0.5e-3;
 
 /// On a locked rotor a terminal-fed PM DC machine's armature is a linear R-L circuit,
@@ -109,11 +110,11 @@ fn udds(seconds: usize) -> DriveCycle {
         .unwrap()
 }
 
-/// The MUEV on `cycle` with exp-midpoint at [`MUEV_STEP_S`]: its summary and 1 Hz speeds.
-fn muev_exp(cycle: &DriveCycle) -> (tractive::sim::Summary, Vec<(f64, f64)>) {
+/// The MUEV on `cycle` with exp-midpoint at `step_s`: its summary and 1 Hz speeds.
+fn muev_exp(cycle: &DriveCycle, step_s: f64) -> (tractive::sim::Summary, Vec<(f64, f64)>) {
     let v = Vehicle::load("muev").unwrap();
     let mut sim = Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
-    let opts = DynamicOptions::new(MUEV_STEP_S, 1.0).unwrap().with_solver(Solver::ExpMidpoint).unwrap();
+    let opts = DynamicOptions::new(step_s, 1.0).unwrap().with_solver(Solver::ExpMidpoint).unwrap();
     let mut speeds = Speeds::default();
     sim.run(cycle, &opts, &mut speeds).unwrap();
     (sim.summary(cycle), speeds.0)
@@ -136,7 +137,7 @@ fn max_speed_deviation(got: &[(f64, f64)], r: &Reference) -> f64 {
 fn muev_first_100s_follows_the_reference_speed() {
     let r = reference();
     let cycle = udds(100);
-    let (s, speeds) = muev_exp(&cycle);
+    let (s, speeds) = muev_exp(&cycle, MUEV_STEP_S);
     let top = udds(1369).speed_mps().iter().copied().fold(0.0, f64::max);
     let dv = max_speed_deviation(&speeds, &r);
     eprintln!(
@@ -148,21 +149,22 @@ fn muev_first_100s_follows_the_reference_speed() {
     assert!(s.audit_residual_fraction < 1e-4, "{}", s.audit_residual_fraction);
 }
 
-/// The whole UDDS (release only: 2.7 M steps, a few seconds): against the reference, the battery
-/// energy within issue 13's 0.1 %, the largest speed deviation within its 1 % of the top speed,
-/// the time at the battery's limit within 1 % (the limits are held and flagged as with RK4), and
-/// the audit closed. The final SOC misses the issue's 1e-4: its error is the control step's, not
-/// the integrator's — the current loops and the battery-current limiter run once per step and the
-/// limiter meets the limit at the step's end, so over the 627 s at the pack's 300 A limit the
-/// charge drawn moves with the step (RK4 at 0.1 ms: 9.4e-5; at 0.5 ms, as here: 1.36e-3 — the
-/// same as this method's 1.38e-3; BENCHMARKS.md, "work-precision"). It is held here to the figure
-/// measured, 1.5e-3, so a change in the method's own error shows.
+/// The whole UDDS (release only: 4.3 M steps at the MUEV's own 0.32 ms step, a few seconds):
+/// against the reference, the battery energy within issue 13's 0.1 %, the largest speed
+/// deviation within its 1 % of the top speed, the time at the battery's limit within 1 % (the
+/// limits are held and flagged as with RK4), and the audit closed. The final SOC misses the
+/// issue's 1e-4: its error is the control step's, not the integrator's — the current loops and
+/// the battery-current limiter run once per step and the limiter meets the limit at the step's
+/// end, so over the 627 s at the pack's 300 A limit the charge drawn moves with the step (RK4 at
+/// 0.1 ms: 9.4e-5; at 0.32 ms: 5.38e-4 — this method there: 5.45e-4; BENCHMARKS.md,
+/// "work-precision"). It is held here to the figure measured, 6e-4, so a change in the method's
+/// own error shows.
 #[cfg(not(debug_assertions))]
 #[test]
 fn muev_whole_udds_against_the_reference() {
     let r = reference();
     let cycle = udds(1369);
-    let (s, speeds) = muev_exp(&cycle);
+    let (s, speeds) = muev_exp(&cycle, 0.32e-3);
     let top = cycle.speed_mps().iter().copied().fold(0.0, f64::max);
     let dv = max_speed_deviation(&speeds, &r);
     let d_soc = (s.soc_final - r.soc).abs();
@@ -178,7 +180,7 @@ fn muev_whole_udds_against_the_reference() {
     );
     assert!(d_e < 1e-3, "energy {d_e}");
     assert!(dv < 0.01 * top, "speed {dv} m/s");
-    assert!(d_soc < 1.5e-3, "SOC {d_soc}");
+    assert!(d_soc < 6e-4, "SOC {d_soc}");
     assert!((s.battery_limited_s - r.battery_limited_s).abs() <= 0.01 * r.battery_limited_s, "battery limit");
     assert!((s.motor_limited_s - r.motor_limited_s).abs() <= 1.0, "motor limit");
     assert!(s.audit_residual_fraction < 1e-5, "{}", s.audit_residual_fraction);

@@ -11,9 +11,7 @@ pub mod state_bytes;
 pub mod step;
 pub mod summary;
 
-pub use dynamic::{
-    Dynamic, DynamicOptions, DynamicParts, EXP_MIDPOINT_STEPS_PER_CONTROL_PERIOD, Solver, vehicle_plant,
-};
+pub use dynamic::{Dynamic, DynamicOptions, DynamicParts, Solver, vehicle_plant};
 pub use ledger::{Audit, EnergyLedger};
 pub use quasi_static::{QuasiStatic, RunStats, SimState, TRACE_MISS_TOLERANCE_MPS};
 pub use range::{RangeEstimate, RangeLap, RangeObserver, RangeStop, estimate_range, estimate_range_observed};

@@ -47,11 +47,6 @@ pub const DYNAMIC_TRACE_TOLERANCE_MPS: f64 = 0.5;
 /// the drive's current loops run every step.
 pub const VEHICLE_CONTROL_PERIOD_S: f64 = 1e-3;
 
-/// Steps per [`VEHICLE_CONTROL_PERIOD_S`] the exponential midpoint rule takes by default: its
-/// windings set no step limit, the current loops (which run once per step) and the accuracy
-/// do (BENCHMARKS.md, "work-precision").
-pub const EXP_MIDPOINT_STEPS_PER_CONTROL_PERIOD: f64 = 2.0;
-
 /// Options of a dynamic run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DynamicOptions {
@@ -338,16 +333,14 @@ impl Dynamic {
         self.plant.drive(0).recommended_dt_s()
     }
 
-    /// The step `solver` takes by default, s: RK4's and the adaptive solvers'
-    /// [`Self::recommended_dt_s`]; the exponential midpoint rule, whose windings set no step limit,
-    /// [`EXP_MIDPOINT_STEPS_PER_CONTROL_PERIOD`] steps per vehicle-control period (or RK4's step,
-    /// if longer: an efficiency-map drive).
-    pub fn default_step_s(&self, solver: Solver) -> f64 {
-        match solver {
-            Solver::ExpMidpoint => (VEHICLE_CONTROL_PERIOD_S / EXP_MIDPOINT_STEPS_PER_CONTROL_PERIOD)
-                .max(self.recommended_dt_s()),
-            _ => self.recommended_dt_s(),
-        }
+    /// The step `solver` takes by default, s: [`Self::recommended_dt_s`] for every solver. The
+    /// exponential midpoint rule could take more (its windings set no step limit), but the drive's
+    /// current loops and battery-current limiter run once per step, and beyond that step their
+    /// sampling moves the speed by more than 1 % of UDDS's top speed on the MUEV
+    /// (BENCHMARKS.md, "work-precision"); a longer step, up to [`Self::max_step_s`], is the
+    /// user's choice (`--dt`, `[dynamic] step_s`).
+    pub fn default_step_s(&self, _solver: Solver) -> f64 {
+        self.recommended_dt_s()
     }
 
     /// The longest step `solver` takes, s (a longer one asked for is shortened to it): RK4's
