@@ -333,6 +333,27 @@ impl Dynamic {
         self.plant.drive(0).recommended_dt_s()
     }
 
+    /// The step `solver` takes by default, s: [`Self::recommended_dt_s`] for every solver. The
+    /// exponential midpoint rule could take more (its windings set no step limit), but the drive's
+    /// current loops and battery-current limiter run once per step, and beyond that step their
+    /// sampling moves the speed by more than 1 % of UDDS's top speed on the MUEV
+    /// (BENCHMARKS.md, "work-precision"); a longer step, up to [`Self::max_step_s`], is the
+    /// user's choice (`--dt`, `[dynamic] step_s`).
+    pub fn default_step_s(&self, _solver: Solver) -> f64 {
+        self.recommended_dt_s()
+    }
+
+    /// The longest step `solver` takes, s (a longer one asked for is shortened to it): RK4's
+    /// stability limit ([`Self::recommended_dt_s`]) for it and the adaptive solvers (which step
+    /// at most that far between control updates); for the exponential midpoint rule one
+    /// vehicle-control period (or RK4's step, if longer).
+    pub fn max_step_s(&self, solver: Solver) -> f64 {
+        match solver {
+            Solver::ExpMidpoint => VEHICLE_CONTROL_PERIOD_S.max(self.recommended_dt_s()),
+            _ => self.recommended_dt_s(),
+        }
+    }
+
     /// The driver's look-ahead, s: [`Self::step`] wants the reference this far ahead too.
     pub fn preview_s(&self) -> f64 {
         self.driver.preview_s()
