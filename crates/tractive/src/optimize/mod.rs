@@ -6,7 +6,7 @@
 //! **Variables.** Each varied key `k` has bounds `[a_k, b_k]`; the solvers work on the unit box
 //! `u ∈ [0, 1]ⁿ`, `x_k = a_k + u_k·(b_k − a_k)`, so keys of different scales are searched alike.
 //! A key that is an integer in the file (cells in series, strings in parallel) is **rounded** to
-//! the nearest integer before the vehicle is built ([`keys`]); the solver sees a piecewise-constant
+//! the nearest integer before the vehicle is built (`vehicle/keys.rs`, [`Integers::Round`]); the solver sees a piecewise-constant
 //! cost along it, which the particle swarm handles and Nelder–Mead may stall on. Nelder–Mead's
 //! points outside the box are projected onto it, with the squared distance outside added to the
 //! cost so the simplex is drawn back.
@@ -27,8 +27,6 @@
 //!
 //! Every distinct (rounded) point is evaluated once: a cache by the bits of `x`.
 
-pub mod keys;
-
 use std::cell::RefCell;
 use std::collections::HashMap;
 
@@ -44,7 +42,8 @@ use crate::params::ParamError;
 use crate::perf::{self, Check, PerfOptions};
 use crate::sim::{RunOptions, run_quasi_static};
 use crate::vehicle::Vehicle;
-pub use keys::KeyKind;
+pub use crate::vehicle::keys::KeyKind;
+use crate::vehicle::keys::{self, Integers, SetError, Template};
 
 /// The penalty scale `P` of an infeasible point (module doc).
 pub const PENALTY: f64 = 1e6;
@@ -128,6 +127,8 @@ pub struct Problem {
     pub objective: Objective,
     /// The cycle of the Wh/km (needed when the objective uses energy).
     pub cycle: Option<DriveCycle>,
+    /// `vehicle` ready to take the variables' values (built once by [`Problem::new`]).
+    template: Template,
 }
 
 impl Problem {
@@ -175,7 +176,9 @@ impl Problem {
                 "the objective needs Wh/km on a cycle: give --cycle or a range_cycle in [requirements]",
             ));
         }
-        Ok(Self { vehicle, variables, objective, cycle })
+        let keys: Vec<String> = variables.iter().map(|v| v.key.clone()).collect();
+        let template = Template::new(&vehicle, &keys)?;
+        Ok(Self { vehicle, variables, objective, cycle, template })
     }
 
     /// The key values of a point of the unit box (integers rounded).
@@ -195,9 +198,14 @@ impl Problem {
 
     /// Builds and evaluates the vehicle at key values `x`.
     pub fn evaluate(&self, x: &[f64]) -> Result<Evaluation, ParamError> {
-        let values: Vec<(&str, f64)> =
-            self.variables.iter().map(|v| v.key.as_str()).zip(x.iter().copied()).collect();
-        let veh = keys::with_values(&self.vehicle.config, self.vehicle.base_dir.as_deref(), &values)?;
+        if let Some((v, _)) = self.variables.iter().zip(x).find(|(_, x)| !x.is_finite()) {
+            return Err(ParamError::NotFinite { field: v.key.clone() });
+        }
+        let veh = self.template.vehicle(x, Integers::Round).map_err(|e| match e {
+            SetError::Invalid(e) => e,
+            SetError::File(m) => ParamError::invalid("name", m),
+            SetError::WholeNumber { key, .. } => ParamError::invalid(key, "takes a whole number"),
+        })?;
         let perf = perf::evaluate(&veh, &PerfOptions::default())?;
         let wh_per_km = if self.objective.needs_energy() {
             let cycle = self.cycle.as_ref().expect("checked in Problem::new");

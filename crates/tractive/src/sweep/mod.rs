@@ -3,8 +3,8 @@
 //!
 //! - [`spec`]: the axes (`key=start:stop:n`, `key=v1,v2,…`, `key=start:stop`) and the design
 //!   (full factorial, or [`lhs`]'s Latin hypercube), and each run's input values ([`Points`]);
-//! - [`keys`]: a number of the vehicle file replaced by its dotted key, the vehicle rebuilt through
-//!   the file's own validation ([`Template`]);
+//! - the keys: a number of the vehicle file replaced by its dotted key, the vehicle validated as
+//!   the file would be ([`Template`], `vehicle/keys.rs`, shared with `optimize`);
 //! - [`runner`]: [`run_sweep`] — runs in parallel on a rayon pool, in parts of consecutive runs,
 //!   each part's rows in run order whatever the thread count; a run that fails is a row with its
 //!   error; `--shard K/N` takes the runs `i ≡ K (mod N)`;
@@ -31,13 +31,12 @@
 pub mod columns;
 #[cfg(feature = "parquet")]
 pub mod folder;
-pub mod keys;
 pub mod lhs;
 pub mod runner;
 pub mod sink;
 pub mod spec;
 
-pub use keys::Template;
+pub use crate::vehicle::keys::Template;
 pub use runner::{
     Shard, SweepHeader, SweepMode, SweepObserver, SweepOptions, SweepReport, SweepRow, run_sweep,
     run_sweep_observed,

@@ -19,12 +19,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::SweepError;
-use super::keys::Template;
 use super::sink::SweepSink;
 use super::spec::{Design, Points, SweepSpec};
 use crate::cycle::DriveCycle;
 use crate::sim::{RunOptions, Summary};
 use crate::vehicle::Vehicle;
+use crate::vehicle::keys::{Integers, KeyKind, Template, key_patterns_of};
 
 /// The simulation mode of every run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -245,7 +245,7 @@ impl Context {
     }
 
     fn simulate(&self, inputs: &[f64]) -> Result<Summary, String> {
-        let vehicle = self.template.vehicle(inputs)?;
+        let vehicle = self.template.vehicle(inputs, Integers::Refuse).map_err(|e| e.to_string())?;
         let opts = RunOptions { record: false, ..self.options.run };
         let summary = match self.options.mode {
             SweepMode::QuasiStatic => {
@@ -282,9 +282,18 @@ fn prepare(spec: &SweepSpec, options: &SweepOptions) -> Result<(SweepHeader, Con
     if let Some(s) = options.run.soc0 {
         vehicle.battery.initial_state(Some(s)).map_err(|e| SweepError::Load(e.to_string()))?;
     }
-    let template = Template::new(&vehicle, points.keys())?;
+    let template = Template::new(&vehicle, points.keys()).map_err(|e| {
+        match points.keys().iter().find(|k| k.as_str() == e.field()) {
+            Some(key) => SweepError::UnknownKey {
+                key: key.clone(),
+                vehicle: vehicle.name.clone(),
+                allowed: key_patterns_of(&vehicle.config).join(", "),
+            },
+            None => SweepError::Design(e.to_string()),
+        }
+    })?;
     let lhs = matches!(spec.design, Design::LatinHypercube { .. });
-    let round = (0..points.keys().len()).map(|k| lhs && template.is_integer(k)).collect();
+    let round = (0..points.keys().len()).map(|k| lhs && template.kind(k) == KeyKind::Integer).collect();
     let json =
         |v: Result<serde_json::Value, serde_json::Error>| v.map_err(|e| SweepError::Write(e.to_string()));
     let stats = cycle.stats();

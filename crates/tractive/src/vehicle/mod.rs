@@ -10,8 +10,10 @@ pub mod body;
 pub mod brakes;
 pub mod driveline;
 pub mod environment;
+pub mod keys;
 pub mod requirements;
 pub mod road_load;
+pub mod sections;
 
 use std::path::Path;
 
@@ -34,6 +36,7 @@ pub use driveline::{Driveline, DrivelineConfig};
 pub use environment::{AirConfig, Environment, EnvironmentConfig};
 pub use requirements::{Requirements, RequirementsConfig};
 pub use road_load::{GradeForce, RoadForces, RoadLoad, RoadLoadConfig, RollingConfig};
+pub use sections::Sections;
 
 /// A vehicle file, as written.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -128,23 +131,111 @@ pub struct Vehicle {
 impl Vehicle {
     /// Validates a parsed file; `base_dir` resolves relative paths (motor maps).
     pub fn from_config(c: &VehicleConfig, base_dir: Option<&Path>) -> Result<Self, ParamError> {
+        let vehicle = Self::build(c, base_dir, None)?;
+        // Possible is not yet believable: every number against its plausible range
+        // (`params::plausible`, docs/vehicle-file.md "Plausible ranges").
+        crate::params::plausible::check_vehicle_tree(&config_tree(c)?)?;
+        Ok(vehicle)
+    }
+
+    /// `c` validated as [`Self::from_config`] would, where `c` differs from `self.config` only in
+    /// the `changed` sections: the components that read none of them (nor a component rebuilt
+    /// before them) are taken from `self`, the others rebuilt by the same code in the same order,
+    /// so the vehicle, and the first error, are those of `from_config`. The plausible ranges are
+    /// NOT checked: the caller checks the numbers it changed (`vehicle/keys.rs`; every other
+    /// number passed when `self` was built).
+    pub fn with_sections(&self, c: &VehicleConfig, changed: Sections) -> Result<Self, ParamError> {
+        Self::build(c, self.base_dir.as_deref(), Some((self, changed)))
+    }
+
+    /// The components of `c`, each rebuilt unless `reuse` holds a vehicle whose component of
+    /// the same inputs can be taken (the `Sections` it reads are unchanged and nothing it
+    /// derives from was rebuilt).
+    fn build(
+        c: &VehicleConfig,
+        base_dir: Option<&Path>,
+        reuse: Option<(&Vehicle, Sections)>,
+    ) -> Result<Self, ParamError> {
+        // What changed since `reuse` (all of it without one); a component rebuilt marks its own
+        // section changed, so what derives from it is rebuilt too (`MOTOR`: the machine, read by
+        // the body; `BODY`: the masses, read by road load, brakes, adhesion and the VCU).
+        let (prev, mut dirty) = match reuse {
+            Some((v, changed)) => (Some(v), changed),
+            None => (None, Sections::ALL),
+        };
+        let kept = |dirty: Sections, s: Sections| prev.filter(|_| !dirty.intersects(s));
         if c.name.trim().is_empty() {
             return Err(ParamError::invalid("name", "must not be empty"));
         }
-        let environment = Environment::from_config(&c.environment)?;
-        let driveline = Driveline::from_config(&c.driveline)?;
-        let battery = Pack::from_config(&c.battery)?;
+        let environment = match kept(dirty, Sections::ENVIRONMENT) {
+            Some(v) => v.environment,
+            None => Environment::from_config(&c.environment)?,
+        };
+        let driveline = match kept(dirty, Sections::DRIVELINE) {
+            Some(v) => v.driveline,
+            None => Driveline::from_config(&c.driveline)?,
+        };
+        let battery = match kept(dirty, Sections::BATTERY) {
+            Some(v) => v.battery.clone(),
+            None => Pack::from_config(&c.battery)?,
+        };
         let supply_v = battery.open_circuit_voltage_v(&battery.initial_state(None)?);
-        let (machine, motor_controller) =
-            machine_and_controller(&c.motor, c.motor_controller.as_ref(), supply_v, base_dir)?;
-        let body = Body::from_config(&c.body, driveline.gear_ratio, machine.rotor_inertia_kgm2)?;
-        let road_load = RoadLoad::from_config(&c.road_load, body.mass_kg, &environment)?;
-        let brakes = Brakes::from_config(&c.brakes, body.equivalent_mass_kg)?;
-        let adhesion = c
-            .adhesion
-            .as_ref()
-            .map(|a| Adhesion::from_config(a, body.mass_kg, environment.gravity_mps2))
-            .transpose()?;
+        // A physical machine is evaluated at the supply voltage: kept only if that did not move.
+        let (machine, motor_controller) = match kept(dirty, Sections::MOTOR | Sections::MOTOR_CONTROLLER) {
+            Some(v) if v.supply_v()?.to_bits() == supply_v.to_bits() => {
+                (v.machine.clone(), v.motor_controller.clone())
+            }
+            _ => {
+                dirty = dirty | Sections::MOTOR;
+                machine_and_controller(&c.motor, c.motor_controller.as_ref(), supply_v, base_dir)?
+            }
+        };
+        let body = match kept(dirty, Sections::BODY | Sections::DRIVELINE | Sections::MOTOR) {
+            Some(v) => v.body.clone(),
+            None => {
+                dirty = dirty | Sections::BODY;
+                Body::from_config(&c.body, driveline.gear_ratio, machine.rotor_inertia_kgm2)?
+            }
+        };
+        let road_load = match kept(dirty, Sections::ROAD_LOAD | Sections::ENVIRONMENT | Sections::BODY) {
+            Some(v) => v.road_load,
+            None => RoadLoad::from_config(&c.road_load, body.mass_kg, &environment)?,
+        };
+        let brakes = match kept(dirty, Sections::BRAKES | Sections::BODY) {
+            Some(v) => v.brakes,
+            None => {
+                dirty = dirty | Sections::BRAKES;
+                Brakes::from_config(&c.brakes, body.equivalent_mass_kg)?
+            }
+        };
+        let adhesion = match kept(dirty, Sections::ADHESION | Sections::ENVIRONMENT | Sections::BODY) {
+            Some(v) => v.adhesion,
+            None => c
+                .adhesion
+                .as_ref()
+                .map(|a| Adhesion::from_config(a, body.mass_kg, environment.gravity_mps2))
+                .transpose()?,
+        };
+        let converter = match kept(dirty, Sections::CONVERTER) {
+            Some(v) => v.converter,
+            None => Converter::from_config(&c.converter)?,
+        };
+        let store = match kept(dirty, Sections::BATTERY) {
+            Some(v) => v.store.clone(),
+            None => crate::battery::dynamic_store(&c.battery)?,
+        };
+        let regen = match kept(dirty, Sections::REGEN) {
+            Some(v) => v.regen,
+            None => RegenPolicy::from_config(&c.regen)?,
+        };
+        let auxiliaries = match kept(dirty, Sections::AUXILIARY) {
+            Some(v) => v.auxiliaries.clone(),
+            None => Auxiliaries::from_config(&c.auxiliary)?,
+        };
+        let requirements = match kept(dirty, Sections::REQUIREMENTS) {
+            Some(v) => v.requirements.clone(),
+            None => c.requirements.as_ref().map(Requirements::from_config).transpose()?.unwrap_or_default(),
+        };
         let vehicle = Self {
             name: c.name.clone(),
             body,
@@ -155,27 +246,24 @@ impl Vehicle {
             brakes,
             machine,
             motor_controller,
-            converter: Converter::from_config(&c.converter)?,
+            converter,
             battery,
-            store: crate::battery::dynamic_store(&c.battery)?,
-            regen: RegenPolicy::from_config(&c.regen)?,
-            auxiliaries: Auxiliaries::from_config(&c.auxiliary)?,
-            requirements: c
-                .requirements
-                .as_ref()
-                .map(Requirements::from_config)
-                .transpose()?
-                .unwrap_or_default(),
+            store,
+            regen,
+            auxiliaries,
+            requirements,
             config: c.clone(),
             base_dir: base_dir.map(Path::to_path_buf),
         };
         // The dynamic-only sections are checked now, so a bad one is reported with its line
         // whichever mode runs (an open-loop driver's pedal file is a run input, read when the
         // dynamic run builds its driver: `sim::dynamic::setup`).
-        if let Some(d) = &c.driver {
+        if let Some(d) = c.driver.as_ref().filter(|_| kept(dirty, Sections::DRIVER).is_none()) {
             d.check()?;
         }
-        if let Some(v) = &c.vcu {
+        if let Some(v) = c.vcu.as_ref().filter(|_| {
+            kept(dirty, Sections::VCU | Sections::REGEN | Sections::DRIVELINE | Sections::BRAKES).is_none()
+        }) {
             Vcu::new(
                 v,
                 vehicle.regen,
@@ -183,12 +271,13 @@ impl Vehicle {
                 vehicle.brakes.max_force_n * vehicle.body.wheel_radius_m,
             )?;
         }
-        // Possible is not yet believable: every number against its plausible range
-        // (`params::plausible`, docs/vehicle-file.md "Plausible ranges").
-        let tree = toml::Value::try_from(c)
-            .map_err(|e| ParamError::invalid("name", format!("the file cannot be re-read as TOML: {e}")))?;
-        crate::params::plausible::check_vehicle_tree(&tree)?;
         Ok(vehicle)
+    }
+
+    /// The supply voltage a physical machine is evaluated at: the pack's open-circuit voltage at
+    /// its initial SOC, V.
+    fn supply_v(&self) -> Result<f64, ParamError> {
+        Ok(self.battery.open_circuit_voltage_v(&self.battery.initial_state(None)?))
     }
 
     /// Parses and validates TOML text; `source` names it in errors.
@@ -224,4 +313,10 @@ impl Vehicle {
     pub fn motor_speed_radps(&self, speed_mps: f64) -> f64 {
         speed_mps * self.driveline.gear_ratio / self.body.wheel_radius_m
     }
+}
+
+/// A vehicle file as a TOML tree (what the plausible ranges and the dotted keys walk).
+pub(crate) fn config_tree(c: &VehicleConfig) -> Result<toml::Value, ParamError> {
+    toml::Value::try_from(c)
+        .map_err(|e| ParamError::invalid("name", format!("the file cannot be re-read as TOML: {e}")))
 }
