@@ -1,14 +1,16 @@
 //! Quasi-static benchmarks: one UDDS run of the default vehicle (BMW i3 preset) at 1 s steps with
-//! and without recording, and a batch of 1000 runs with varied mass and drag on all cores. The
-//! simulations are built once and `reset` between runs, as a sweep would (cloning a fresh one
-//! instead costs the same within noise: the vehicle's tables are small).
-//! Goals (issue "Core"): a UDDS run without recording under 50 µs; the batch under 50 ms on 2 cores.
+//! and without recording, the same with a FASTSim-class dense motor map (72 × 96 points,
+//! `examples/vehicles/bmw-i3-dense-map.toml`), and a batch of 1000 runs with varied mass and drag
+//! on all cores — one simulation per rayon task, and through `sim::QuasiStaticBatch` (chunks
+//! stepped side by side). The simulations are built once and `reset` between runs, as a sweep
+//! would. Goals (issue 13): a UDDS run ≤ 40 µs on `bmw-i3`, ≤ 60 µs on the dense map; ≥ 3 M runs
+//! per minute on 2 cores (the 1000-run batch ≤ 20 ms).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rayon::prelude::*;
 use std::hint::black_box;
 use tractive::cycle::DriveCycle;
-use tractive::sim::{QuasiStatic, TimeSeries};
+use tractive::sim::{QuasiStatic, QuasiStaticBatch, TimeSeries};
 use tractive::vehicle::{RoadLoadConfig, Vehicle};
 
 fn varied(base: &Vehicle, i: usize) -> Vehicle {
@@ -33,6 +35,17 @@ fn benches(c: &mut Criterion) {
             black_box(reused.state().battery.soc)
         })
     });
+    let dense =
+        Vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/vehicles/bmw-i3-dense-map.toml"))
+            .expect("example vehicle");
+    let mut dense_sim = QuasiStatic::new(dense, None).expect("sim");
+    c.bench_function("udds_dense_map_no_recording", |b| {
+        b.iter(|| {
+            dense_sim.reset(None).expect("valid SOC");
+            dense_sim.run(black_box(&udds), &mut ());
+            black_box(dense_sim.state().battery.soc)
+        })
+    });
     c.bench_function("udds_bmw_i3_recording", |b| {
         b.iter(|| {
             let mut sim = fresh.clone();
@@ -54,6 +67,14 @@ fn benches(c: &mut Criterion) {
                 })
                 .collect();
             black_box(socs)
+        })
+    });
+    let mut batch =
+        QuasiStaticBatch::new((0..1000).map(|i| varied(&vehicle, i)).collect(), None).expect("batch");
+    c.bench_function("batch_1000_udds_side_by_side", |b| {
+        b.iter(|| {
+            batch.run(black_box(&udds));
+            black_box(batch.sims()[999].state().battery.soc)
         })
     });
 }

@@ -7,6 +7,7 @@
 
 mod audit;
 mod bad_input;
+mod batch;
 mod battery;
 mod bench;
 mod closed_form;

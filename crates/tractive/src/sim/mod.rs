@@ -1,6 +1,7 @@
 //! Simulation: the quasi-static (backward) mode, its recorder, energy ledger, summary and range
 //! estimate.
 
+pub mod batch;
 pub mod dynamic;
 pub mod integrate;
 pub mod ledger;
@@ -11,6 +12,7 @@ pub mod state_bytes;
 pub mod step;
 pub mod summary;
 
+pub use batch::{QuasiStaticBatch, run_quasi_static_batch};
 pub use dynamic::{Dynamic, DynamicOptions, DynamicParts, Solver, vehicle_plant};
 pub use ledger::{Audit, EnergyLedger};
 pub use quasi_static::{QuasiStatic, RunStats, SimState, TRACE_MISS_TOLERANCE_MPS};
