@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use std::hint::black_box;
 use tractive::cycle::DriveCycle;
 use tractive::sim::{QuasiStatic, QuasiStaticBatch, TimeSeries};
+use tractive::vehicle::keys::{Integers, Template};
 use tractive::vehicle::{RoadLoadConfig, Vehicle};
 
 fn varied(base: &Vehicle, i: usize) -> Vehicle {
@@ -67,6 +68,22 @@ fn benches(c: &mut Criterion) {
                 })
                 .collect();
             black_box(socs)
+        })
+    });
+    // A sweep run's vehicle: the file's whole way (what every run took before `vehicle/keys.rs`'s
+    // fast path: a validated config with the value set, through `Vehicle::from_config`) and the
+    // fast path (only the key's section).
+    let mut config = vehicle.config.clone();
+    c.bench_function("sweep_vehicle_from_config", |b| {
+        b.iter(|| {
+            config.body.curb_mass_kg = black_box(1250.0);
+            black_box(Vehicle::from_config(&config, None).expect("valid").body.mass_kg)
+        })
+    });
+    let template = Template::new(&vehicle, &["body.curb_mass_kg".to_owned()]).expect("key");
+    c.bench_function("sweep_vehicle_template", |b| {
+        b.iter(|| {
+            black_box(template.vehicle(&[black_box(1250.0)], Integers::Refuse).expect("valid").body.mass_kg)
         })
     });
     let mut batch =

@@ -64,7 +64,10 @@ impl Axis {
     #[inline]
     fn segment(&self, x: f64) -> usize {
         let xs = &self.xs;
-        let b = (((x - self.x0) * self.inv_bucket_width) as usize).min(self.bucket_segment.len() - 1);
+        // `x` is inside the axis, so the bucket number is finite, ≥ 0 and (a table has fewer than
+        // 2³⁰ points) below 2³²: the narrower conversion gives the same number for fewer
+        // instructions than a saturating one to `usize`.
+        let b = (((x - self.x0) * self.inv_bucket_width) as u32 as usize).min(self.bucket_segment.len() - 1);
         let mut i = self.bucket_segment[b] as usize;
         while xs[i + 1] <= x {
             i += 1;
@@ -72,6 +75,9 @@ impl Axis {
         i
     }
 }
+
+/// The longest table [`Table1::eval_scan`] scans, points.
+pub const SCAN_MAX_POINTS: usize = 32;
 
 /// A 1-D table `y(x)`, piecewise linear, clamped outside `[x_0, x_n]`. Its lookup keeps a form of
 /// its own rather than `numeric::interp::lerp`: `y[i] + slope[i]·(x − x[i])` with the slope stored
@@ -139,6 +145,35 @@ impl Table1 {
             return self.y[n - 1];
         }
         let i = self.x.segment(x);
+        self.y[i] + self.slope[i] * (x - xs[i])
+    }
+
+    /// As [`Self::eval`], bit for bit (the same segment, the same formula), with the segment found
+    /// by a scan of comparisons instead of the bucket index: for a short table whose argument
+    /// moves little from call to call, such as the OCV over the SOC. The scan's branches are
+    /// predicted, so the loads of the segment do not wait for `x`; the bucket index is computed
+    /// from `x` and its load must. The SOC is the one quantity a quasi-static run carries from
+    /// step to step (SOC → OCV → current → SOC), so that wait is on the run's critical path.
+    /// Tables longer than [`SCAN_MAX_POINTS`] take [`Self::eval`].
+    #[inline(always)]
+    pub fn eval_scan(&self, x: f64) -> f64 {
+        let xs = &self.x.xs;
+        let n = xs.len();
+        if n > SCAN_MAX_POINTS {
+            return self.eval(x);
+        }
+        if x <= xs[0] || x.is_nan() {
+            return self.y[0];
+        }
+        if x >= xs[n - 1] {
+            return self.y[n - 1];
+        }
+        // xs[0] < x < xs[n − 1]: the segment i with xs[i] ≤ x < xs[i + 1], from the top (a
+        // discharge moves down the table).
+        let mut i = n - 2;
+        while xs[i] > x {
+            i -= 1;
+        }
         self.y[i] + self.slope[i] * (x - xs[i])
     }
 
@@ -285,6 +320,21 @@ mod tests {
             };
             assert!((t.eval(q) - expected).abs() < 1e-12, "at {q}");
         }
+    }
+
+    #[test]
+    fn the_scan_finds_the_bucket_lookups_value_bit_for_bit() {
+        let x = vec![0.0, 0.05, 0.1, 0.2, 0.3, 0.31, 0.32, 0.7, 0.9, 1.0];
+        let y: Vec<f64> = x.iter().map(|v: &f64| v.sin() * 7.0 + v * v).collect();
+        let t = Table1::new("t", x, y).unwrap();
+        for k in 0..=20_000 {
+            let q = -0.1 + 1.2 * f64::from(k) / 20_000.0;
+            assert_eq!(t.eval_scan(q).to_bits(), t.eval(q).to_bits(), "at {q}");
+        }
+        for q in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.05, 0.3100000000000001] {
+            assert_eq!(t.eval_scan(q).to_bits(), t.eval(q).to_bits(), "at {q}");
+        }
+        assert_eq!(Table1::constant(3.0).eval_scan(0.5), 3.0);
     }
 
     #[test]

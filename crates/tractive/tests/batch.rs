@@ -62,3 +62,35 @@ fn a_vehicle_that_cannot_start_is_its_own_error() {
         assert_eq!(json(&s), want, "a batch run twice starts each time from the initial state");
     }
 }
+
+/// The step's pack at one state (`Pack::at`, worked out once per step) answers every demand as the
+/// pack itself does, bit for bit: every preset's pack, across its SOC window, discharging,
+/// charging, at and beyond its limits.
+#[test]
+fn the_pack_at_a_state_answers_as_the_pack() {
+    for p in VEHICLES {
+        let pack = Vehicle::load(p.name).unwrap().battery;
+        for k in 0..=20 {
+            let soc = pack.soc_min() + (pack.soc_max() - pack.soc_min()) * f64::from(k) / 20.0;
+            let s = pack.state_at_soc(soc);
+            let at = pack.at(&s);
+            assert_eq!(
+                at.max_charge_power_w().to_bits(),
+                pack.max_charge_power_w(&s).to_bits(),
+                "{}",
+                p.name
+            );
+            assert_eq!(
+                at.max_discharge_power_w().to_bits(),
+                pack.max_discharge_power_w(&s).to_bits(),
+                "{}",
+                p.name
+            );
+            let p_max = pack.max_discharge_power_w(&s);
+            for demand in [0.0, 1.0, 0.3 * p_max, p_max, 2.0 * p_max + 1.0, -1.0, -5e3, -1e9, f64::NAN] {
+                let (a, b) = (at.solve_power(demand), pack.solve_power(&s, demand));
+                assert_eq!(format!("{a:?}"), format!("{b:?}"), "{} at SOC {soc}, {demand} W", p.name);
+            }
+        }
+    }
+}

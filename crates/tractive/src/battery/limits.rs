@@ -171,7 +171,8 @@ impl PackLimits {
     /// The cell current for a pack current (discharge positive), A.
     #[inline]
     pub(crate) fn cell_current_a(&self, pack_current_a: f64) -> f64 {
-        pack_current_a / f64::from(self.parallel)
+        // x/1 is x exactly: one string skips the division (on the SOC's step-to-step chain).
+        if self.parallel == 1 { pack_current_a } else { pack_current_a / f64::from(self.parallel) }
     }
 
     /// A pack voltage from a cell voltage, V.

@@ -126,6 +126,42 @@ pub struct PowerSolution {
     pub limit: Option<BatteryLimit>,
 }
 
+/// A pack at one state (from [`Pack::at`]): what [`Pack::solve_power`],
+/// [`Pack::max_charge_power_w`] and [`Pack::max_discharge_power_w`] answer at that state, bit for
+/// bit, without looking the open-circuit voltage up again for each demand. Plain data.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackAt {
+    discharge: Affine,
+    charge: Affine,
+    /// A round-trip store's internal voltage `V_n` (its affine `a` is the terminal voltage).
+    round_trip_ocv_v: Option<f64>,
+}
+
+impl PackAt {
+    /// As [`Pack::solve_power`] at this state.
+    #[inline]
+    pub fn solve_power(&self, power_w: f64) -> PowerSolution {
+        let mut sol = if power_w < 0.0 { &self.charge } else { &self.discharge }.solve(power_w);
+        if let Some(ocv) = self.round_trip_ocv_v {
+            sol.open_circuit_voltage_v = ocv;
+            sol.loss_w = (ocv - sol.voltage_v) * sol.current_a;
+        }
+        sol
+    }
+
+    /// As [`Pack::max_charge_power_w`] at this state, W.
+    #[inline]
+    pub fn max_charge_power_w(&self) -> f64 {
+        self.charge.charge_capability_w()
+    }
+
+    /// As [`Pack::max_discharge_power_w`] at this state, W.
+    #[inline]
+    pub fn max_discharge_power_w(&self) -> f64 {
+        self.discharge.discharge_capability().1
+    }
+}
+
 /// The limit that stopped a power demand.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BatteryLimit {
@@ -277,6 +313,22 @@ impl Pack {
     /// or the P(I) peak) and the charge current limit (or the taper's).
     pub fn max_currents_a(&self, s: &PackState) -> (f64, f64) {
         (self.affine(s).discharge_capability().0, self.affine_for(s, true).max_charge_current_a)
+    }
+
+    /// The pack at state `s` with its Thevenin forms and limits worked out once, for the many
+    /// power demands a quasi-static step may try at one state ([`PackAt`]).
+    #[inline]
+    pub fn at(&self, s: &PackState) -> PackAt {
+        let discharge = self.affine_for(s, false);
+        match &self.cell {
+            // Only the round-trip store's terminal voltage depends on the current's direction.
+            Cell::RoundTrip(_) => PackAt {
+                discharge,
+                charge: self.affine_for(s, true),
+                round_trip_ocv_v: Some(self.open_circuit_voltage_v(s)),
+            },
+            _ => PackAt { discharge, charge: discharge, round_trip_ocv_v: None },
+        }
     }
 
     /// Turns a terminal power demand (discharge positive) into current and voltage, in closed

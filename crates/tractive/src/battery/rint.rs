@@ -75,7 +75,7 @@ impl RintCell {
     /// `V_OC(z)`, V, clamped to the table.
     #[inline]
     pub(crate) fn open_circuit_voltage_v(&self, soc: f64) -> f64 {
-        self.ocv.eval(soc)
+        self.ocv.eval_scan(soc)
     }
 
     /// Terminal voltage at cell current `i_cell` (discharge positive), 003 eq. 7.

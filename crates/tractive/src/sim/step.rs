@@ -23,7 +23,7 @@
 //! falls behind (or runs ahead of) the trace, and the shortfall is reported as trace miss. It tries
 //! to catch up on the following steps.
 
-use crate::battery::{PackState, PowerSolution};
+use crate::battery::{PackAt, PackState, PowerSolution};
 use crate::numeric::bisect::bisect;
 use crate::vehicle::{RoadForces, Vehicle};
 
@@ -172,11 +172,13 @@ pub(crate) struct Trial {
     short_braking: bool,
 }
 
-/// Evaluates the chain for a step `v0 → v1`; `soc` and `battery` are the state at its start.
+/// Evaluates the chain for a step `v0 → v1`; `battery` is the state at its start, `pack` the
+/// pack at that state.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate(
     veh: &Vehicle,
     battery: &PackState,
+    pack: &PackAt,
     v0: f64,
     v1: f64,
     grade_rad: f64,
@@ -212,7 +214,7 @@ pub(crate) fn evaluate(
             Some(adh) => adh.max_force_n(veh.road_load.grade_factors(grade_rad).1),
             None => f64::INFINITY,
         };
-        let (t_m, f_brake) = if f_total >= 0.0 {
+        let (t_m, f_brake, at_t_m) = if f_total >= 0.0 {
             if f_total > f_adhesion * (1.0 + 1e-12) {
                 rec.limits |= Limits::ADHESION;
                 short_traction = true;
@@ -226,7 +228,7 @@ pub(crate) fn evaluate(
                 rec.limits |= Limits::MOTOR_TORQUE;
                 short_traction = true;
             }
-            (t_m, 0.0)
+            (t_m, 0.0, None)
         } else {
             let mut t_needed = f_total * r * veh.driveline.efficiency_regen / n;
             if -f_total > f_adhesion {
@@ -235,6 +237,8 @@ pub(crate) fn evaluate(
                 t_needed = -f_adhesion * r * veh.driveline.efficiency_regen / n;
             }
             let mut t_m = 0.0;
+            // The machine's and the converter's power at `t_m`, when already worked out.
+            let mut at_t_m = None;
             if !veh.regen.allows(v, battery.soc) {
                 rec.limits |= Limits::REGEN_INHIBITED;
             } else if w_m <= machine.max_speed_radps() {
@@ -243,10 +247,12 @@ pub(crate) fn evaluate(
                     rec.limits |= Limits::MOTOR_TORQUE;
                 }
                 // The battery's charge limit: back off the regen torque until it accepts the power.
-                let p_min = -veh.battery.max_charge_power_w(battery);
+                let p_min = -pack.max_charge_power_w();
                 let p_batt =
                     |t: f64| veh.converter.dc_power_w(veh.machine.electrical_power_w(w_m, t)) + p_aux;
-                if p_batt(t_m) < p_min {
+                let p_e = veh.machine.electrical_power_w(w_m, t_m);
+                let p_dc = veh.converter.dc_power_w(p_e);
+                if p_dc + p_aux < p_min {
                     rec.limits |= Limits::BATTERY;
                     if p_batt(0.0) < p_min {
                         t_m = 0.0;
@@ -254,6 +260,8 @@ pub(crate) fn evaluate(
                         // The regen torque whose charge power the battery just accepts.
                         t_m = bisect(|t| p_batt(t) < p_min, t_m, 0.0, 60).1;
                     }
+                } else {
+                    at_t_m = Some((p_e, p_dc));
                 }
             }
             let f_regen = t_m * n / (r * veh.driveline.efficiency_regen);
@@ -262,11 +270,13 @@ pub(crate) fn evaluate(
                 rec.limits |= Limits::BRAKES;
                 short_braking = true;
             }
-            (t_m, f_brake)
+            (t_m, f_brake, at_t_m)
         };
         let p_shaft = t_m * w_m;
-        let p_e = veh.machine.electrical_power_w(w_m, t_m);
-        let p_dc = veh.converter.dc_power_w(p_e);
+        let (p_e, p_dc) = at_t_m.unwrap_or_else(|| {
+            let p_e = veh.machine.electrical_power_w(w_m, t_m);
+            (p_e, veh.converter.dc_power_w(p_e))
+        });
         rec.forces = forces;
         rec.force_inertia_n = f_inertia;
         rec.force_wheel_n = f_total;
@@ -289,7 +299,7 @@ pub(crate) fn evaluate(
         rec.power_dc_bus_w = veh.converter.dc_power_w(p_e);
     }
     let demand = rec.power_dc_bus_w + p_aux;
-    let sol = veh.battery.solve_power(battery, demand);
+    let sol = pack.solve_power(demand);
     if sol.limit.is_some() {
         rec.limits |= Limits::BATTERY;
         // The battery cannot deliver what traction asks: the vehicle must ask for less.
@@ -320,11 +330,14 @@ pub(crate) fn solve_step(
     out: &mut Trial,
     probe: &mut Trial,
 ) {
+    // The pack at the step's start is the same for every trial speed: worked out once.
+    let pack = veh.battery.at(battery);
+    let pack = &pack;
     // Breakaway from standstill: static friction and grade must be overcome first (000).
     if v0 <= 0.0 && v_target > 0.0 {
-        let (f_max, adhesion_bound) = standstill_traction_n(veh, battery, p_aux, grade_rad);
+        let (f_max, adhesion_bound) = standstill_traction_n(veh, pack, p_aux, grade_rad);
         if f_max < veh.road_load.breakaway_force_n(grade_rad) {
-            evaluate(veh, battery, 0.0, 0.0, grade_rad, dt, p_aux, out);
+            evaluate(veh, battery, pack, 0.0, 0.0, grade_rad, dt, p_aux, out);
             out.rec.limits |= Limits::BREAKAWAY;
             if adhesion_bound {
                 out.rec.limits |= Limits::ADHESION;
@@ -332,7 +345,7 @@ pub(crate) fn solve_step(
             return;
         }
     }
-    evaluate(veh, battery, v0, v_target, grade_rad, dt, p_aux, out);
+    evaluate(veh, battery, pack, v0, v_target, grade_rad, dt, p_aux, out);
     if !out.short_traction && !out.short_braking {
         return;
     }
@@ -347,7 +360,7 @@ pub(crate) fn solve_step(
         // Braking short: the vehicle sheds less speed; bisect upwards for the lowest reachable.
         let mut hi = v0.max(v_target) + dt * veh.environment.gravity_mps2 + 1.0;
         for _ in 0..8 {
-            evaluate(veh, battery, v0, hi, grade_rad, dt, p_aux, probe);
+            evaluate(veh, battery, pack, v0, hi, grade_rad, dt, p_aux, probe);
             if feasible(probe) {
                 break;
             }
@@ -359,7 +372,7 @@ pub(crate) fn solve_step(
     // when bisecting for the lowest.
     let (lo, hi) = bisect(
         |mid| {
-            evaluate(veh, battery, v0, mid, grade_rad, dt, p_aux, probe);
+            evaluate(veh, battery, pack, v0, mid, grade_rad, dt, p_aux, probe);
             feasible(probe) == want_high
         },
         lo,
@@ -368,14 +381,14 @@ pub(crate) fn solve_step(
     );
     let (v1, v_beyond) = if want_high { (lo, hi) } else { (hi, lo) };
     // The limits that bind are those just beyond the reachable speed.
-    evaluate(veh, battery, v0, v_beyond, grade_rad, dt, p_aux, probe);
-    evaluate(veh, battery, v0, v1, grade_rad, dt, p_aux, out);
+    evaluate(veh, battery, pack, v0, v_beyond, grade_rad, dt, p_aux, probe);
+    evaluate(veh, battery, pack, v0, v1, grade_rad, dt, p_aux, out);
     out.rec.limits |= probe.rec.limits;
 }
 
 /// The most tractive force the powertrain can give at standstill on grade `grade_rad`, N, and
 /// whether the adhesion limit is what bounds it.
-fn standstill_traction_n(veh: &Vehicle, battery: &PackState, p_aux: f64, grade_rad: f64) -> (f64, bool) {
+fn standstill_traction_n(veh: &Vehicle, pack: &PackAt, p_aux: f64, grade_rad: f64) -> (f64, bool) {
     let t = veh.machine.max_motoring_torque_nm(0.0);
     let mut f = t * veh.driveline.gear_ratio * veh.driveline.efficiency_motoring / veh.body.wheel_radius_m;
     let mut adhesion_bound = false;
@@ -385,5 +398,5 @@ fn standstill_traction_n(veh: &Vehicle, battery: &PackState, p_aux: f64, grade_r
         f = f.min(f_adh);
     }
     // At standstill no power flows to the wheels; the battery only has to carry the auxiliaries.
-    if p_aux > veh.battery.max_discharge_power_w(battery) { (0.0, false) } else { (f, adhesion_bound) }
+    if p_aux > pack.max_discharge_power_w() { (0.0, false) } else { (f, adhesion_bound) }
 }
