@@ -534,7 +534,9 @@ impl Drive {
                 // A drive draws no more than the bus can give (or take): back the torque off.
                 let p_dc = |t: f64| converter.dc_power_w(machine.electrical_power_w(speed_radps, t));
                 let f = largest_fraction(|f| within_bus_limits(p_dc(f * t), dc_power_limits_w), 50);
-                (*s, DriveCommand { torque_nm: f * t, bus_voltage_v, ..DriveCommand::default() })
+                // Backed off: the battery's limit bound (the request is within the envelope).
+                let limits = if f < 1.0 { Limits::BATTERY } else { Limits::default() };
+                (*s, DriveCommand { torque_nm: f * t, bus_voltage_v, limits, ..DriveCommand::default() })
             }
             Drive::Dc { q, controller, armature_chopper, field_chopper, converter, .. } => dc::control(
                 &dc::DcDrive { q, controller, armature_chopper, field_chopper, converter },

@@ -369,3 +369,58 @@ fn the_round_trip_store_runs_quasi_static_and_is_refused_by_the_dynamic_mode() {
     };
     assert!(e.contains("battery.model") && e.contains("quasi-static"), "{e}");
 }
+
+/// FASTSim 3's tabulated round-trip efficiency (here over SOC): η_rt = 0.81 at SOC 0.2 and below,
+/// 0.9025 at 0.6, 0.9801 at 1.0 and above, linear in between — √η = 0.9, 0.95, 0.99 at the
+/// breakpoints.
+#[test]
+fn the_tabulated_round_trip_efficiency_is_read_at_the_soc() {
+    use tractive::battery::RoundTripTableConfig;
+    let mut c = round_trip_i3();
+    c.battery.cell.round_trip_efficiency = None;
+    c.battery.cell.round_trip_efficiency_table =
+        Some(RoundTripTableConfig { soc: vec![0.2, 0.6, 1.0], efficiency: vec![0.81, 0.9025, 0.9801] });
+    let pack = build(&c).battery;
+    for (soc, eta) in [
+        (0.1, 0.81),
+        (0.2, 0.81),
+        (0.4, 0.5 * (0.81 + 0.9025)),
+        (0.6, 0.9025),
+        (0.8, 0.5 * (0.9025 + 0.9801)),
+        (1.0, 0.9801),
+    ] {
+        let s = pack.state_at_soc(soc);
+        let r: f64 = f64::sqrt(eta);
+        // Discharge 10 kW at V = 360·√η; charge 10 kW at V = 360/√η; the loss (1/√η − 1)·P out,
+        // (1 − √η)·P in.
+        let d = pack.solve_power(&s, 10_000.0);
+        assert!((d.voltage_v - 360.0 * r).abs() < 1e-9, "{soc}: {d:?}");
+        assert!((d.loss_w - 10_000.0 * (1.0 / r - 1.0)).abs() < 1e-6, "{soc}: {d:?}");
+        let ch = pack.solve_power(&s, -10_000.0);
+        assert!((ch.voltage_v - 360.0 / r).abs() < 1e-9, "{soc}: {ch:?}");
+        assert!((ch.loss_w - 10_000.0 * (1.0 - r)).abs() < 1e-6, "{soc}: {ch:?}");
+    }
+    // The quasi-static audit closes on a cycle with it.
+    let v = build(&c);
+    let (s, _) = quasi_static(&v, &DriveCycle::builtin("nedc").unwrap());
+    assert!(s.audit_residual_fraction < 1e-9, "{}", s.audit_residual_fraction);
+    // Both, neither, or an efficiency out of (0, 1]: refused by key.
+    let mut both = c.clone();
+    both.battery.cell.round_trip_efficiency = Some(0.9);
+    assert_eq!(
+        Vehicle::from_config(&both, None).unwrap_err().field(),
+        "battery.cell.round_trip_efficiency_table"
+    );
+    let mut neither = c.clone();
+    neither.battery.cell.round_trip_efficiency_table = None;
+    assert_eq!(
+        Vehicle::from_config(&neither, None).unwrap_err().field(),
+        "battery.cell.round_trip_efficiency"
+    );
+    let mut bad = c.clone();
+    bad.battery.cell.round_trip_efficiency_table.as_mut().unwrap().efficiency[1] = 1.2;
+    assert_eq!(
+        Vehicle::from_config(&bad, None).unwrap_err().field(),
+        "battery.cell.round_trip_efficiency_table.efficiency[1]"
+    );
+}

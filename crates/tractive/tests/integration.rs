@@ -8,6 +8,7 @@
 mod audit;
 mod bad_input;
 mod battery;
+mod battery_limits;
 mod bench;
 mod closed_form;
 mod control;

@@ -21,8 +21,9 @@
 //! | `peukert_exponent`, `peukert_reference_current_a` | optional | optional | optional | optional | rejected |
 //!
 //! `round_trip_efficiency` (quasi-static only, `round_trip.rs`) requires `capacity_ah`,
-//! `nominal_voltage_v` and `round_trip_efficiency` and rejects every other cell key; those two
-//! keys belong to it alone.
+//! `nominal_voltage_v` and one of `round_trip_efficiency` (a constant) and
+//! `round_trip_efficiency_table` (over SOC), and rejects every other cell key; those three keys
+//! belong to it alone.
 
 use serde::{Deserialize, Serialize};
 
@@ -165,9 +166,24 @@ pub struct CellConfig {
     /// `round_trip_efficiency` only: the internal voltage `V_n`, V, > 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nominal_voltage_v: Option<f64>,
-    /// `round_trip_efficiency` only: `η_rt` in (0, 1].
+    /// `round_trip_efficiency` only: `η_rt` in (0, 1] (or the table below, not both).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub round_trip_efficiency: Option<f64>,
+    /// `round_trip_efficiency` only: `[battery.cell.round_trip_efficiency_table]`, `η_rt` over SOC
+    /// (FASTSim 3's tabulated form, here over SOC alone), instead of the constant.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub round_trip_efficiency_table: Option<RoundTripTableConfig>,
+}
+
+/// `[battery.cell.round_trip_efficiency_table]`: the round-trip efficiency against SOC, linear in
+/// between, clamped outside.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoundTripTableConfig {
+    /// SOC breakpoints, strictly increasing, within `[0, 1]`.
+    pub soc: Vec<f64>,
+    /// `η_rt` at each breakpoint, in (0, 1].
+    pub efficiency: Vec<f64>,
 }
 
 /// `[battery.cell.ocv]`: open-circuit voltage of one cell against SOC, linear in between,
@@ -196,7 +212,7 @@ enum Use {
 
 /// Every `[battery.cell]` key, whether `c` has it, and its use by each model (in the order of
 /// [`BatteryModel::ALL`]). Checked in this order: the first foreign key, then the first missing one.
-fn cell_keys(c: &CellConfig) -> [(&'static str, bool, [Use; 6]); 16] {
+fn cell_keys(c: &CellConfig) -> [(&'static str, bool, [Use; 6]); 17] {
     use Use::{Foreign as F, Optional as O, Required as R};
     [
         ("capacity_ah", c.capacity_ah.is_some(), [R, R, R, R, F, R]),
@@ -214,7 +230,9 @@ fn cell_keys(c: &CellConfig) -> [(&'static str, bool, [Use; 6]); 16] {
         ("peukert_exponent", c.peukert_exponent.is_some(), [O, O, O, O, F, F]),
         ("peukert_reference_current_a", c.peukert_reference_current_a.is_some(), [O, O, O, O, F, F]),
         ("nominal_voltage_v", c.nominal_voltage_v.is_some(), [F, F, F, F, F, R]),
-        ("round_trip_efficiency", c.round_trip_efficiency.is_some(), [F, F, F, F, F, R]),
+        // One of the two (checked by `round_trip.rs`).
+        ("round_trip_efficiency", c.round_trip_efficiency.is_some(), [F, F, F, F, F, O]),
+        ("round_trip_efficiency_table", c.round_trip_efficiency_table.is_some(), [F, F, F, F, F, O]),
     ]
 }
 
@@ -300,6 +318,7 @@ mod tests {
             leakage_resistance_ohm: None,
             nominal_voltage_v: None,
             round_trip_efficiency: None,
+            round_trip_efficiency_table: None,
             peukert_exponent: None,
             peukert_reference_current_a: None,
             ocv: Some(OcvConfig { soc: vec![0.0, 1.0], voltage_v: vec![11.6, 12.7] }),

@@ -56,7 +56,7 @@ mod round_trip;
 mod shepherd;
 mod solve;
 
-pub use config::{BatteryConfig, BatteryModel, CellConfig, OcvConfig};
+pub use config::{BatteryConfig, BatteryModel, CellConfig, OcvConfig, RoundTripTableConfig};
 pub use limits::ChargeTaperConfig;
 
 use crate::numeric::root::find_root_checked;
@@ -224,7 +224,7 @@ impl Pack {
         let cell = match &self.cell {
             Cell::Rint(c) => c.thevenin(s.soc),
             Cell::Shepherd(c) => c.thevenin(s.extracted_ah),
-            Cell::RoundTrip(c) => c.thevenin(charging),
+            Cell::RoundTrip(c) => c.thevenin(s.soc, charging),
         };
         self.limits.affine(cell, !s.is_depleted(), s.soc)
     }
@@ -248,7 +248,7 @@ impl Pack {
         let cell = match &self.cell {
             Cell::Rint(c) => c.terminal_voltage_v(s.soc, i_cell),
             Cell::Shepherd(c) => c.terminal_voltage_v(s.extracted_ah, i_cell),
-            Cell::RoundTrip(c) => c.terminal_voltage_v(i_cell < 0.0),
+            Cell::RoundTrip(c) => c.terminal_voltage_v(s.soc, i_cell < 0.0),
         };
         self.limits.pack_voltage_v(cell)
     }
@@ -466,6 +466,7 @@ mod tests {
                 leakage_resistance_ohm: None,
                 nominal_voltage_v: None,
                 round_trip_efficiency: None,
+                round_trip_efficiency_table: None,
                 peukert_exponent: None,
                 peukert_reference_current_a: None,
                 ocv: None,

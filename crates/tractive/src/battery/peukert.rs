@@ -96,6 +96,7 @@ mod tests {
             leakage_resistance_ohm: None,
             nominal_voltage_v: None,
             round_trip_efficiency: None,
+            round_trip_efficiency_table: None,
             peukert_exponent: k,
             peukert_reference_current_a: i_ref,
             ocv: None,

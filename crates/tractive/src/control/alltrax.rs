@@ -263,6 +263,30 @@ impl WindingPrediction {
         let d = if b > 0.0 { 2.0 * max_bus_current_a / (b + disc) } else { (disc - b) / (2.0 * gv) };
         d.clamp(0.0, 1.0)
     }
+
+    /// The most current a regenerating winding (on a chopper, `I_bus = d·i`) may return so that
+    /// its steady-state bus current stays within `max_charge_current_a`: with the duty that
+    /// holds a current `i`, `d(i) = (E + R·i)/V_bus`, the bus current is `d(i)·i`, and
+    /// `R·i² + E·i + I_max·V_bus = 0` has the root nearest zero,
+    /// `i₊ = 2·I_max·V_bus/(−E − √(E² − 4·R·I_max·V_bus))` (negative); `None` when `E² < 4·R·I_max·V`
+    /// (no current returns that much: the winding's most, `E²/4R`, is below the limit's power).
+    /// Held there, the winding's bus current is at the limit both at the step's start and its
+    /// end, so the duty does not have to jump (a bound on `d·i(Δt)` alone let the next step's
+    /// duty, raised with the current still high, exceed it at its start).
+    #[inline]
+    pub fn charge_limited_current_a(&self, max_charge_current_a: f64, bus_voltage_v: f64) -> Option<f64> {
+        let (e, r, iv) =
+            (self.back_emf_v, self.resistance_ohm, max_charge_current_a.max(0.0) * bus_voltage_v);
+        let disc = e * e - 4.0 * r * iv;
+        (e > 0.0 && disc >= 0.0).then(|| -2.0 * iv / (e + disc.sqrt()))
+    }
+
+    /// The smallest duty in [0, 1] whose current at the step's end is at least `min_current_a`.
+    #[inline]
+    pub fn min_duty_for_current(&self, min_current_a: f64, bus_voltage_v: f64, dt_s: f64) -> f64 {
+        let (a, gv, ge) = self.response(bus_voltage_v, dt_s);
+        ((min_current_a - self.current_a * a + ge) / gv).clamp(0.0, 1.0)
+    }
 }
 
 /// The limits one control step must respect.
@@ -408,6 +432,34 @@ coefficients = [0.08, -3e-4, 8e-6]
         let at = WindingPrediction { current_a: 17.4, ..f };
         let l = limit_duties((0.2, 1.0), &w, &at, &lim, v, dt);
         assert!((at.current_after(l.field, v, dt) - 17.4).abs() < 1e-9 && l.motor_limited);
+    }
+
+    #[test]
+    fn the_charge_limit_holds_a_regenerating_winding_at_its_limit_current() {
+        // A winding of 0.03 Ω, τ = 2.4 ms, E = 30 V on a 36 V bus, 0.3 ms step; charge limit
+        // 40 A. The current whose holding duty (E + R·i)/V gives a bus current of −40 A:
+        // 0.03·i² + 30·i + 1440 = 0, i = (−30 + √(900 − 172.8))/0.06 = −50.56 A.
+        let (v, dt, lim) = (36.0, 3e-4, 40.0);
+        let w = |i: f64| WindingPrediction {
+            current_a: i,
+            resistance_ohm: 0.03,
+            time_constant_s: 2.4e-3,
+            back_emf_v: 30.0,
+            topology: Topology::TwoQuadrant,
+        };
+        let i_lim = w(-60.0).charge_limited_current_a(lim, v).unwrap();
+        let closed = (-30.0 + (900.0f64 - 4.0 * 0.03 * 40.0 * 36.0).sqrt()) / 0.06;
+        assert!((i_lim - closed).abs() < 1e-9, "{i_lim} vs {closed}");
+        let hold = (30.0 + 0.03 * i_lim) / v;
+        assert!((hold * i_lim + lim).abs() < 1e-9);
+        // The duty that brings −60 A to it at the step's end: i(Δt) = i·a + (1 − a)·(d·V − E)/R.
+        let a = (-dt / 2.4e-3f64).exp();
+        let d = w(-60.0).min_duty_for_current(i_lim, v, dt);
+        assert!((-60.0 * a + (1.0 - a) * (d * v - 30.0) / 0.03 - i_lim).abs() < 1e-9, "{d}");
+        // No current returns 40 A at 36 V through 0.03 Ω when E² < 4·R·I·V (E = 10 V).
+        assert!(
+            WindingPrediction { back_emf_v: 10.0, ..w(-60.0) }.charge_limited_current_a(lim, v).is_none()
+        );
     }
 
     #[test]

@@ -429,6 +429,29 @@ pub fn control(
         }
         duty = [ld.armature, ld.field];
     }
+    // The charge side (a two-quadrant armature returning current): the references hold the
+    // pack's charge power at steady state, but the armature loop's transient does not (parcar,
+    // motoring to braking in one reference period: 48 A against a 40 A limit,
+    // `tests/battery_limits.rs`). One step ahead, the armature current is held at the current
+    // whose holding duty returns the charge limit `min(I_chg, P_chg/V_bus)` — the choppers'
+    // `Σ D·i ≥ −I/η_c` through the converter, the field's draw counted —
+    // (`WindingPrediction::charge_limited_current_a`): its duty raised to reach no further.
+    if d.armature_chopper.topology.reverses() {
+        let max_charge_a = bus.current_a.1.min(dc_power_limits_w.1 / v_bus) / d.converter.efficiency;
+        let field_bus_a =
+            if loops == 2 { winding(1, 0.0).bus_current_after(duty[1], v_bus, dt_s) } else { 0.0 };
+        let arm = winding(0, emf);
+        if let Some(i_min) = arm.charge_limited_current_a(max_charge_a + field_bus_a, v_bus)
+            && arm.current_after(duty[0], v_bus, dt_s) < i_min
+        {
+            let held = arm.min_duty_for_current(i_min, v_bus, dt_s).max(duty[0]);
+            flags |= Limits::BATTERY;
+            // Back-calculation: the integrator takes the held duty, so the loop starts from it next
+            // step instead of asking for its own again (which alternated the duty step by step).
+            next.integral[0] = held * v_bus - v_ff[0] - l[0] * wc * err[0];
+            duty[0] = held;
+        }
+    }
     (next, DriveCommand { torque_nm: next.reference_torque_nm, duty, limits: flags, ..base })
 }
 

@@ -32,6 +32,7 @@ use crate::machines::PmsmQuasiStatic;
 use crate::machines::pmsm::{Pmsm, PmsmInputs, PmsmState};
 use crate::power::Converter;
 use crate::power::inverter::linear_modulation_limit_v;
+use crate::sim::step::Limits;
 
 /// The share of the filtered bus voltage the references may use: field weakening keeps 5 % of
 /// the inverter's voltage for the current loops (at 100 % they sit on the voltage limit in steady
@@ -52,21 +53,25 @@ pub struct PmsmDrive<'a> {
 }
 
 /// Current references `(i_d*, i_q*, T)` for shaft torque `t` at ω on a bus `v_ref`: the
-/// quasi-static operating point of the largest feasible torque within the bus power limits.
+/// quasi-static operating point of the largest feasible torque within the bus power limits, and
+/// whether those limits backed it off (a little more torque, 1 % of the request, within the
+/// machine's reach at `v_ref` but not the bus's).
 fn references(
     d: &PmsmDrive<'_>,
     t: f64,
     w: f64,
     v_ref: f64,
     dc_power_limits_w: (f64, f64),
-) -> (f64, f64, f64) {
+) -> ((f64, f64, f64), bool) {
     let q = d.q;
     let w = w.max(1e-3);
     let p_dc = |f: f64| q.electrical_power_at_w(w, f * t, v_ref).map(|p| d.converter.dc_power_w(p));
     // Not even zero torque within the bus limits (an empty battery): zero torque, the least the
     // drive can draw.
     let f = feasible_fraction(p_dc, t < 0.0, dc_power_limits_w, BACK_OFF_STEPS, None, false).unwrap_or(0.0);
-    match q.machine.operating_point_for_torque(f * t, w, v_ref) {
+    let bus_limited =
+        f < 1.0 && p_dc((f + 0.01).min(1.0)).is_some_and(|p| !super::within_bus_limits(p, dc_power_limits_w));
+    let refs = match q.machine.operating_point_for_torque(f * t, w, v_ref) {
         Some(op) => (op.d_current_a, op.q_current_a, op.shaft_torque_nm),
         None => {
             // No current holds the voltage even at zero torque (above the speed the bus allows):
@@ -74,7 +79,8 @@ fn references(
             let r = q.machine.current_reference(0.0, w, v_ref);
             (r.d_current_a, r.q_current_a, 0.0)
         }
-    }
+    };
+    (refs, bus_limited)
 }
 
 /// Commanded dq currents `c` (A, peak phase) as references `(i_d*, i_q*, T)`: scaled down
@@ -145,15 +151,18 @@ pub fn control(
     let (due, since) = reference_due(s, dt_s);
     next.since_reference_s = since;
     if due {
-        let (id, iq, t) = match current_ref_a {
-            Some(c) => current_references(d, c, speed_radps),
+        let ((id, iq, t), bus_limited) = match current_ref_a {
+            Some(c) => (current_references(d, c, speed_radps), false),
             None => {
                 let v_ref = REFERENCE_VOLTAGE_FRACTION * next.bus_voltage_filtered_v;
                 references(d, torque_nm, speed_radps, v_ref, dc_power_limits_w)
             }
         };
         set_references(&mut next, [id, iq], [0.0; 2], t);
+        next.reference_bus_limited = bus_limited;
     }
+    // Flagged until the next references, as the DC drive's.
+    let limits = if next.reference_bus_limited { Limits::BATTERY } else { Limits::default() };
     let (i_ref, _) = ramped(&next);
     let (cs, vd, vq) = dq_loops(d, s, i_ref, x, speed_radps, v_bus, dt_s);
     next.integral = [cs.d.integral, cs.q.integral];
@@ -166,7 +175,7 @@ pub fn control(
             duty: [vd / v_max, vq / v_max],
             voltage_v: [vd, vq],
             bus_voltage_v: v_bus,
-            ..DriveCommand::default()
+            limits,
         },
     )
 }

@@ -250,6 +250,7 @@ mod tests {
             leakage_resistance_ohm: None,
             nominal_voltage_v: None,
             round_trip_efficiency: None,
+            round_trip_efficiency_table: None,
             peukert_exponent: None,
             peukert_reference_current_a: None,
             ocv: Some(OcvConfig { soc: vec![0.0, 1.0], voltage_v: vec![11.6, 12.8] }),
