@@ -279,3 +279,79 @@ fn docs_control_table_ii_figures_match_the_parcar_preset() {
     // 001's own 900 kg without rotating inertia.
     assert!(doc.contains(&format!("it would be {:.2} m²", 0.00225 * 900.0 / rho)));
 }
+
+/// The figures in docs/presets.md's prose (outside the generated tables), each recomputed from
+/// the preset it describes (or, for a document's own arithmetic, from the document's figures)
+/// and found in the page as printed.
+#[test]
+fn docs_presets_prose_figures_come_from_the_presets() {
+    let doc =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/presets.md"))
+            .unwrap();
+    let cfg = |name: &str| -> toml::Value {
+        toml::from_str(tractive::presets::vehicle_toml(name).unwrap()).unwrap()
+    };
+    let has = |s: String| assert!(doc.contains(&s), "docs/presets.md should read: {s}");
+    let f = |v: &toml::Value, path: &[&str]| path.iter().fold(v, |v, k| &v[*k]).as_float().unwrap();
+
+    // muev: 000 eq. 20's K = 0.04 for the pack, a third per 12 V battery.
+    let muev = cfg("muev");
+    assert!((f(&muev, &["battery", "cell", "polarization_ohm"]) - 0.04 / 3.0).abs() < 1e-15);
+    assert!((f(&muev, &["battery", "cell", "e0_v"]) * 3.0 - 36.0).abs() < 1e-12);
+    has("K = 0.04/3 = 0.013333… Ω each".into());
+
+    // parcar: C_d·A and the damping from 001 Table II's zeros with the preset's m_e.
+    let parcar = Vehicle::load("parcar").unwrap();
+    let (m_e, rho) = (parcar.body.equivalent_mass_kg, parcar.environment.air_density_kg_m3);
+    let cda = 0.00225 * m_e / rho;
+    has(format!("C_d·A = 0.00225·{m_e:.0}/{rho} = {cda:.2} m²"));
+    let b = 0.0375 * m_e;
+    has(format!("B ≈ 0.0375·{m_e:.0} ≈ {b:.0} N·s/m"));
+    let n_over_r = parcar.driveline.gear_ratio / parcar.body.wheel_radius_m;
+    has(format!("a motor viscous friction of ≈ {:.3} N·m·s/rad", b / (n_over_r * n_over_r)));
+
+    // golf cart: 003's rated point (36 V, 52 A, 3300 rpm, η 83.33 %) and the preset's L_af.
+    let golf = cfg("golf-cart");
+    let w = 3300.0 * std::f64::consts::PI / 30.0;
+    let r_sum =
+        f(&golf, &["motor", "armature_resistance_ohm"]) + f(&golf, &["motor", "field_resistance_ohm"]);
+    let l_af = (36.0 - 52.0 * r_sum) / (52.0 * w);
+    let preset_l_af = f(&golf, &["motor", "mutual_inductance_h"]);
+    assert!((l_af - preset_l_af).abs() < 1e-12, "{l_af} vs {preset_l_af}");
+    has(format!("L_af = (V − I(R_A + R_S))/(I·ω) = {:.2} × 10⁻³ H", l_af * 1e3));
+    has(format!("L_af·I² = {:.2} N·m gives {:.3} kW", l_af * 52.0 * 52.0, l_af * 52.0 * 52.0 * w / 1000.0));
+    has(format!(
+        "the shaft gives {:.2} kW, i.e. {:.2} N·m at 3300 rpm",
+        0.8333 * 36.0 * 52.0 / 1000.0,
+        0.8333 * 36.0 * 52.0 / w
+    ));
+    let r_batt = f(&golf, &["battery", "cell", "resistance_ohm"]);
+    has(format!("{:.0} mΩ ({:.2} mΩ per cell)", r_batt * 1e3, r_batt * 1e3 / 3.0));
+
+    // bmw-i3: the synthesised map's loss formula against the preset's map (every grid cell inside
+    // the 270 N·m / 75 kW envelope, to its three printed decimals), and the page's efficiencies.
+    let i3 = cfg("bmw-i3");
+    let eta = |rpm: f64, t: f64| {
+        let w = rpm * std::f64::consts::PI / 30.0;
+        let p = t * w;
+        p / (p + 0.10 * t * t + 0.10 * w.powf(1.5) + 8.0e-4 * w * w + 150.0)
+    };
+    let map = &i3["motor"]["map"];
+    let arr =
+        |k: &str| map[k].as_array().unwrap().iter().map(|x| x.as_float().unwrap()).collect::<Vec<f64>>();
+    let (speeds, torques) = (arr("speed_rpm"), arr("torque_nm"));
+    let rows = map["efficiency"].as_array().unwrap();
+    for (i, &n) in speeds.iter().enumerate().filter(|(_, n)| **n > 0.0) {
+        for (j, &t) in torques.iter().enumerate().filter(|(_, t)| **t > 0.0) {
+            if t * n * std::f64::consts::PI / 30.0 > 75_000.0 {
+                continue;
+            }
+            let cell = rows[i].as_array().unwrap()[j].as_float().unwrap();
+            assert!((cell - eta(n, t)).abs() <= 5e-4 + 1e-12, "{n} rpm {t} N·m: {cell} vs {}", eta(n, t));
+        }
+    }
+    has(format!("it is {:.1} % at 5900 rpm, 120 N·m", 100.0 * eta(5900.0, 120.0)));
+    has(format!("η ≈ {:.0} % at 1000 rpm / 20 N·m", 100.0 * eta(1000.0, 20.0)));
+    has(format!("≈ {:.0} % at\nthe 2650 rpm / 270 N·m corner", 100.0 * eta(2650.0, 270.0)));
+    has(format!("≈ {:.0} % at 11 600 rpm / 62 N·m", 100.0 * eta(11600.0, 62.0)));
+}

@@ -177,6 +177,129 @@ fn parcar_peak_power() -> Measured {
     ]
 }
 
+/// The parcar on 001's route in the dynamic mode (the causal DC model: driver, field and
+/// armature current loops, the machine's ODEs), recorded every 0.1 s; run once for both 001 cases.
+fn parcar_causal_lap() -> &'static (Vec<StepRecord>, tractive::sim::Summary) {
+    static RUN: std::sync::OnceLock<(Vec<StepRecord>, tractive::sim::Summary)> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let v = Vehicle::load("parcar").unwrap();
+        let cycle = DriveCycle::builtin("euv-route").unwrap();
+        let mut sim = Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
+        let dt = sim.recommended_dt_s();
+        let mut rows = Rows::default();
+        sim.run(&cycle, &DynamicOptions::new(dt, 0.1).unwrap(), &mut rows).unwrap();
+        let s = sim.summary(&cycle);
+        (rows.0, s)
+    })
+}
+
+/// 001 §III, Fig. 8: the causal DC model against an efficiency-map model of the same vehicle
+/// after one lap, SOC points apart. tractive's map is tabulated from the parcar's own machine
+/// under its controller (`machines::efficiency_map_of`, 41 × 41), run in the quasi-static mode;
+/// 001's PSAT map was a generic table "scaled to appropriate torque and speed limits".
+fn parcar_lap_soc() -> Measured {
+    use tractive::machines::{MapGrid, MotorConfig, efficiency_map_of};
+    let v = Vehicle::load("parcar").unwrap();
+    let cycle = DriveCycle::builtin("euv-route").unwrap();
+    let (_, causal) = parcar_causal_lap();
+    let mut c = v.config.clone();
+    c.motor = MotorConfig::EfficiencyMap(efficiency_map_of(&v.machine, MapGrid::default()).unwrap());
+    c.motor_controller = None;
+    let mapped = Vehicle::from_config(&c, None).unwrap();
+    let o = RunOptions::default();
+    let map = tractive::sim::run_quasi_static(&mapped, &cycle, &o).unwrap().summary;
+    let physical = tractive::sim::run_quasi_static(&v, &cycle, &o).unwrap().summary;
+    let used = |s: &tractive::sim::Summary| 100.0 * (s.soc_initial - s.soc_final);
+    let (u_causal, u_map, u_phys) = (used(causal), used(&map), used(&physical));
+    let points = u_causal - u_map;
+    // The field's standing loss, R_f·I_f² = 3.0 Ω × (10 A)² = 300 W (the preset's
+    // field_resistance_ohm, max_field_current_a) over the lap's standstill, which a map of shaft
+    // operating points cannot hold, in SOC points of the 215 Ah, 48 V pack.
+    let cfg: toml::Value = toml::from_str(&preset("parcar")).unwrap();
+    let r_f = cfg["motor"]["field_resistance_ohm"].as_float().unwrap();
+    let standstill_s = cycle
+        .speed_mps()
+        .windows(2)
+        .zip(cycle.time_s().windows(2))
+        .filter(|(v, _)| v[0] == 0.0 && v[1] == 0.0)
+        .map(|(_, t)| t[1] - t[0])
+        .sum::<f64>();
+    // The evidence: both models use the same order of SOC on the lap, the causal one more, and
+    // their difference is well short of 001's 0.75 points; the same physical machine run
+    // quasi-static is closer to the causal model than the map is (the map's share is the
+    // standing loss it cannot hold, the rest is the method's).
+    assert!(u_causal > 0.5 && u_map > 0.5, "{u_causal} {u_map}");
+    assert!(points > 0.0 && points < 0.75 * 0.9, "{points}");
+    assert!(u_map < u_phys && (u_phys - u_causal).abs() < points, "{u_map} {u_phys} {u_causal}");
+    vec![
+        ("causal (dynamic) minus map (quasi-static), SOC points".into(), points, ""),
+        ("SOC used on the lap, causal DC model (dynamic)".into(), u_causal, ""),
+        ("SOC used on the lap, its efficiency map (quasi-static)".into(), u_map, ""),
+        ("SOC used on the lap, the physical DC model quasi-static".into(), u_phys, ""),
+        ("the physical DC model, quasi-static minus causal".into(), u_phys - u_causal, ""),
+        ("the difference as a share of the causal model's use".into(), 100.0 * points / u_causal, "%"),
+        ("001's 0.75 points as a share of the causal model's use".into(), 100.0 * 0.75 / u_causal, "%"),
+        ("standstill on the route (the field's 300 W standing loss then)".into(), standstill_s, "s"),
+        ("field resistance of the preset".into(), r_f, "Ω"),
+    ]
+}
+
+/// 001 §II.C: the field at 10 A below the 2000 rpm base speed and weakened above it (Fig. 3:
+/// constant torque, then constant power), identified from the causal model's field current on
+/// 001's route.
+fn parcar_field_weakening() -> Measured {
+    let (rows, _) = parcar_causal_lap();
+    let cfg: toml::Value = toml::from_str(&preset("parcar")).unwrap();
+    let alpha = cfg["motor"]["flux"]["exponent"].as_float().unwrap();
+    let v = Vehicle::load("parcar").unwrap();
+    let rpm = |r: &StepRecord| r.motor_speed_radps * 30.0 / std::f64::consts::PI;
+    // Above base speed the controller holds the back-EMF at K(10 A)·ω_b (K = K_m·I_f^α, 001
+    // eq. 3), so each settled row gives the base speed as ω·(I_f/10 A)^α. Settled: cruising
+    // (|a| < 0.05 m/s²) well above any candidate base speed (2200 rpm).
+    let mut base: Vec<f64> = rows
+        .iter()
+        .filter(|r| rpm(r) > 2200.0 && r.acceleration_mps2.abs() < 0.05)
+        .map(|r| rpm(r) * (r.winding_current_2_a / 10.0).powf(alpha))
+        .collect();
+    assert!(base.len() > 50, "{} cruising rows above 2200 rpm", base.len());
+    base.sort_by(f64::total_cmp);
+    let median = base[base.len() / 2];
+    let spread = base[base.len() - 1] - base[0];
+    // Below base speed the field holds 10 A: the rows under 1900 rpm (the motor turning), by the
+    // most any departs from it.
+    let below: Vec<f64> =
+        rows.iter().filter(|r| rpm(r) > 100.0 && rpm(r) < 1900.0).map(|r| r.winding_current_2_a).collect();
+    let below_dev = below.iter().map(|i| (i - 10.0).abs()).fold(0.0, f64::max);
+    let top = rows.iter().map(rpm).fold(0.0, f64::max);
+    // Fig. 3's constant power above base speed: the envelope's shaft power at 3000 and 4000 rpm
+    // against the closed form 400 A·K(10 A)·ω_b − T_f(ω)·ω from the preset's K_m, α, friction.
+    let k10 = cfg["motor"]["flux"]["coefficient_v_s_per_rad"].as_float().unwrap() * 10f64.powf(alpha);
+    let (tc, b) = (
+        cfg["motor"]["friction"]["coulomb_torque_nm"].as_float().unwrap(),
+        cfg["motor"]["friction"]["viscous_nm_s_per_rad"].as_float().unwrap(),
+    );
+    let w_b = 2000.0 * std::f64::consts::PI / 30.0;
+    let mut out = vec![
+        ("base speed from the field current at cruise above 2200 rpm (median)".into(), median, ""),
+        ("spread of that base speed over the cruising rows".into(), spread, ""),
+        ("cruising rows used".into(), base.len() as f64, "rows"),
+        ("the field's largest departure from 10 A below 1900 rpm".into(), below_dev, "A"),
+        ("top motor speed on the route".into(), top, ""),
+    ];
+    for n in [3000.0, 4000.0] {
+        let w = n * std::f64::consts::PI / 30.0;
+        let env = v.machine.max_motoring_torque_nm(w) * w / 1000.0;
+        let closed = (400.0 * k10 * w_b - (tc * w.tanh() + b * w) * w) / 1000.0;
+        assert!((env - closed).abs() < 0.01 * closed, "{n} rpm: {env} vs {closed}");
+        out.push((format!("envelope shaft power at {n} rpm (closed form {closed:.3} kW)"), env, "kW"));
+    }
+    // The evidence of the rest: the field stays at 10 A below base speed (to the loop's tracking,
+    // 1 % of it) and the route reaches above base speed.
+    assert!(below_dev < 0.1, "{below_dev} A");
+    assert!(top > 2500.0, "{top}");
+    out
+}
+
 /// The i3 scaled onto 004's bench, with the NEDC mapped.
 fn i3_on_bench_pmsm() -> (tractive::xil::XilBench, tractive::xil::Scaling) {
     use tractive::xil::{XilBench, scale};
@@ -295,6 +418,20 @@ fn muev_fig15() -> Measured {
         "coefficients = [1.0]",
     );
     let full_field = drop(&pedal_run(&full_field, 1.0, 10, 0.01).0);
+    // 000's own range for the driveline efficiency, eq. 13 "η ≈ 0.8 to 0.9" (the preset takes
+    // the midpoint): its ends.
+    let eta_at = |e: &str| {
+        drop(
+            &pedal_run(
+                &edit(&armature_linear, "efficiency_motoring = 0.85", &format!("efficiency_motoring = {e}")),
+                1.0,
+                10,
+                0.01,
+            )
+            .0,
+        )
+    };
+    let (eta_low, eta_high) = (eta_at("0.8"), eta_at("0.9"));
 
     // The earlier brackets: 000's law with the pack held at 300 A by the chopper…
     let (law_rows, law_s) = pedal_run(&alltrax, 1.0, 10, 0.01);
@@ -321,6 +458,8 @@ fn muev_fig15() -> Measured {
         ("vehicle alone", alone),
         ("lossless", lossless),
         ("full field", full_field),
+        ("driveline η = 0.8", eta_low),
+        ("driveline η = 0.9", eta_high),
         ("law, pack at 300 A", law),
     ] {
         assert!(v < 1.5 * 0.9, "{what}: {v}");
@@ -338,6 +477,8 @@ fn muev_fig15() -> Measured {
         ("the payload from which it is within ±10 % (secant, checked to 0.01 %)".into(), entering_kg, "kg"),
         ("no controller loss (η = 1, 000 §III.B.2)".into(), lossless, ""),
         ("full field (held at its 17.4 A limit) instead of Table 6's law".into(), full_field, ""),
+        ("driveline η = 0.8, the low end of 000 eq. 13's range".into(), eta_low, ""),
+        ("driveline η = 0.9, its high end".into(), eta_high, ""),
         ("Table 5–6 law with the pack held at 300 A by the chopper".into(), law, ""),
         ("torque control near the 300 A pack limit (muev preset)".into(), torque_control, ""),
         ("its peak battery current (limit 300 A)".into(), tc_s.peak_discharge_current_a, "A"),
@@ -442,6 +583,8 @@ fn measure(case: &Case, dir: &Path) -> Measured {
         "bmw_i3_nedc" => bmw_i3_nedc(),
         "xil_torque_scale" => xil_torque_scale(),
         "xil_speed_scale" => xil_speed_scale(),
+        "parcar_lap_soc" => parcar_lap_soc(),
+        "parcar_field_weakening" => parcar_field_weakening(),
         other => panic!("{}: no measure `{other}`", dir.display()),
     }
 }
@@ -540,6 +683,8 @@ fn every_validation_case_passes_or_is_explained_and_the_doc_is_current() {
         "000-table2-currents",
         "000-requirements",
         "004-nedc-energy",
+        "001-lap-soc",
+        "001-field-weakening",
     ] {
         assert!(out.iter().any(|(n, ..)| n == must), "case {must} missing");
     }
