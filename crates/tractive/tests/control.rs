@@ -15,6 +15,21 @@ use tractive::power::current_limit::{CurrentLimit, CurrentLimitConfig, CurrentLi
 
 const DT: f64 = 0.01;
 
+/// docs/control.md, whose tables and figures the tests here check against what they compute.
+fn control_doc() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/control.md")).unwrap()
+}
+
+/// A signed figure as the docs print it (U+2212 for minus).
+fn signed(s: String) -> String {
+    s.replace('-', "−")
+}
+
+/// Fails unless docs/control.md contains `s`.
+fn doc_has(doc: &str, s: &str) {
+    assert!(doc.contains(s), "docs/control.md should read: {s}");
+}
+
 /// The test plant: m_e·v' = F_t(v)·u_t − F_b·u_b − (f0 + f2·v² + F_grade), forward only, held at
 /// rest while the drive force does not overcome the road load; F_t(v) = min(F_t, P/v).
 #[derive(Clone, Copy)]
@@ -206,11 +221,15 @@ fn needed_reversals_per_min(plant: &PointMass, c: &DriveCycle) -> f64 {
 
 #[test]
 fn drivers_follow_udds_and_nedc_within_0_3_mps_rms() {
-    for (class, plant) in [("car 1350 kg", PointMass::car()), ("light EV 265 kg", PointMass::light())] {
+    let doc = control_doc();
+    for (class, plant, short) in
+        [("car 1350 kg", PointMass::car(), "car"), ("light EV 265 kg", PointMass::light(), "light EV")]
+    {
         for (model, config) in
             [("pi_anticipative", plant.pi_anticipative()), ("feed_forward_pi", plant.feed_forward())]
         {
             let driver = Driver::from_config(&config, Path::new(".")).unwrap();
+            let mut row = format!("| {short} | {model} |");
             for name in ["udds", "nedc"] {
                 let c = DriveCycle::builtin(name).unwrap();
                 let run = follow(&plant, &driver, c.time_s(), c.speed_mps());
@@ -232,9 +251,73 @@ fn drivers_follow_udds_and_nedc_within_0_3_mps_rms() {
                     "{class} {model} {name}: {} reversals/min, {needed} needed",
                     run.reversals_per_min
                 );
+                row += &format!(
+                    " {:.3} / {:.2} m/s | {:.2} |",
+                    run.rms_error_mps, run.max_error_mps, run.reversals_per_min
+                );
             }
+            // The page's table is these runs.
+            doc_has(&doc, &row);
         }
     }
+    // The reversals the cycles themselves need, as the page gives them.
+    let needed = |p: &PointMass, c: &str| needed_reversals_per_min(p, &DriveCycle::builtin(c).unwrap());
+    let (car, light) = (PointMass::car(), PointMass::light());
+    doc_has(
+        &doc,
+        &format!(
+            "It is {:.2}/min (car) and {:.2}/min\n(light EV) on UDDS, and {:.2}/min on NEDC.",
+            needed(&car, "udds"),
+            needed(&light, "udds"),
+            needed(&car, "nedc")
+        ),
+    );
+    assert!((needed(&car, "nedc") - needed(&light, "nedc")).abs() < 0.005);
+}
+
+/// docs/control.md's recommended gains: each class's figures (the point masses above) and the
+/// gains `k_p = 2/b`, `k_i = K_a = 1/b` (b = F/m_e) they give; the car's from the `bmw-i3`
+/// preset's envelope torque, gear and wheel radius (the light EV's 47 N·m is the `muev` preset
+/// as first written, which the page says).
+#[test]
+fn docs_control_gains_table_is_the_point_masses() {
+    let doc = control_doc();
+    let gains = |f: f64, m: f64| {
+        let b = f / m;
+        format!("{:.2} / {:.2} / {:.2}", 2.0 / b, 1.0 / b, 1.0 / b)
+    };
+    let (car, light) = (PointMass::car(), PointMass::light());
+    for (p, brake_a, torque, gear, radius) in
+        [(light, 5.0, 47.0, 4.0, 0.2032), (car, 9.0, 270.0, 9.665, 0.3396)]
+    {
+        assert!((torque * gear / radius - p.traction_n).abs() < 0.5, "{}", p.traction_n);
+        assert!((brake_a * p.mass_kg + p.traction_n - p.brake_n).abs() < 1e-9);
+        doc_has(
+            &doc,
+            &format!(
+                "| {:.0} kg | {:.0} N ({torque:.0} N·m × {gear} / {radius} m) | {:.0} N ({brake_a:.0} m/s² + regen) | {} | {} |",
+                p.mass_kg,
+                p.traction_n,
+                p.brake_n,
+                gains(p.traction_n, p.mass_kg),
+                gains(p.brake_n, p.mass_kg)
+            ),
+        );
+    }
+    let i3 = tractive::vehicle::Vehicle::load("bmw-i3").unwrap();
+    assert_eq!(i3.machine.envelope.max_torque_nm, 270.0);
+    assert_eq!((i3.driveline.gear_ratio, i3.body.wheel_radius_m), (9.665, 0.3396));
+    // The car's m_e: the preset's, rounded to the 50 kg of a class figure.
+    assert!((i3.body.equivalent_mass_kg - car.mass_kg).abs() < 25.0, "{}", i3.body.equivalent_mass_kg);
+    // What the muev preset gives now: the most wheel force at 0.5 m/s (its pack's 300 A), as a
+    // motor torque through the driveline.
+    let muev = tractive::vehicle::Vehicle::load("muev").unwrap();
+    let s = muev.battery.initial_state(None).unwrap();
+    let f = tractive::perf::force::max_wheel_force(&muev, &s, 0.0, 0.5, 0.0).force_n;
+    let t = f * muev.body.wheel_radius_m / (muev.driveline.gear_ratio * muev.driveline.efficiency_motoring);
+    doc_has(&doc, &format!("its physical motor on the 300 A pack gives {t:.0} N·m at low speed"));
+    // The 004 driver downhill coasts until −e = threshold/k_p,b.
+    doc_has(&doc, &format!("({:.2} m/s for the car)", 0.05 * car.brake_n / (2.0 * car.mass_kg)));
 }
 
 #[test]
@@ -398,6 +481,32 @@ fn vcu_splits_braking_57_percent_regen_then_motor_limit_then_friction() {
     // Full brake: full regeneration and full friction.
     let r = v.split(0.0, 1.0, &u);
     assert_eq!((r.motor_torque_nm, r.friction_brake_torque_nm), (-100.0, 2000.0));
+    // docs/control.md's worked example is these splits.
+    let doc = control_doc();
+    for (brake, label, note) in [
+        (0.5, "0.5".to_string(), " (57 %)"),
+        (knee, format!("{knee:.4}"), " (limit reached)"),
+        (0.8, "0.8".into(), ""),
+        (1.0, "1.0".into(), ""),
+    ] {
+        let r = v.split(0.0, brake, &u);
+        let num = |x: f64| {
+            let t = format!("{x:.2}");
+            let t = t.trim_end_matches('0').trim_end_matches('.');
+            signed(t.to_string())
+        };
+        let num1 = |x: f64| {
+            let t = format!("{x:.1}");
+            t.trim_end_matches(".0").to_string()
+        };
+        let row = format!(
+            "| {label} | {} | {}{note} | {} |",
+            num(r.requested_torque_nm),
+            num(r.motor_torque_nm),
+            num1(r.friction_brake_torque_nm)
+        );
+        doc_has(&doc, &row);
+    }
     // Pedals outside [0, 1] (or NaN) are clamped.
     assert_eq!(v.split(f64::NAN, 7.0, &u), r);
     // Torque balance at the shaft, whenever regeneration is allowed: τ_r = τ_e + (−τ_b/r).
@@ -477,8 +586,39 @@ fn alltrax_ratings_are_reproduced_from_cold() {
         assert!((closed / rating - 1.0).abs() < 1e-3, "{current} A: {closed}");
         assert!((stepped - closed).abs() <= DT + 1e-6 * closed, "{current} A: {stepped} vs {closed}");
     }
-    // With I²t (n = 2) the three ratings cannot all be met: −18.6 %, +22.7 %, −0.04 %.
+    // docs/control.md's table: the fitted figures and each rating's time under both fits.
+    let doc = control_doc();
     let i2t = alltrax(Some(2.0));
+    doc_has(
+        &doc,
+        &format!(
+            "| DC-X 600 rating | n fitted: n = {:.3}, I_c = {:.1} A, τ = {:.1} s | n = 2 (I²t): I_c = {:.1} A, τ = {:.1} s |",
+            lim.loss_exponent(),
+            lim.continuous_current_a(),
+            lim.time_constant_s(),
+            i2t.continuous_current_a(),
+            i2t.time_constant_s()
+        ),
+    );
+    for (current, rating, d2) in [(600.0, 120.0, 1), (350.0, 300.0, 1), (250.0, 3600.0, 2)] {
+        let t1 = lim.time_allowed_from_cold_s(current);
+        let t2 = i2t.time_allowed_from_cold_s(current);
+        let pct = |t: f64, d: usize| {
+            let e = 100.0 * (t / rating - 1.0);
+            let e = if e.abs() < 0.5 * 10f64.powi(-(d as i32)) { 0.0 } else { e };
+            if e == 0.0 { format!("{e:.d$} %") } else { signed(format!("{e:+.d$} %")).replace("+−", "−") }
+        };
+        doc_has(
+            &doc,
+            &format!(
+                "| {current:.0} A, {rating:.0} s | {t1:.1} s ({}) | {t2:.1} s ({}) |",
+                pct(t1, 2),
+                pct(t2, d2)
+            ),
+        );
+    }
+    doc_has(&doc, &format!("(I_c = {:.4} A)", lim.continuous_current_a()));
+    // With I²t (n = 2) the three ratings cannot all be met: −18.6 %, +22.7 %, −0.04 %.
     println!("n = 2 fit: I_c = {:.2} A, τ = {:.1} s", i2t.continuous_current_a(), i2t.time_constant_s());
     for (current, rating, error) in [(600.0, 120.0, -0.186), (350.0, 300.0, 0.227), (250.0, 3600.0, -0.0004)]
     {
