@@ -353,6 +353,17 @@ fn time_rated_current_limit_folds_the_armature_current_back_over_minutes() {
     assert!((119.0..=122.0).contains(&drop_s), "{drop_s}");
     assert!(rel(at(&stall, 125.0), 250.0) < 1e-2 && rel(at(&stall, 200.0), 250.0) < 1e-3);
     assert!(worst < 1e-2, "{worst}");
+    // docs/control.md's table is this run (and the climb's below).
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/control.md")).unwrap();
+    let has = |s: String| assert!(doc.contains(&s), "docs/control.md should read: {s}");
+    has(format!(
+        "{:.1} A until {drop_s:.1} s (below 594 A from {drop_s:.2} s: the 2-minute rating), {:.1} A at 125 s, {:.1} A at 200 s",
+        at(&stall, 60.0),
+        at(&stall, 125.0),
+        at(&stall, 200.0)
+    ));
+    let stall_worst = worst;
 
     // A 3.4 % hill (0.034 rad) it climbs at 3 m/s on about 350 A after a launch at 600 A: the
     // 5-minute rating (shortened by the launch's heat) runs out, the current folds back to 250 A,
@@ -371,6 +382,11 @@ fn time_rated_current_limit_folds_the_armature_current_back_over_minutes() {
     assert!((260.0..=300.0).contains(&drop_s), "{drop_s}");
     assert!(rel(last.winding_current_1_a, 250.0) < 1e-2 && last.speed_mps == 0.0);
     assert!(worst < 1e-2, "{worst}");
+    has(format!(
+        "climbs at {:.2} m/s on {cruise_a:.1} A; below 99 % of that from {drop_s:.1} s",
+        climb.iter().find(|r| r.time_s >= 100.0).unwrap().speed_mps
+    ));
+    has(format!("within {:.2} % and {:.2} %", 100.0 * stall_worst, 100.0 * worst));
 }
 
 /// Sign changes of the sample-to-sample difference of `x` beyond `threshold`, per second.
