@@ -685,3 +685,29 @@ fn loading_a_vehicle_reads_no_pedal_file_the_dynamic_run_does() {
     let e = tractive::vehicle::Vehicle::from_toml_str(&bad, "car.toml", None).unwrap_err().to_string();
     assert!(e.contains("driver.preview_s"), "{e}");
 }
+
+/// docs/control.md's rates: the DC presets' current-loop steps (the dynamic mode's recommended
+/// step, one loop update each) and the MUEV's speed error over UDDS's first 100 s at 0.1 ms.
+#[test]
+fn docs_control_rates_are_the_presets() {
+    use tractive::sim::{Dynamic, DynamicOptions};
+    use tractive::vehicle::Vehicle;
+    let doc = control_doc();
+    let dt = |name: &str| {
+        let v = Vehicle::load(name).unwrap();
+        Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap().recommended_dt_s()
+    };
+    let steps: Vec<f64> = ["muev", "parcar", "golf-cart"].iter().map(|n| dt(n) * 1e3).collect();
+    let (lo, hi) = steps.iter().fold((f64::INFINITY, 0.0f64), |(a, b), s| (a.min(*s), b.max(*s)));
+    eprintln!("DC presets' steps: {steps:?} ms");
+    doc_has(&doc, &format!("({lo:.1}–{hi:.1} ms for the DC\npresets)"));
+    let v = Vehicle::load("muev").unwrap();
+    let udds = DriveCycle::builtin("udds").unwrap();
+    let t: Vec<f64> = udds.time_s().iter().copied().take_while(|t| *t <= 100.0).collect();
+    let n = t.len();
+    let first = DriveCycle::new("udds 100 s", t, udds.speed_mps()[..n].to_vec(), vec![0.0; n]).unwrap();
+    let mut sim = Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
+    sim.run(&first, &DynamicOptions::new(1e-4, 1.0).unwrap(), &mut ()).unwrap();
+    let rms = sim.summary(&first).speed_rms_error_mps.unwrap();
+    doc_has(&doc, &format!("UDDS at 0.1 ms is {rms:.3} m/s RMS"));
+}
