@@ -9,6 +9,7 @@ mod audit;
 mod bad_input;
 mod batch;
 mod battery;
+mod battery_limits;
 mod bench;
 mod closed_form;
 mod control;
