@@ -31,6 +31,8 @@ pub struct RunOutput {
     pub summary: Summary,
     /// The time series, if recorded.
     pub series: Option<TimeSeries>,
+    /// The run's energy ledger (the one the summary's losses and audit come from), J.
+    pub ledger: EnergyLedger,
 }
 
 /// The dynamic mode's default recording interval, s (one row per second, as the cycles' own
@@ -82,7 +84,7 @@ pub fn run_quasi_static_observed<O: Recorder + RangeObserver>(
         None => sim.run(cycle, observer),
     }
     let range = opts.range.then(|| estimate_range_observed(&fresh, cycle, observer));
-    Ok(RunOutput { summary: Summary::new(&sim, cycle, range), series })
+    Ok(RunOutput { summary: Summary::new(&sim, cycle, range), series, ledger: sim.state().ledger })
 }
 
 /// The dynamic step a run takes: `dt_s`, shortened to what the drive's windings allow (`None`:
@@ -123,5 +125,5 @@ pub fn run_dynamic_observed<O: Recorder>(
         Some(ts) => sim.run(cycle, &d, &mut (ts, observer))?,
         None => sim.run(cycle, &d, observer)?,
     }
-    Ok(RunOutput { summary: sim.summary(cycle), series })
+    Ok(RunOutput { summary: sim.summary(cycle), series, ledger: sim.ledger() })
 }
