@@ -15,6 +15,7 @@ mod fit;
 mod fmu;
 mod hardening;
 mod perf;
+mod python;
 mod report;
 mod rig;
 mod signals;

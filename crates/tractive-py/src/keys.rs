@@ -88,7 +88,10 @@ pub fn set(tree: &mut Value, key: &str, segs: &[Seg], value: Value) -> Result<()
                 })?
             }
             (_, other) => {
-                return Err(format!("`{key}`: `{walked}` is a {}, not a table or an array", other.type_str()));
+                return Err(format!(
+                    "`{key}`: `{walked}` is a {}, not a table or an array",
+                    other.type_str()
+                ));
             }
         };
     }

@@ -31,6 +31,8 @@ fn plant_error(py: Python<'_>, e: &LibPlantError) -> PyErr {
 #[pyclass(name = "Plant", module = "tractive._tractive")]
 pub struct PyPlant {
     plant: Plant,
+    /// The plant's slot of each input, in `input_names` order.
+    slots: Vec<usize>,
 }
 
 #[pymethods]
@@ -45,7 +47,13 @@ impl PyPlant {
     ) -> PyResult<Self> {
         let v = vehicle::resolve(py, vehicle, vehicle::overrides(overrides)?)?.vehicle;
         let plant = tractive::sim::vehicle_plant(&v, soc0).map_err(|e| plant_error(py, &e))?;
-        Ok(Self { plant })
+        let slots = plant
+            .input_names()
+            .iter()
+            .map(|n| plant.input_index(n))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| plant_error(py, &e))?;
+        Ok(Self { plant, slots })
     }
 
     /// The inputs' names, in the order `set_inputs` takes them.
@@ -91,7 +99,7 @@ impl PyPlant {
     /// Sets every input from an array in `input_names` order.
     fn set_inputs(&mut self, py: Python<'_>, values: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let values = values.as_array();
-        let n = self.plant.input_names().len();
+        let n = self.slots.len();
         if values.len() != n {
             return Err(raise::<ParameterError>(
                 py,
@@ -99,7 +107,7 @@ impl PyPlant {
                 Place::default(),
             ));
         }
-        for (k, &x) in values.iter().enumerate() {
+        for (&k, &x) in self.slots.iter().zip(values.iter()) {
             self.plant.set_input_at(k, x).map_err(|e| plant_error(py, &e))?;
         }
         Ok(())
@@ -133,7 +141,7 @@ impl PyPlant {
         inputs: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let u = inputs.as_array();
-        let (ni, no) = (self.plant.input_names().len(), self.plant.outputs().len());
+        let (ni, no) = (self.slots.len(), self.plant.outputs().len());
         if u.ncols() != ni {
             return Err(raise::<ParameterError>(
                 py,
@@ -143,13 +151,13 @@ impl PyPlant {
         }
         let rows = u.nrows();
         let u: Vec<f64> = u.iter().copied().collect();
-        let plant = &mut self.plant;
+        let (plant, slots) = (&mut self.plant, &self.slots);
         let out = py.detach(|| -> Result<Vec<f64>, LibPlantError> {
             let mut y = vec![0.0; (rows + 1) * no];
             plant.write_outputs(&mut y[..no]);
             for r in 0..rows {
-                for k in 0..ni {
-                    plant.set_input_at(k, u[r * ni + k])?;
+                for (j, &k) in slots.iter().enumerate() {
+                    plant.set_input_at(k, u[r * ni + j])?;
                 }
                 plant.step(h)?;
                 plant.write_outputs(&mut y[(r + 1) * no..(r + 2) * no]);
