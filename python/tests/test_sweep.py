@@ -18,7 +18,7 @@ import tractive.dask
 
 def cli_sweep(cli, tmp: Path, name: str, texts: list[str], *extra: str) -> pd.DataFrame:
     out = tmp / name
-    args = ["sweep", "--vehicle", "muev", "--cycle", "udds", "--out", str(out), *extra]
+    args = ["sweep", "--vehicle", "bmw-i3", "--cycle", "udds", "--out", str(out), *extra]
     for t in texts:
         args += ["--set", t]
     cli.run(*args)
@@ -29,7 +29,7 @@ def cli_sweep(cli, tmp: Path, name: str, texts: list[str], *extra: str) -> pd.Da
 
 @pytest.fixture(scope="module")
 def grid() -> dict[str, list[float]]:
-    v = tractive.Vehicle.load("muev")
+    v = tractive.Vehicle.load("bmw-i3")
     m, n = v["body.curb_mass_kg"], v["driveline.gear_ratio"]
     return {
         "body.curb_mass_kg": list(m * np.linspace(0.8, 1.2, 40)),
@@ -41,8 +41,10 @@ def grid() -> dict[str, list[float]]:
 def cli_rows(cli, tmp_path_factory, grid) -> pd.DataFrame:
     tmp = tmp_path_factory.mktemp("cli-sweep")
     texts = tractive.axes(grid)
-    one = cli_sweep(cli, tmp, "t1", texts, "--threads", "1")
-    two = cli_sweep(cli, tmp, "t2", texts, "--threads", "2")
+    # Without the range estimate (laps to the SOC floor: most of a run's time); the Latin
+    # hypercube below keeps it.
+    one = cli_sweep(cli, tmp, "t1", texts, "--threads", "1", "--no-range")
+    two = cli_sweep(cli, tmp, "t2", texts, "--threads", "2", "--no-range")
     assert len(one) == 1000
     pd.testing.assert_frame_equal(one, two)
     return one
@@ -55,10 +57,11 @@ def test_the_cli_rows_are_the_grid(cli_rows, grid):
     np.testing.assert_array_equal(cli_rows["body.curb_mass_kg"].to_numpy()[::25], grid["body.curb_mass_kg"])
     np.testing.assert_array_equal(cli_rows["driveline.gear_ratio"].to_numpy()[:25], grid["driveline.gear_ratio"])
     assert cli_rows["battery_net_wh_per_km"].notna().sum() > 900
+    assert cli_rows["range_km"].isna().all()
 
 
 def test_local_sweep_equals_the_cli(cli_rows, grid):
-    pd.testing.assert_frame_equal(tractive.sweep("muev", "udds", grid, threads=2), cli_rows)
+    pd.testing.assert_frame_equal(tractive.sweep("bmw-i3", "udds", grid, threads=2, range=False), cli_rows)
 
 
 @pytest.fixture(scope="module")
@@ -73,26 +76,27 @@ def client():
 
 def test_dask_sweep_on_two_workers_equals_the_cli(client, cli_rows, grid):
     assert len(client.nthreads()) == 2
-    df = tractive.dask.sweep(client, vehicle="muev", cycle="udds", grid=grid)
+    df = tractive.dask.sweep(client, vehicle="bmw-i3", cycle="udds", grid=grid, range=False)
     pd.testing.assert_frame_equal(df, cli_rows)
     # More partitions than workers: the same rows.
-    df7 = tractive.dask.sweep(client, vehicle="muev", cycle="udds", grid=grid, partitions=7)
+    df7 = tractive.dask.sweep(client, vehicle="bmw-i3", cycle="udds", grid=grid, partitions=7, range=False)
     pd.testing.assert_frame_equal(df7, cli_rows)
 
 
 def test_dask_latin_hypercube_equals_the_cli(client, cli, tmp_path):
-    n = tractive.Vehicle.load("muev")["driveline.gear_ratio"]
-    grid = {"body.curb_mass_kg": (150.0, 220.0), "driveline.gear_ratio": (0.8 * n, 1.2 * n)}
-    texts = tractive.axes(grid, lhs=64)
-    expected = cli_sweep(cli, tmp_path, "lhs", texts, "--lhs", "64", "--seed", "7")
-    df = tractive.dask.sweep(client, vehicle="muev", cycle="udds", grid=grid, lhs=64, seed=7)
+    n = tractive.Vehicle.load("bmw-i3")["driveline.gear_ratio"]
+    grid = {"body.curb_mass_kg": (1100.0, 1400.0), "driveline.gear_ratio": (0.8 * n, 1.2 * n)}
+    texts = tractive.axes(grid, lhs=32)
+    expected = cli_sweep(cli, tmp_path, "lhs", texts, "--lhs", "32", "--seed", "7")
+    df = tractive.dask.sweep(client, vehicle="bmw-i3", cycle="udds", grid=grid, lhs=32, seed=7)
     pd.testing.assert_frame_equal(df, expected)
-    assert len(df) == 64
+    assert len(df) == 32
+    assert df["range_km"].notna().sum() > 16
 
 
 def test_sweep_errors():
     with pytest.raises(tractive.SweepError) as e:
-        tractive.sweep("muev", "udds", {"body.no_such_key": [1.0, 2.0]})
+        tractive.sweep("bmw-i3", "udds", {"body.no_such_key": [1.0, 2.0]})
     assert e.value.key == "body.no_such_key"
     with pytest.raises(tractive.SweepError):
-        tractive.sweep("muev", "udds", {})
+        tractive.sweep("bmw-i3", "udds", {})

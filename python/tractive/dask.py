@@ -14,6 +14,7 @@ sweep's, value for value (python/tests/test_dask.py holds them equal to ``tracti
 
 from __future__ import annotations
 
+import builtins
 import os
 import tempfile
 from typing import TYPE_CHECKING, Any, Mapping
@@ -81,7 +82,7 @@ def sweep(
         client.submit(
             run_shard, vehicle, cycle, ax, lhs, seed, mode, (k, partitions), range, threads_per_task, pure=False
         )
-        for k in range(partitions)
+        for k in builtins.range(partitions)  # `range` is the range-estimate flag here
     ]
     tables = [t for t in client.gather(futures) if t is not None]
     if not tables:
