@@ -27,13 +27,13 @@ import numpy as np
 import tractive
 
 
-def run_overhead(n: int, **kw) -> tuple[float, float]:
+def run_overhead(n: int, vehicle: str = "muev", **kw) -> tuple[float, float]:
     """(median wall s, median native s) of ``n`` calls."""
     walls, natives = [], []
-    tractive.run("muev", "udds", **kw).summary  # warm
+    tractive.run(vehicle, "udds", **kw).summary  # warm
     for _ in range(n):
         t0 = time.perf_counter()
-        r = tractive.run("muev", "udds", **kw)
+        r = tractive.run(vehicle, "udds", **kw)
         r.summary
         walls.append(time.perf_counter() - t0)
         natives.append(r.native_s)
@@ -47,10 +47,15 @@ def main() -> None:
     ap.add_argument("--calls", type=int, default=200)
     a = ap.parse_args()
     print(f"load average before: {os.getloadavg()}")
-    for label, kw in [("range estimate on (the CLI default)", {}), ("range=False", {"range": False})]:
-        wall, native = run_overhead(a.calls, **kw)
+    cases = [
+        ("muev", "range estimate on (the CLI default)", {}),
+        ("muev", "range=False", {"range": False}),
+        ("bmw-i3", "range=False", {"range": False}),
+    ]
+    for vehicle, label, kw in cases:
+        wall, native = run_overhead(a.calls, vehicle, **kw)
         print(
-            f"tractive.run muev udds, {label}: wall {wall * 1e6:.0f} us, native {native * 1e6:.0f} us, "
+            f"tractive.run {vehicle} udds, {label}: wall {wall * 1e6:.0f} us, native {native * 1e6:.0f} us, "
             f"overhead {100 * (wall / native - 1):.1f} %"
         )
     v = tractive.Vehicle.load("bmw-i3")
