@@ -16,6 +16,7 @@ mod fit;
 mod fmu;
 mod hardening;
 mod perf;
+mod python;
 mod report;
 mod rig;
 mod signals;
