@@ -648,7 +648,10 @@ fn a_run_longer_than_the_notice_delay_says_when_it_starts_and_ends_in_a_log() {
         stderr(&o)
     };
     let due = run(Some("0"));
-    assert!(due.contains("tractive: BMW i3 (60 Ah) on udds x4") && due.contains("still running after 0 s\n"), "{due}");
+    assert!(
+        due.contains("tractive: BMW i3 (60 Ah) on udds x4") && due.contains("still running after 0 s\n"),
+        "{due}"
+    );
     assert!(due.contains("finished in"), "{due}");
     let quiet = run(None);
     assert!(!quiet.contains("still running") && !quiet.contains("finished in"), "{quiet}");

@@ -210,7 +210,7 @@ impl RunResult {
         let view = tractive_report::RunView {
             title: &title,
             summary: &self.summary,
-            series: &self.series,
+            series: tractive_report::Rows::Full(&self.series),
             vehicle: &self.vehicle.config,
             cycle: &self.cycle,
             cycle_stats: &stats,

@@ -8,6 +8,7 @@ use tractive::cycle::DriveCycle;
 use tractive::optimize::{self, KeyKind, Method, Objective, Problem};
 use tractive::params::Number;
 use tractive::vehicle::Vehicle;
+use tractive::vehicle::keys::{Integers, SetError, Template};
 
 use super::run::input;
 use crate::table::render;
@@ -131,10 +132,10 @@ fn objective(a: &OptimizeArgs) -> Result<Objective, CliError> {
 /// combination with another key's value is the search's business.)
 fn bounds_in_range(vehicle: &Vehicle, vary: &[(String, f64, f64)]) -> Result<(), CliError> {
     for (key, min, max) in vary {
+        // A key that names no number of the file is the problem's own error, said when it is built.
+        let Ok(template) = Template::new(vehicle, std::slice::from_ref(key)) else { continue };
         for (which, x) in [("MIN", *min), ("MAX", *max)] {
-            let Err(e) =
-                optimize::keys::with_values(&vehicle.config, vehicle.base_dir.as_deref(), &[(key, x)])
-            else {
+            let Err(SetError::Invalid(e)) = template.vehicle(&[x], Integers::Round) else {
                 continue;
             };
             let f = e.field();
