@@ -180,7 +180,16 @@ fn adaptive_solvers_agree_with_the_fixed_step_rk4() {
 /// within a control step). Before the fix the launch drew 554.6 A with no flag.
 #[test]
 fn muev_launch_holds_the_packs_current_limit_and_flags_it() {
-    use tractive::sim::{Limits, Recorder, StepRecord};
+    let (s, rows) = muev_full_throttle_launch(|dt| DynamicOptions::new(dt, dt).unwrap());
+    assert_launch_holds_the_packs_limit(&s, &rows);
+}
+
+/// The MUEV at full throttle from rest for 3 s (open-loop pedals), run with the options
+/// `options` gives for its recommended step; its summary and every step's record.
+pub fn muev_full_throttle_launch(
+    options: impl FnOnce(f64) -> DynamicOptions,
+) -> (Summary, Vec<tractive::sim::StepRecord>) {
+    use tractive::sim::{Recorder, StepRecord};
     struct Rows(Vec<StepRecord>);
     impl Recorder for Rows {
         fn record(&mut self, s: &StepRecord) {
@@ -194,17 +203,23 @@ fn muev_launch_holds_the_packs_current_limit_and_flags_it() {
     let v = Vehicle::from_toml_str(&text, "muev launch", Some(dir.path())).unwrap();
     let cycle = DriveCycle::new("pedal", vec![0.0, 1.0, 2.0, 3.0], vec![0.0; 4], vec![0.0; 4]).unwrap();
     let mut sim = Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
-    let dt = sim.recommended_dt_s();
+    let opts = options(sim.recommended_dt_s());
     let mut rows = Rows(Vec::new());
-    sim.run(&cycle, &DynamicOptions::new(dt, dt).unwrap(), &mut rows).unwrap();
-    let s = sim.summary(&cycle);
+    sim.run(&cycle, &opts, &mut rows).unwrap();
+    (sim.summary(&cycle), rows.0)
+}
+
+/// The launch's checks: the pack's 300 A limit holds within the limiter's 1 %, every step above
+/// it is flagged, and the launch is battery-limited throughout.
+pub fn assert_launch_holds_the_packs_limit(s: &Summary, rows: &[tractive::sim::StepRecord]) {
+    use tractive::sim::Limits;
     let limit_a = 300.0;
     eprintln!(
-        "muev launch: peak {:.1} A, battery-limited {:.3} s, dt {dt}",
-        s.peak_discharge_current_a, s.battery_limited_s
+        "muev launch: peak {:.1} A, battery-limited {:.3} s, audit {:.2e}",
+        s.peak_discharge_current_a, s.battery_limited_s, s.audit_residual_fraction
     );
     assert!(s.peak_discharge_current_a <= limit_a * 1.01, "peak {} A", s.peak_discharge_current_a);
-    for r in &rows.0 {
+    for r in rows {
         if r.battery_current_a > limit_a {
             assert!(
                 r.limits.contains(Limits::BATTERY),
@@ -214,7 +229,7 @@ fn muev_launch_holds_the_packs_current_limit_and_flags_it() {
             );
         }
     }
-    // The launch is battery-limited throughout: the references are backed off to the pack's power
-    // while the field rises, then the pack is held at its current limit.
+    // The references are backed off to the pack's power while the field rises, then the pack is
+    // held at its current limit.
     assert!(s.battery_limited_s > 2.5, "{}", s.battery_limited_s);
 }

@@ -9,7 +9,7 @@ use tractive::bench::Bench;
 use tractive::cycle::DriveCycle;
 use tractive::drive::Drive;
 use tractive::plant::{DriveMode, Initial, PlantBuilder, Solver};
-use tractive::sim::{Dynamic, DynamicOptions, Limits, Recorder, StepRecord};
+use tractive::sim::{Dynamic, DynamicOptions, Recorder, StepRecord};
 use tractive::vehicle::Vehicle;
 
 /// The step the short MUEV runs take here, s: half the 1 ms control period, longer than RK4's
@@ -191,36 +191,9 @@ fn muev_whole_udds_against_the_reference() {
 /// limiter's 1 % and every step at it is flagged.
 #[test]
 fn muev_launch_holds_the_packs_current_limit_with_exp_midpoint() {
-    struct Rows(Vec<StepRecord>);
-    impl Recorder for Rows {
-        fn record(&mut self, s: &StepRecord) {
-            self.0.push(*s);
-        }
-    }
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("pedals.csv"), "time_s,throttle\n0,1\n3,1\n").unwrap();
-    let text = tractive::presets::vehicle_toml("muev").unwrap().to_owned()
-        + "\n[driver]\nmodel = \"open_loop\"\nfile = \"pedals.csv\"\n";
-    let v = Vehicle::from_toml_str(&text, "muev launch", Some(dir.path())).unwrap();
-    let cycle = DriveCycle::new("pedal", vec![0.0, 1.0, 2.0, 3.0], vec![0.0; 4], vec![0.0; 4]).unwrap();
-    let mut sim = Dynamic::new(v.clone(), v.dynamic_parts().unwrap(), None).unwrap();
-    let opts =
-        DynamicOptions::new(MUEV_STEP_S, MUEV_STEP_S).unwrap().with_solver(Solver::ExpMidpoint).unwrap();
-    let mut rows = Rows(Vec::new());
-    sim.run(&cycle, &opts, &mut rows).unwrap();
-    let s = sim.summary(&cycle);
-    let limit_a = 300.0;
-    let over = rows.0.iter().filter(|r| r.battery_current_a > limit_a).count();
-    let unflagged =
-        rows.0.iter().filter(|r| r.battery_current_a > limit_a && !r.limits.contains(Limits::BATTERY));
-    eprintln!(
-        "launch: peak {:.1} A, battery-limited {:.3} s, {over} rows above 300 A, audit {:.2e}",
-        s.peak_discharge_current_a, s.battery_limited_s, s.audit_residual_fraction
-    );
-    assert!(s.peak_discharge_current_a <= limit_a * 1.01, "peak {} A", s.peak_discharge_current_a);
-    assert_eq!(unflagged.count(), 0, "every row above the limit is flagged");
-    // Battery-limited throughout, as with RK4: the references backed off to the pack's power while
-    // the field rises, then the pack held at its current limit.
-    assert!(s.battery_limited_s > 2.5, "{}", s.battery_limited_s);
+    let (s, rows) = crate::dynamic::muev_full_throttle_launch(|_| {
+        DynamicOptions::new(MUEV_STEP_S, MUEV_STEP_S).unwrap().with_solver(Solver::ExpMidpoint).unwrap()
+    });
+    crate::dynamic::assert_launch_holds_the_packs_limit(&s, &rows);
     assert!(s.audit_residual_fraction < 1e-4, "{}", s.audit_residual_fraction);
 }
