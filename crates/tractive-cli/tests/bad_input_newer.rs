@@ -329,3 +329,33 @@ fn a_signal_during_xil_run_leaves_no_folder() {
     assert!(!e.contains("panicked"), "{e}");
     assert_eq!(entries(d), Vec::<String>::new(), "nothing left: {e}");
 }
+
+/// `[dynamic]` (the dynamic mode's solver, tolerance and step from the file) refuses what it
+/// cannot take with exit 2 naming the file and the key, and writes nothing: an unknown solver,
+/// a tolerance for a fixed-step solver, a step outside 1e-7…1 s; so does `--solver` on the
+/// command line.
+#[test]
+fn a_bad_dynamic_section_or_solver_flag_is_refused_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let muev = tractive::presets::vehicle_toml("muev").unwrap();
+    let cases = [
+        ("solver = \"euler\"", "dynamic.solver"),
+        ("solver = \"rk4\"\nrtol = 1e-6", "dynamic.rtol"),
+        ("solver = \"exp-midpoint\"\nstep_s = -1.0", "dynamic.step_s"),
+        ("solver = \"rk4\"\nstep_s = 5.0", "dynamic.step_s"),
+    ];
+    for (k, (section, key)) in cases.iter().enumerate() {
+        let name = format!("car{k}.toml");
+        std::fs::write(d.join(&name), format!("{muev}\n[dynamic]\n{section}\n")).unwrap();
+        let args = ["run", "--vehicle", &name, "--cycle", "nedc", "--mode", "dynamic", "--out", "o"];
+        refused(d, &args, &[&name, key]);
+    }
+    // clap's own message, which lists the solvers it takes on the lines after.
+    let o = tractive(
+        d,
+        &["run", "--vehicle", "muev", "--cycle", "nedc", "--mode", "dynamic", "--solver", "euler"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("error: invalid value 'euler' for '--solver"), "{}", stderr(&o));
+}
