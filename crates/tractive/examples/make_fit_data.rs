@@ -122,8 +122,8 @@ fn main() {
     );
 
     // Steady states, both directions.
-    let mut w: Vec<f64> = (1..=19).map(|k| 18.0 * k as f64).collect();
-    w.extend((1..=19).map(|k| -18.0 * k as f64));
+    let mut w: Vec<f64> = (1..=40).map(|k| 9.0 * k as f64).collect();
+    w.extend((1..=40).map(|k| -9.0 * k as f64));
     let i: Vec<f64> = w
         .iter()
         .map(|w| if *w > 0.0 { (TC + DM * w) / K } else { -(TC_REV + DM_REV * w.abs()) / K })
@@ -131,7 +131,7 @@ fn main() {
     write(
         &dir,
         "steady_state.csv",
-        "002 §4.1.4, Table 2: steady speed and current at 38 constant voltages; K·I = T_c + d_m·ω per direction.\nCurrent noise σ = 0.03 A, 1 mA resolution.",
+        "002 §4.1.4, Table 2: steady speed and current at 80 constant voltages (40 a direction, 9 rad/s apart); K·I = T_c + d_m·ω per direction.\nCurrent noise σ = 0.03 A, 1 mA resolution.",
         "speed_radps,armature_current_a",
         &[exact(w, 0.01), Col { values: i, sigma: 0.03, quantum: 0.001 }],
         &mut n,

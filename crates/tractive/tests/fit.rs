@@ -118,10 +118,10 @@ fn back_emf(seed: u64) -> String {
     csv("speed_radps,armature_voltage_v", &[w, v], 0, seed)
 }
 
-/// Steady states, 19 per direction: K·I = ±(T_c + d_m·|ω|) (002 eq. 14–15).
+/// Steady states, 40 per direction (9 rad/s apart): K·I = ±(T_c + d_m·|ω|) (002 eq. 14–15).
 fn steady_states(seed: u64) -> String {
-    let mut w: Vec<f64> = (1..=19).map(|k| 18.0 * k as f64).collect();
-    w.extend((1..=19).map(|k| -18.0 * k as f64));
+    let mut w: Vec<f64> = (1..=40).map(|k| 9.0 * k as f64).collect();
+    w.extend((1..=40).map(|k| -9.0 * k as f64));
     let i: Vec<f64> = w
         .iter()
         .map(|w| if *w > 0.0 { (TC + DM * w) / K } else { -(TC_REV + DM_REV * w.abs()) / K })
@@ -155,9 +155,14 @@ fn fits_recover_002s_motor_from_noisy_synthetic_tests() {
         back_emf: Some(read(back_emf(2), "emf.csv")),
         steady_state: Some(read(steady_states(3), "steady.csv")),
         current_step: Some(read(current_step(4), "istep.csv")),
+        step: Some(read(voltage_step(5.0, 5), "vstep.csv")),
         ..DcMotorTests::default()
     };
     let f = fit_dc_motor(&tests, &Given::default(), &DcMotorOptions::default()).unwrap();
+    // Both inertia estimates are made; the file takes the one with the smaller standard error.
+    assert_eq!(f.inertia_estimates.len(), 2);
+    let smallest = f.inertia_estimates.iter().map(|e| e.estimate.std_error).fold(f64::INFINITY, f64::min);
+    assert_eq!(f.rotor_inertia_kgm2.as_ref().unwrap().estimate.std_error, smallest);
     let check = |name: &str, s: &Option<tractive::fit::dc_motor::Sourced>, want: f64, frac: f64| {
         let e = s.as_ref().unwrap().estimate;
         within(name, e.value, want, frac);
@@ -469,4 +474,68 @@ fn the_calibration_intervals_cover_eq_a1_95_percent_of_the_time() {
         }
     }
     assert!(misses.iter().all(|m| (8..=32).contains(m)), "misses of 400: {misses:?}");
+}
+
+/// 002's motor as the eight values the file takes, in the order of [`fitted_eight`].
+const TRUE_EIGHT: [(&str, f64, f64); 8] = [
+    ("R", R, 0.03),
+    ("L", L, 0.05),
+    ("K_emf", K, 0.03),
+    ("d_m", DM, 0.05),
+    ("T_c", TC, 0.03),
+    ("d_m reverse", DM_REV, 0.05),
+    ("T_c reverse", TC_REV, 0.03),
+    ("J", J, 0.03),
+];
+
+fn fitted_eight(f: &tractive::fit::dc_motor::DcMotorFit) -> [tractive::fit::stats::Estimate; 8] {
+    [
+        &f.armature_resistance_ohm,
+        &f.armature_inductance_h,
+        &f.flux_constant_v_s_per_rad,
+        &f.friction.viscous_nm_s_per_rad,
+        &f.friction.coulomb_torque_nm,
+        &f.friction.reverse_viscous_nm_s_per_rad,
+        &f.friction.reverse_coulomb_torque_nm,
+        &f.rotor_inertia_kgm2,
+    ]
+    .map(|s| s.as_ref().unwrap().estimate)
+}
+
+#[test]
+fn forty_independent_draws_recover_002s_motor_within_tolerance_with_honest_intervals() {
+    // One draw passing could be luck: every one of 40 draws (fresh noise on every record) must
+    // land within the acceptance tolerance, and each 95 % interval must contain the true value in
+    // at least 80 % of them (an honest interval misses ≈ 2 of 40; P(≥ 9 misses) ≈ 1e-3). Before
+    // the constants' uncertainty was carried into J, the coast-down's interval missed 27 of 40,
+    // and the current-step J alone was outside 3 % in 21 of 40 (T_c's error, amplified by the
+    // small K·i − T_c, is in it): the file now takes the most precise J.
+    let read = |text: String, name: &str| TestData::from_csv_str(&text, name).unwrap();
+    let draws = 40;
+    let mut outside = [0; 8];
+    let mut missed = [0; 8];
+    for d in 0..draws {
+        let s = 1000 + 10 * d;
+        let tests = DcMotorTests {
+            locked_rotor: Some(read(locked_rotor(s + 1), "locked.csv")),
+            back_emf: Some(read(back_emf(s + 2), "emf.csv")),
+            steady_state: Some(read(steady_states(s + 3), "steady.csv")),
+            current_step: Some(read(current_step(s + 4), "istep.csv")),
+            step: Some(read(voltage_step(5.0, s + 5), "vstep.csv")),
+            ..DcMotorTests::default()
+        };
+        let f = fit_dc_motor(&tests, &Given::default(), &DcMotorOptions::default()).unwrap();
+        for (k, (e, (_, want, frac))) in fitted_eight(&f).iter().zip(TRUE_EIGHT).enumerate() {
+            outside[k] += usize::from((e.value - want).abs() > frac * want);
+            missed[k] += usize::from(!e.contains(want));
+        }
+    }
+    for (k, (name, _, frac)) in TRUE_EIGHT.iter().enumerate() {
+        assert_eq!(outside[k], 0, "{name}: outside {:.0} % in {} of {draws} draws", frac * 100.0, outside[k]);
+        assert!(
+            missed[k] <= 8,
+            "{name}: the 95 % interval missed the true value in {} of {draws} draws",
+            missed[k]
+        );
+    }
 }

@@ -13,7 +13,7 @@ use super::error::FitError;
 use super::friction::{FrictionInputs, fit_friction};
 use super::inductance::{CircuitDrive, InductanceOptions, fit_inductance};
 use super::inertia::{
-    CurrentStepOptions, MotorConstants, inertia_from_coast_down, inertia_from_current_step,
+    CurrentStepOptions, InertiaFit, MotorConstants, inertia_from_coast_down, inertia_from_current_step,
     inertia_from_voltage_step,
 };
 use super::resistance::fit_resistance;
@@ -99,8 +99,12 @@ pub struct DcMotorFit {
     pub rotor_inertia_kgm2: Option<Sourced>,
     /// `[motor.friction]` keys.
     pub friction: FrictionKeys,
-    /// Every inertia estimate made (the file takes the first of current step, voltage step,
-    /// coast-down — 002 §4.1.5 prefers the current step).
+    /// Every inertia estimate made, in the order current step, voltage step, coast-down, each with
+    /// the uncertainty of the constants it used (R, L, K, T_c, d_m) added to its own. The file
+    /// takes the one with the smallest standard error. (002 §4.1.5 prefers its current step
+    /// because its voltage source limited the current and biased the voltage-step τ; the current
+    /// step's J = (K·i − T_c)/acc carries T_c's whole error, since K·i − T_c is small, so give
+    /// only the current step to have it written.)
     pub inertia_estimates: Vec<Sourced>,
     /// NRMSE of the inductance fit, fraction.
     pub inductance_nrmse: Option<f64>,
@@ -131,6 +135,41 @@ fn need(v: &Option<Sourced>, key: &str, why: &str) -> Result<f64, FitError> {
     v.as_ref().map(|s| s.estimate.value).ok_or_else(|| {
         FitError::invalid(key, f64::NAN, format!("{why}: give the test that measures it or the value itself"))
     })
+}
+
+/// `fit`'s inertia with the uncertainty of the motor constants it used added to its own, to first
+/// order: each constant with a standard error (`se`, 0 for a given one) is moved by ± that error,
+/// the fit re-run on the same record, and the half-differences added in quadrature to the fit's
+/// own standard error (the constants come from other, independent records). The interval keeps
+/// the fit's degrees of freedom.
+fn with_constants_uncertainty(
+    fit: impl Fn(&MotorConstants) -> Result<InertiaFit, FitError>,
+    m: &MotorConstants,
+    se: &MotorConstants,
+) -> Result<InertiaFit, FitError> {
+    let mut j = fit(m)?;
+    type Field = fn(&mut MotorConstants) -> &mut f64;
+    let fields: [(Field, f64); 5] = [
+        (|c| &mut c.armature_resistance_ohm, se.armature_resistance_ohm),
+        (|c| &mut c.armature_inductance_h, se.armature_inductance_h),
+        (|c| &mut c.flux_constant_v_s_per_rad, se.flux_constant_v_s_per_rad),
+        (|c| &mut c.coulomb_torque_nm, se.coulomb_torque_nm),
+        (|c| &mut c.viscous_nm_s_per_rad, se.viscous_nm_s_per_rad),
+    ];
+    let mut variance = j.rotor_inertia_kgm2.std_error.powi(2);
+    for (field, sigma) in fields {
+        if sigma <= 0.0 {
+            continue;
+        }
+        let (mut up, mut down) = (*m, *m);
+        *field(&mut up) += sigma;
+        *field(&mut down) -= sigma;
+        let half = 0.5 * (fit(&up)?.rotor_inertia_kgm2.value - fit(&down)?.rotor_inertia_kgm2.value);
+        variance += half * half;
+    }
+    let e = j.rotor_inertia_kgm2;
+    j.rotor_inertia_kgm2 = Estimate::new(e.value, variance.sqrt(), e.dof);
+    Ok(j)
 }
 
 /// Runs every test given, in dependency order.
@@ -212,8 +251,17 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
                 why,
             )?,
         };
+        let se_of = |v: &Option<Sourced>| v.as_ref().map_or(0.0, |s| s.estimate.std_error);
+        let se = MotorConstants {
+            armature_resistance_ohm: se_of(&out.armature_resistance_ohm),
+            armature_inductance_h: se_of(&out.armature_inductance_h),
+            flux_constant_v_s_per_rad: se_of(&out.flux_constant_v_s_per_rad),
+            coulomb_torque_nm: se_of(&out.friction.coulomb_torque_nm),
+            viscous_nm_s_per_rad: se_of(&out.friction.viscous_nm_s_per_rad),
+        };
         if let Some(d) = &tests.current_step {
-            let j = inertia_from_current_step(d, &m, &opts.current_step)?;
+            let j =
+                with_constants_uncertainty(|m| inertia_from_current_step(d, m, &opts.current_step), &m, &se)?;
             out.inertia_estimates.push(Sourced {
                 estimate: j.rotor_inertia_kgm2,
                 origin: "fit",
@@ -224,7 +272,7 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
             });
         }
         if let Some(d) = &tests.step {
-            let j = inertia_from_voltage_step(d, &m)?;
+            let j = with_constants_uncertainty(|m| inertia_from_voltage_step(d, m), &m, &se)?;
             out.inertia_estimates.push(Sourced {
                 estimate: j.rotor_inertia_kgm2,
                 origin: "fit",
@@ -235,7 +283,7 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
             });
         }
         if let Some(d) = &tests.coast_down {
-            let j = inertia_from_coast_down(d, &m)?;
+            let j = with_constants_uncertainty(|m| inertia_from_coast_down(d, m), &m, &se)?;
             out.inertia_estimates.push(Sourced {
                 estimate: j.rotor_inertia_kgm2,
                 origin: "fit",
@@ -245,7 +293,12 @@ pub fn fit_dc_motor(tests: &DcMotorTests, g: &Given, opts: &DcMotorOptions) -> R
                 ),
             });
         }
-        out.rotor_inertia_kgm2 = out.inertia_estimates.first().cloned();
+        // The most precise estimate (the constants' uncertainty included), the earlier on a tie.
+        out.rotor_inertia_kgm2 = out
+            .inertia_estimates
+            .iter()
+            .reduce(|best, e| if e.estimate.std_error < best.estimate.std_error { e } else { best })
+            .cloned();
     } else {
         out.rotor_inertia_kgm2 = given(g.rotor_inertia_kgm2, "--rotor-inertia-kgm2");
     }
