@@ -6,7 +6,7 @@
 //! - [`run`]: `tractive.run(vehicle, cycle, mode, **overrides)` — the summary (`summary.json`),
 //!   the time series (`timeseries.csv`'s columns), the ledger, the HTML report;
 //! - [`vehicle`]: `tractive.Vehicle` — a preset, file or dict with dotted-key overrides
-//!   ([`keys`]), validated as the CLI validates it, its keys by item access;
+//!   (`tractive::vehicle::dotted`), validated as the CLI validates it, its keys by item access;
 //! - [`cycle`]: `tractive.Cycle`, `tractive.cycles()`;
 //! - [`plant`]: `tractive.Plant` — the open plant stepped from Python, numpy in and out;
 //! - [`sweep`]: the library's sweep into a Parquet folder, whole or one shard (`tractive.sweep`,
@@ -20,7 +20,6 @@
 pub mod convert;
 pub mod cycle;
 pub mod errors;
-pub mod keys;
 pub mod plant;
 pub mod run;
 pub mod sweep;

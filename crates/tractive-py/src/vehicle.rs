@@ -16,7 +16,7 @@ use tractive::vehicle::Vehicle;
 
 use crate::convert::{from_toml, to_toml};
 use crate::errors::{Place, VehicleFileError, load_error, raise};
-use crate::keys;
+use tractive::vehicle::dotted;
 
 /// A vehicle file as given, with the overrides on it, and the vehicle it validates into.
 #[derive(Clone)]
@@ -94,8 +94,8 @@ impl Source {
         let mut tree: toml::Value = toml::from_str(&self.text)
             .map_err(|e| raise::<VehicleFileError>(py, format!("{}: {e}", self.source), self.place(None)))?;
         for (k, v) in &overrides {
-            let segs = keys::parse(k).map_err(|m| raise::<VehicleFileError>(py, m, self.place(Some(k))))?;
-            keys::set(&mut tree, k, &segs, v.clone()).map_err(|m| {
+            let segs = dotted::parse(k).map_err(|m| raise::<VehicleFileError>(py, m, self.place(Some(k))))?;
+            dotted::set(&mut tree, k, &segs, v.clone()).map_err(|m| {
                 raise::<VehicleFileError>(py, format!("{}: override {m}", self.source), self.place(Some(k)))
             })?;
         }
@@ -254,13 +254,13 @@ impl PyVehicle {
 
     /// Every dotted key of the file (arrays of numbers as one key; `key[i]` reads an entry).
     fn keys(&self, py: Python<'_>) -> PyResult<Vec<String>> {
-        Ok(keys::leaves(&self.inner.tree(py)?))
+        Ok(dotted::leaves(&self.inner.tree(py)?))
     }
 
     fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
         let tree = self.inner.tree(py)?;
-        let segs = keys::parse(key).map_err(PyKeyError::new_err)?;
-        match keys::get(&tree, &segs) {
+        let segs = dotted::parse(key).map_err(PyKeyError::new_err)?;
+        match dotted::get(&tree, &segs) {
             Some(v) => from_toml(py, v),
             None => Err(PyKeyError::new_err(format!(
                 "`{key}` is not a key of {}'s file; see Vehicle.keys()",
@@ -277,7 +277,7 @@ impl PyVehicle {
 
     fn __contains__(&self, py: Python<'_>, key: &str) -> PyResult<bool> {
         let tree = self.inner.tree(py)?;
-        Ok(keys::parse(key).is_ok_and(|s| keys::get(&tree, &s).is_some()))
+        Ok(dotted::parse(key).is_ok_and(|s| dotted::get(&tree, &s).is_some()))
     }
 
     fn __len__(&self, py: Python<'_>) -> PyResult<usize> {

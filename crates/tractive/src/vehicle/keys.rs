@@ -19,6 +19,7 @@
 //! the reference path runs instead, so an error's text is always the file's. Tests hold the two
 //! equal, vehicle for vehicle, for every numeric key of every preset.
 
+use super::dotted::{self, Segment};
 use super::sections::{Sections, section_tree, set_section};
 use super::{Vehicle, VehicleConfig, config_tree};
 use crate::params::ParamError;
@@ -72,34 +73,12 @@ impl std::fmt::Display for SetError {
     }
 }
 
-/// One step of a dotted key: a table key or an array index.
-#[derive(Debug, Clone, PartialEq, Eq)]
-enum Segment {
-    Name(String),
-    Index(usize),
-}
-
-/// `a.b[2][3].c` as segments; an error naming the key when it is not a dotted key.
+/// `a.b[2][3].c` as segments ([`dotted::parse`]); an error naming the key when it is not a
+/// dotted key.
 fn segments(key: &str) -> Result<Vec<Segment>, ParamError> {
-    let bad =
-        || ParamError::invalid(key, "not a dotted key (e.g. `driveline.gear_ratio`, `auxiliary[0].power_w`)");
-    let mut out = Vec::new();
-    for part in key.split('.') {
-        let (name, mut rest) = part.split_once('[').unwrap_or((part, ""));
-        if name.is_empty() {
-            return Err(bad());
-        }
-        out.push(Segment::Name(name.to_owned()));
-        while !rest.is_empty() {
-            let (index, after) = rest.split_once(']').ok_or_else(bad)?;
-            out.push(Segment::Index(index.parse().map_err(|_| bad())?));
-            if !after.is_empty() && !after.starts_with('[') {
-                return Err(bad());
-            }
-            rest = after.strip_prefix('[').unwrap_or(after);
-        }
-    }
-    Ok(out)
+    dotted::parse(key).map_err(|_| {
+        ParamError::invalid(key, "not a dotted key (e.g. `driveline.gear_ratio`, `auxiliary[0].power_w`)")
+    })
 }
 
 /// The value at `path` in `tree`; an error naming `key` and the step that is missing.

@@ -8,6 +8,7 @@ pub mod adhesion;
 pub mod auxiliary;
 pub mod body;
 pub mod brakes;
+pub mod dotted;
 pub mod driveline;
 pub mod dynamic;
 pub mod environment;
