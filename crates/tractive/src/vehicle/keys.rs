@@ -299,20 +299,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn keys_parse_into_names_and_indices() {
-        use Segment::{Index, Name};
-        assert_eq!(
-            segments("body.curb_mass_kg").unwrap(),
-            [Name("body".into()), Name("curb_mass_kg".into())]
-        );
-        assert_eq!(
-            segments("motor.map.efficiency[2][3]").unwrap(),
-            [Name("motor".into()), Name("map".into()), Name("efficiency".into()), Index(2), Index(3)]
-        );
-        assert_eq!(
-            segments("auxiliary[0].power_w").unwrap(),
-            [Name("auxiliary".into()), Index(0), Name("power_w".into())]
-        );
+    fn a_key_that_is_not_dotted_is_refused_under_its_own_name() {
+        // The grammar itself is dotted.rs's (tested there); here, that its refusal names the key.
         for bad in ["", "a..b", "a[x]", "a[1", "a[1]b", "[1]"] {
             assert_eq!(segments(bad).unwrap_err().field(), bad, "{bad}");
         }
