@@ -21,6 +21,7 @@ mod drives;
 mod dynamic;
 mod dynamics_parts;
 mod exp_midpoint;
+mod fast_kernel;
 mod fasthabits;
 mod fit;
 mod fuzz_corpus;

@@ -39,7 +39,7 @@ pub fn run_side_by_side(sims: &mut [QuasiStatic], cycle: &DriveCycle) {
         }
         let (v1, grade, dt) = (v[k + 1], 0.5 * (g[k] + g[k + 1]), t[k + 1] - t[k]);
         for sim in sims.iter_mut().filter(|s| !s.state().stats.battery_stopped()) {
-            sim.advance(v1, grade, dt);
+            sim.advance_unrecorded(v1, grade, dt);
             if sim.state().stats.battery_stopped() {
                 running -= 1;
             }

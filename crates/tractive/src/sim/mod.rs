@@ -3,6 +3,7 @@
 
 pub mod batch;
 pub mod dynamic;
+mod fast_step;
 pub mod integrate;
 pub mod ledger;
 pub mod quasi_static;
@@ -15,7 +16,9 @@ pub mod summary;
 pub use batch::{QuasiStaticBatch, run_quasi_static_batch};
 pub use dynamic::{Dynamic, DynamicOptions, DynamicParts, Solver, vehicle_plant};
 pub use ledger::{Audit, EnergyLedger};
-pub use quasi_static::{QuasiStatic, RunStats, SimState, TRACE_MISS_TOLERANCE_MPS};
+pub use quasi_static::{
+    Kernel, KernelCounts, QuasiStatic, QuasiStaticOptions, RunStats, SimState, TRACE_MISS_TOLERANCE_MPS,
+};
 pub use range::{RangeEstimate, RangeLap, RangeObserver, RangeStop, estimate_range, estimate_range_observed};
 pub use record::{DYNAMIC_SIGNALS, Recorder, SIGNALS, Signal, SignalKind, TimeSeries};
 pub use step::{Limits, StepRecord};

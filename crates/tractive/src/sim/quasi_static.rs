@@ -5,6 +5,7 @@
 //! The step physics is in [`super::step`]; this file keeps the state, the energy ledger and the
 //! statistics a summary needs, without allocating per step.
 
+use super::fast_step::{Booked, fast_step};
 use super::ledger::EnergyLedger;
 use super::record::Recorder;
 use super::step::{Limits, StepRecord, Trial, solve_step};
@@ -98,6 +99,36 @@ pub struct QuasiStatic {
     state: SimState,
     trial: Trial,
     probe: Trial,
+    options: QuasiStaticOptions,
+    counts: KernelCounts,
+}
+
+/// Which step a run without a recorder takes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Kernel {
+    /// The lean step (`fast_step.rs`) wherever nothing binds, the reference step elsewhere; the
+    /// same figures bit for bit (tests/fast_kernel.rs).
+    #[default]
+    Fast,
+    /// The reference step (`step.rs`) at every step, as a recorded run takes.
+    Reference,
+}
+
+/// Options of a [`QuasiStatic`] simulation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct QuasiStaticOptions {
+    /// The kernel of runs without a recorder.
+    pub kernel: Kernel,
+}
+
+/// Steps taken by each kernel since the simulation was built (for tests and benchmarks: which
+/// path ran).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct KernelCounts {
+    /// Steps the lean step took.
+    pub fast: u64,
+    /// Steps the reference step took.
+    pub full: u64,
 }
 
 impl QuasiStatic {
@@ -122,6 +153,8 @@ impl QuasiStatic {
             },
             trial: Trial::default(),
             probe: Trial::default(),
+            options: QuasiStaticOptions::default(),
+            counts: KernelCounts::default(),
         })
     }
 
@@ -144,6 +177,21 @@ impl QuasiStatic {
             initial_soc: fresh_battery.soc,
         };
         Ok(())
+    }
+
+    /// The options.
+    pub fn options(&self) -> QuasiStaticOptions {
+        self.options
+    }
+
+    /// Sets the options (e.g. [`Kernel::Reference`] to check the lean kernel against).
+    pub fn set_options(&mut self, options: QuasiStaticOptions) {
+        self.options = options;
+    }
+
+    /// Steps taken by each kernel since the simulation was built.
+    pub fn kernel_counts(&self) -> KernelCounts {
+        self.counts
     }
 
     /// The vehicle.
@@ -189,7 +237,8 @@ impl QuasiStatic {
         *self.advance(target_speed_mps, grade_rad, dt_s)
     }
 
-    /// As [`Self::step`], returning the record by reference (no copy in the hot loop).
+    /// As [`Self::step`], returning the record by reference (no copy in the hot loop). Always
+    /// the reference step (`step.rs`), whatever the kernel: the record is complete.
     pub fn advance(&mut self, target_speed_mps: f64, grade_rad: f64, dt_s: f64) -> &StepRecord {
         let veh = &self.vehicle;
         let s = &mut self.state;
@@ -205,98 +254,32 @@ impl QuasiStatic {
             &mut self.trial,
             &mut self.probe,
         );
+        self.counts.full += 1;
         let sol = self.trial.battery;
         let rec = &mut self.trial.rec;
-        let v = rec.mean_speed_mps;
-        // An empty battery ends the run before the step it cannot finish: the SOC never goes
-        // below zero, and no step is bisected against a pack that has nothing left.
-        let next = veh.battery.advance(&s.battery, sol.current_a, dt_s);
-        // (A pack held at its voltage floor is not empty: it falls behind the trace, flagged as
-        // a battery limit, and may recover when the demand drops.)
-        let empty = sol.limit == Some(BatteryLimit::Depleted) || (sol.current_a > 0.0 && next.soc < 0.0);
-        if empty {
-            s.stats.battery_empty_at_s.get_or_insert(s.time_s);
+        let booked = Booked {
+            battery: sol,
+            forces: rec.forces,
+            speed_mps: rec.speed_mps,
+            mean_speed_mps: rec.mean_speed_mps,
+            motor_torque_nm: rec.motor_torque_nm,
+            power_wheel_w: rec.power_wheel_w,
+            power_wheel_powertrain_w: rec.power_wheel_powertrain_w,
+            power_motor_shaft_w: rec.power_motor_shaft_w,
+            power_motor_electrical_w: rec.power_motor_electrical_w,
+            power_dc_bus_w: rec.power_dc_bus_w,
+            power_auxiliary_w: rec.power_auxiliary_w,
+            power_friction_brake_w: rec.power_friction_brake_w,
+            limits: rec.limits,
+        };
+        if !book(veh, s, &booked, target_speed_mps, dt_s, self.trial.short_traction) {
             return rec;
         }
-        // The cut-off: at its voltage floor or power peak the pack cannot carry the vehicle
-        // even at the lowest speed the step could end at (at rest: the machine's holding power
-        // and the auxiliaries). The step would book power the pack did not deliver and break the
-        // energy balance, and no later step can do better; so the run ends before it, as when
-        // empty.
-        if let Some(limit) = sol.limit.filter(|_| self.trial.short_traction) {
-            s.stats.battery_cutoff_at_s.get_or_insert(s.time_s);
-            s.stats.battery_cutoff.get_or_insert(limit);
-            return rec;
-        }
-
-        // Energy ledger.
-        let l = &mut s.ledger;
-        let p_int = sol.power_w + sol.loss_w;
-        l.battery_internal_j += p_int * dt_s;
-        l.battery_internal_discharge_j += p_int.max(0.0) * dt_s;
-        l.battery_discharge_j += sol.power_w.max(0.0) * dt_s;
-        l.battery_regen_j += (-sol.power_w).max(0.0) * dt_s;
-        l.battery_loss_j += sol.loss_w * dt_s;
-        l.auxiliary_j += rec.power_auxiliary_w * dt_s;
-        l.converter_loss_j += (rec.power_dc_bus_w - rec.power_motor_electrical_w) * dt_s;
-        l.motor_loss_j += (rec.power_motor_electrical_w - rec.power_motor_shaft_w) * dt_s;
-        l.driveline_loss_j += (rec.power_motor_shaft_w - rec.power_wheel_powertrain_w) * dt_s;
-        l.friction_brake_j += rec.power_friction_brake_w * dt_s;
-        l.rolling_j += rec.forces.rolling_n * v * dt_s;
-        l.aero_j += rec.forces.aero_n * v * dt_s;
-        l.grade_j += rec.forces.grade_n * v * dt_s;
-        l.wheel_positive_j += rec.power_wheel_w.max(0.0) * dt_s;
-        l.wheel_braking_j += (-rec.power_wheel_w).max(0.0) * dt_s;
-        l.motor_regen_j += (-rec.power_motor_shaft_w).max(0.0) * dt_s;
-
-        // State.
-        let rec_soc_start = s.battery.soc;
-        s.battery = next;
-        s.time_s += dt_s;
-        s.speed_mps = rec.speed_mps;
-
-        // Statistics.
-        let st = &mut s.stats;
-        st.duration_s += dt_s;
-        st.distance_m += v * dt_s;
-        let miss = (rec.speed_mps - target_speed_mps).abs();
-        if miss > TRACE_MISS_TOLERANCE_MPS {
-            st.trace_miss_s += dt_s;
-        }
-        st.trace_miss_max_mps = st.trace_miss_max_mps.max(miss);
-        if rec.limits.contains(Limits::BATTERY) {
-            st.battery_limited_s += dt_s;
-        }
-        if rec.limits.contains(Limits::MOTOR_TORQUE) || rec.limits.contains(Limits::MOTOR_SPEED) {
-            st.motor_limited_s += dt_s;
-        }
-        if rec.limits.contains(Limits::BRAKES) {
-            st.brakes_limited_s += dt_s;
-        }
-        st.peak_discharge_current_a = st.peak_discharge_current_a.max(sol.current_a);
-        st.peak_charge_current_a = st.peak_charge_current_a.max(-sol.current_a);
-        st.peak_discharge_power_w = st.peak_discharge_power_w.max(sol.power_w);
-        st.peak_charge_power_w = st.peak_charge_power_w.max(-sol.power_w);
-        st.peak_motor_power_w = st.peak_motor_power_w.max(rec.power_motor_shaft_w);
-        st.peak_motor_torque_nm = st.peak_motor_torque_nm.max(rec.motor_torque_nm.abs());
-        st.min_voltage_v = st.min_voltage_v.min(sol.voltage_v);
-        if st.soc_min_reached_s.is_none() && s.battery.soc <= veh.battery.soc_min() {
-            // Interpolate the crossing within the step (SOC is linear in the step's charge).
-            let soc0 = rec_soc_start;
-            let f = if soc0 > s.battery.soc {
-                ((soc0 - veh.battery.soc_min()) / (soc0 - s.battery.soc)).clamp(0.0, 1.0)
-            } else {
-                1.0
-            };
-            st.soc_min_reached_s = Some(s.time_s + (f - 1.0) * dt_s);
-            st.soc_min_reached_distance_m = Some(st.distance_m + (f - 1.0) * v * dt_s);
-        }
-
         rec.time_s = s.time_s;
         rec.speed_ref_mps = target_speed_mps;
-        rec.distance_m = st.distance_m;
+        rec.distance_m = s.stats.distance_m;
         rec.power_battery_w = sol.power_w;
-        rec.power_battery_internal_w = p_int;
+        rec.power_battery_internal_w = sol.power_w + sol.loss_w;
         rec.power_battery_loss_w = sol.loss_w;
         rec.battery_current_a = sol.current_a;
         rec.battery_voltage_v = sol.voltage_v;
@@ -305,15 +288,46 @@ impl QuasiStatic {
         rec
     }
 
+    /// As [`Self::advance`] without the record: the lean step (`fast_step.rs`) when nothing
+    /// binds, else the reference step; the same state either way (bit for bit). With
+    /// [`Kernel::Reference`] always the reference step.
+    #[inline]
+    pub fn advance_unrecorded(&mut self, target_speed_mps: f64, grade_rad: f64, dt_s: f64) {
+        if self.options.kernel == Kernel::Fast {
+            let veh = &self.vehicle;
+            let s = &mut self.state;
+            let p_aux = veh.auxiliaries.power_w(s.time_s + 0.5 * dt_s);
+            let pack = veh.battery.at(&s.battery);
+            if let Some(b) =
+                fast_step(veh, &s.battery, &pack, s.speed_mps, target_speed_mps, grade_rad, dt_s, p_aux)
+            {
+                self.counts.fast += 1;
+                book(veh, s, &b, target_speed_mps, dt_s, false);
+                return;
+            }
+        }
+        self.advance(target_speed_mps, grade_rad, dt_s);
+    }
+
     /// Runs a whole cycle from its first sample, handing every row to `recorder`; it stops early
     /// when the battery is empty or at its cut-off (`stats.battery_empty_at_s`,
-    /// `stats.battery_cutoff_at_s`).
+    /// `stats.battery_cutoff_at_s`). A recorder that takes no rows (`()`) gets the lean kernel
+    /// ([`Self::advance_unrecorded`]; the options' [`Kernel`]).
     pub fn run<R: Recorder>(&mut self, cycle: &DriveCycle, recorder: &mut R) {
         let t = cycle.time_s();
         let v = cycle.speed_mps();
         let g = cycle.grade_rad();
         if self.state.stats.duration_s == 0.0 {
             self.reset_motion(t[0], v[0]);
+        }
+        if !recorder.wants_rows() {
+            for k in 0..t.len() - 1 {
+                self.advance_unrecorded(v[k + 1], 0.5 * (g[k] + g[k + 1]), t[k + 1] - t[k]);
+                if self.state.stats.battery_stopped() {
+                    break;
+                }
+            }
+            return;
         }
         recorder.record(&self.initial_record(v[0], g[0]));
         for k in 0..t.len() - 1 {
@@ -331,4 +345,103 @@ impl QuasiStatic {
         0.5 * self.vehicle.body.equivalent_mass_kg
             * (s.speed_mps * s.speed_mps - s.initial_speed_mps * s.initial_speed_mps)
     }
+}
+
+/// Books a step into the state: the stop checks (empty, cut-off), then the energy ledger, the
+/// state and the statistics. `false` when the step is not taken (the run stops). Shared by the
+/// reference and the lean step, so both book the same figures the same way.
+#[inline(always)]
+fn book(
+    veh: &Vehicle,
+    s: &mut SimState,
+    b: &Booked,
+    target_speed_mps: f64,
+    dt_s: f64,
+    short_traction: bool,
+) -> bool {
+    let sol = b.battery;
+    let v = b.mean_speed_mps;
+    // An empty battery ends the run before the step it cannot finish: the SOC never goes
+    // below zero, and no step is bisected against a pack that has nothing left.
+    let next = veh.battery.advance(&s.battery, sol.current_a, dt_s);
+    // (A pack held at its voltage floor is not empty: it falls behind the trace, flagged as
+    // a battery limit, and may recover when the demand drops.)
+    let empty = sol.limit == Some(BatteryLimit::Depleted) || (sol.current_a > 0.0 && next.soc < 0.0);
+    if empty {
+        s.stats.battery_empty_at_s.get_or_insert(s.time_s);
+        return false;
+    }
+    // The cut-off: at its voltage floor or power peak the pack cannot carry the vehicle
+    // even at the lowest speed the step could end at (at rest: the machine's holding power
+    // and the auxiliaries). The step would book power the pack did not deliver and break the
+    // energy balance, and no later step can do better; so the run ends before it, as when
+    // empty.
+    if let Some(limit) = sol.limit.filter(|_| short_traction) {
+        s.stats.battery_cutoff_at_s.get_or_insert(s.time_s);
+        s.stats.battery_cutoff.get_or_insert(limit);
+        return false;
+    }
+
+    // Energy ledger.
+    let l = &mut s.ledger;
+    let p_int = sol.power_w + sol.loss_w;
+    l.battery_internal_j += p_int * dt_s;
+    l.battery_internal_discharge_j += p_int.max(0.0) * dt_s;
+    l.battery_discharge_j += sol.power_w.max(0.0) * dt_s;
+    l.battery_regen_j += (-sol.power_w).max(0.0) * dt_s;
+    l.battery_loss_j += sol.loss_w * dt_s;
+    l.auxiliary_j += b.power_auxiliary_w * dt_s;
+    l.converter_loss_j += (b.power_dc_bus_w - b.power_motor_electrical_w) * dt_s;
+    l.motor_loss_j += (b.power_motor_electrical_w - b.power_motor_shaft_w) * dt_s;
+    l.driveline_loss_j += (b.power_motor_shaft_w - b.power_wheel_powertrain_w) * dt_s;
+    l.friction_brake_j += b.power_friction_brake_w * dt_s;
+    l.rolling_j += b.forces.rolling_n * v * dt_s;
+    l.aero_j += b.forces.aero_n * v * dt_s;
+    l.grade_j += b.forces.grade_n * v * dt_s;
+    l.wheel_positive_j += b.power_wheel_w.max(0.0) * dt_s;
+    l.wheel_braking_j += (-b.power_wheel_w).max(0.0) * dt_s;
+    l.motor_regen_j += (-b.power_motor_shaft_w).max(0.0) * dt_s;
+
+    // State.
+    let soc_start = s.battery.soc;
+    s.battery = next;
+    s.time_s += dt_s;
+    s.speed_mps = b.speed_mps;
+
+    // Statistics.
+    let st = &mut s.stats;
+    st.duration_s += dt_s;
+    st.distance_m += v * dt_s;
+    let miss = (b.speed_mps - target_speed_mps).abs();
+    if miss > TRACE_MISS_TOLERANCE_MPS {
+        st.trace_miss_s += dt_s;
+    }
+    st.trace_miss_max_mps = st.trace_miss_max_mps.max(miss);
+    if b.limits.contains(Limits::BATTERY) {
+        st.battery_limited_s += dt_s;
+    }
+    if b.limits.contains(Limits::MOTOR_TORQUE) || b.limits.contains(Limits::MOTOR_SPEED) {
+        st.motor_limited_s += dt_s;
+    }
+    if b.limits.contains(Limits::BRAKES) {
+        st.brakes_limited_s += dt_s;
+    }
+    st.peak_discharge_current_a = st.peak_discharge_current_a.max(sol.current_a);
+    st.peak_charge_current_a = st.peak_charge_current_a.max(-sol.current_a);
+    st.peak_discharge_power_w = st.peak_discharge_power_w.max(sol.power_w);
+    st.peak_charge_power_w = st.peak_charge_power_w.max(-sol.power_w);
+    st.peak_motor_power_w = st.peak_motor_power_w.max(b.power_motor_shaft_w);
+    st.peak_motor_torque_nm = st.peak_motor_torque_nm.max(b.motor_torque_nm.abs());
+    st.min_voltage_v = st.min_voltage_v.min(sol.voltage_v);
+    if st.soc_min_reached_s.is_none() && s.battery.soc <= veh.battery.soc_min() {
+        // Interpolate the crossing within the step (SOC is linear in the step's charge).
+        let f = if soc_start > s.battery.soc {
+            ((soc_start - veh.battery.soc_min()) / (soc_start - s.battery.soc)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        st.soc_min_reached_s = Some(s.time_s + (f - 1.0) * dt_s);
+        st.soc_min_reached_distance_m = Some(st.distance_m + (f - 1.0) * v * dt_s);
+    }
+    true
 }

@@ -131,11 +131,22 @@ signals! {
 pub trait Recorder {
     /// Called with the initial state and after every step.
     fn record(&mut self, step: &StepRecord);
+
+    /// Whether it takes rows at all: `false` lets a quasi-static run take its lean kernel, which
+    /// builds no rows (`sim/fast_step.rs`).
+    fn wants_rows(&self) -> bool {
+        true
+    }
 }
 
 impl Recorder for () {
     #[inline(always)]
     fn record(&mut self, _step: &StepRecord) {}
+
+    #[inline(always)]
+    fn wants_rows(&self) -> bool {
+        false
+    }
 }
 
 /// Two recorders fed the same steps (a time series and a progress bar).
@@ -144,6 +155,10 @@ impl<A: Recorder, B: Recorder> Recorder for (&mut A, &mut B) {
     fn record(&mut self, step: &StepRecord) {
         self.0.record(step);
         self.1.record(step);
+    }
+
+    fn wants_rows(&self) -> bool {
+        self.0.wants_rows() || self.1.wants_rows()
     }
 }
 
