@@ -15,9 +15,13 @@ use crate::params::ParamError;
 #[derive(Debug, Clone, PartialEq)]
 struct Axis {
     xs: Vec<f64>,
+    /// `xs[0]` and `xs[n − 1]` (no bounds check in a lookup).
     x0: f64,
+    x_last: f64,
     inv_bucket_width: f64,
     bucket_segment: Vec<u32>,
+    /// `bucket_segment.len() − 1`.
+    last_bucket: usize,
 }
 
 impl Axis {
@@ -25,7 +29,7 @@ impl Axis {
         check_axis(field, &xs)?;
         let n = xs.len();
         if n < 2 {
-            return Ok(Self { x0: xs[0], inv_bucket_width: 0.0, bucket_segment: vec![0], xs });
+            return Ok(Self::single(xs[0]));
         }
         let buckets = 4 * n;
         let (x0, x1) = (xs[0], xs[n - 1]);
@@ -41,23 +45,27 @@ impl Axis {
                 i as u32
             })
             .collect();
-        Ok(Self { x0, inv_bucket_width: 1.0 / width, bucket_segment, xs })
+        Ok(Self { x0, x_last: x1, inv_bucket_width: 1.0 / width, bucket_segment, last_bucket: buckets - 1, xs })
+    }
+
+    /// The axis of one point.
+    fn single(x0: f64) -> Self {
+        Self { xs: vec![x0], x0, x_last: x0, inv_bucket_width: 0.0, bucket_segment: vec![0], last_bucket: 0 }
     }
 
     /// Segment `i` and fraction `f` in `[0, 1)` with `x ≈ xs[i] + f·(xs[i+1] − xs[i])`, clamped:
     /// below the axis `(0, 0)`, above it `(n − 1, 0)`; NaN clamps to the first point.
     #[inline]
     fn locate(&self, x: f64) -> (usize, f64) {
-        let xs = &self.xs;
-        let n = xs.len();
-        if n == 1 || x.is_nan() || x <= xs[0] {
+        // Below the axis or NaN (`!(x > x0)`); a one-point axis lands in the next test.
+        if !(x > self.x0) {
             return (0, 0.0);
         }
-        if x >= xs[n - 1] {
-            return (n - 1, 0.0);
+        if x >= self.x_last {
+            return (self.xs.len() - 1, 0.0);
         }
         let i = self.segment(x);
-        (i, fraction(x, xs[i], xs[i + 1]))
+        (i, fraction(x, self.xs[i], self.xs[i + 1]))
     }
 
     /// The segment `i` with `xs[i] ≤ x < xs[i + 1]`, for `xs[0] < x < xs[n − 1]`.
@@ -67,7 +75,7 @@ impl Axis {
         // `x` is inside the axis, so the bucket number is finite, ≥ 0 and (a table has fewer than
         // 2³⁰ points) below 2³²: the narrower conversion gives the same number for fewer
         // instructions than a saturating one to `usize`.
-        let b = (((x - self.x0) * self.inv_bucket_width) as u32 as usize).min(self.bucket_segment.len() - 1);
+        let b = (((x - self.x0) * self.inv_bucket_width) as u32 as usize).min(self.last_bucket);
         let mut i = self.bucket_segment[b] as usize;
         while xs[i + 1] <= x {
             i += 1;
@@ -116,7 +124,7 @@ impl Table1 {
     /// A table holding one constant value.
     pub fn constant(value: f64) -> Self {
         Self {
-            x: Axis { xs: vec![0.0], x0: 0.0, inv_bucket_width: 0.0, bucket_segment: vec![0] },
+            x: Axis::single(0.0),
             y: vec![value],
             slope: Vec::new(),
         }
@@ -251,13 +259,13 @@ impl Table2 {
         let (i, fx) = self.x.locate(x);
         let (j, fy) = self.y.locate(y);
         let n = self.y.xs.len();
-        let i1 = if fx == 0.0 { i } else { i + 1 };
-        let j1 = if fy == 0.0 { j } else { j + 1 };
-        let z00 = self.z[i * n + j];
-        let z01 = self.z[i * n + j1];
-        let z10 = self.z[i1 * n + j];
-        let z11 = self.z[i1 * n + j1];
-        lerp(lerp(z00, z01, fy), lerp(z10, z11, fy), fx)
+        // The cell's corners from its first: one column on (`dj`) and one row on (`di`), or none
+        // where the point is on a breakpoint (fraction 0).
+        let k = i * n + j;
+        let dj = usize::from(fy != 0.0);
+        let di = if fx == 0.0 { 0 } else { n };
+        let q = &self.z[k..=k + di + dj];
+        lerp(lerp(q[0], q[dj], fy), lerp(q[di], q[di + dj], fy), fx)
     }
 }
 
