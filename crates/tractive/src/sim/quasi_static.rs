@@ -272,7 +272,7 @@ impl QuasiStatic {
             power_friction_brake_w: rec.power_friction_brake_w,
             limits: rec.limits,
         };
-        if !book(veh, s, &booked, target_speed_mps, dt_s, self.trial.short_traction) {
+        if !book::<false>(veh, s, &booked, target_speed_mps, dt_s, self.trial.short_traction) {
             return rec;
         }
         rec.time_s = s.time_s;
@@ -302,7 +302,7 @@ impl QuasiStatic {
                 fast_step(veh, &s.battery, &pack, s.speed_mps, target_speed_mps, grade_rad, dt_s, p_aux)
             {
                 self.counts.fast += 1;
-                book(veh, s, &b, target_speed_mps, dt_s, false);
+                book::<true>(veh, s, &b, target_speed_mps, dt_s, false);
                 return;
             }
         }
@@ -321,8 +321,9 @@ impl QuasiStatic {
             self.reset_motion(t[0], v[0]);
         }
         if !recorder.wants_rows() {
-            for k in 0..t.len() - 1 {
-                self.advance_unrecorded(v[k + 1], 0.5 * (g[k] + g[k + 1]), t[k + 1] - t[k]);
+            // The same step inputs as below, from windows of the samples (no index checks).
+            for ((tw, gw), &v1) in t.windows(2).zip(g.windows(2)).zip(&v[1..]) {
+                self.advance_unrecorded(v1, 0.5 * (gw[0] + gw[1]), tw[1] - tw[0]);
                 if self.state.stats.battery_stopped() {
                     break;
                 }
@@ -349,9 +350,12 @@ impl QuasiStatic {
 
 /// Books a step into the state: the stop checks (empty, cut-off), then the energy ledger, the
 /// state and the statistics. `false` when the step is not taken (the run stops). Shared by the
-/// reference and the lean step, so both book the same figures the same way.
+/// reference and the lean step, so both book the same figures the same way. `LEAN`: a step of
+/// [`fast_step`], which follows the trace (`v₁` is the target) with no battery limit and no
+/// brake shortfall, so the figures those would move are left as they are — exactly what the
+/// general code does with them (it adds nothing, and the largest miss stays the largest).
 #[inline(always)]
-fn book(
+fn book<const LEAN: bool>(
     veh: &Vehicle,
     s: &mut SimState,
     b: &Booked,
@@ -366,7 +370,7 @@ fn book(
     let next = veh.battery.advance(&s.battery, sol.current_a, dt_s);
     // (A pack held at its voltage floor is not empty: it falls behind the trace, flagged as
     // a battery limit, and may recover when the demand drops.)
-    let empty = sol.limit == Some(BatteryLimit::Depleted) || (sol.current_a > 0.0 && next.soc < 0.0);
+    let empty = (!LEAN && sol.limit == Some(BatteryLimit::Depleted)) || (sol.current_a > 0.0 && next.soc < 0.0);
     if empty {
         s.stats.battery_empty_at_s.get_or_insert(s.time_s);
         return false;
@@ -376,7 +380,7 @@ fn book(
     // and the auxiliaries). The step would book power the pack did not deliver and break the
     // energy balance, and no later step can do better; so the run ends before it, as when
     // empty.
-    if let Some(limit) = sol.limit.filter(|_| short_traction) {
+    if let Some(limit) = sol.limit.filter(|_| !LEAN && short_traction) {
         s.stats.battery_cutoff_at_s.get_or_insert(s.time_s);
         s.stats.battery_cutoff.get_or_insert(limit);
         return false;
@@ -412,19 +416,21 @@ fn book(
     let st = &mut s.stats;
     st.duration_s += dt_s;
     st.distance_m += v * dt_s;
-    let miss = (b.speed_mps - target_speed_mps).abs();
-    if miss > TRACE_MISS_TOLERANCE_MPS {
-        st.trace_miss_s += dt_s;
-    }
-    st.trace_miss_max_mps = st.trace_miss_max_mps.max(miss);
-    if b.limits.contains(Limits::BATTERY) {
-        st.battery_limited_s += dt_s;
+    if !LEAN {
+        let miss = (b.speed_mps - target_speed_mps).abs();
+        if miss > TRACE_MISS_TOLERANCE_MPS {
+            st.trace_miss_s += dt_s;
+        }
+        st.trace_miss_max_mps = st.trace_miss_max_mps.max(miss);
+        if b.limits.contains(Limits::BATTERY) {
+            st.battery_limited_s += dt_s;
+        }
+        if b.limits.contains(Limits::BRAKES) {
+            st.brakes_limited_s += dt_s;
+        }
     }
     if b.limits.contains(Limits::MOTOR_TORQUE) || b.limits.contains(Limits::MOTOR_SPEED) {
         st.motor_limited_s += dt_s;
-    }
-    if b.limits.contains(Limits::BRAKES) {
-        st.brakes_limited_s += dt_s;
     }
     st.peak_discharge_current_a = st.peak_discharge_current_a.max(sol.current_a);
     st.peak_charge_current_a = st.peak_charge_current_a.max(-sol.current_a);
