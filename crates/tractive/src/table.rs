@@ -45,7 +45,14 @@ impl Axis {
                 i as u32
             })
             .collect();
-        Ok(Self { x0, x_last: x1, inv_bucket_width: 1.0 / width, bucket_segment, last_bucket: buckets - 1, xs })
+        Ok(Self {
+            x0,
+            x_last: x1,
+            inv_bucket_width: 1.0 / width,
+            bucket_segment,
+            last_bucket: buckets - 1,
+            xs,
+        })
     }
 
     /// The axis of one point.
@@ -57,8 +64,8 @@ impl Axis {
     /// below the axis `(0, 0)`, above it `(n − 1, 0)`; NaN clamps to the first point.
     #[inline]
     fn locate(&self, x: f64) -> (usize, f64) {
-        // Below the axis or NaN (`!(x > x0)`); a one-point axis lands in the next test.
-        if !(x > self.x0) {
+        // Below the axis or NaN; a one-point axis lands in the next test.
+        if x <= self.x0 || x.is_nan() {
             return (0, 0.0);
         }
         if x >= self.x_last {
@@ -123,11 +130,7 @@ impl Table1 {
 
     /// A table holding one constant value.
     pub fn constant(value: f64) -> Self {
-        Self {
-            x: Axis::single(0.0),
-            y: vec![value],
-            slope: Vec::new(),
-        }
+        Self { x: Axis::single(0.0), y: vec![value], slope: Vec::new() }
     }
 
     /// The breakpoints.

@@ -4,6 +4,15 @@
 //!
 //! The step physics is in [`super::step`]; this file keeps the state, the energy ledger and the
 //! statistics a summary needs, without allocating per step.
+//!
+//! Two kernels step a run ([`QuasiStaticOptions`]): the reference step ([`super::step`]:
+//! breakaway check, the chain evaluated, bisection when a limit binds, a full [`StepRecord`]),
+//! which every recorded run takes, and, for a run whose recorder takes no rows (`()`: sweeps,
+//! batches, range estimates, Python's sweep), [`Kernel::Fast`]: the same chain evaluated once at
+//! the trace's speed without a record (`fast_step.rs`), and the reference step for any step where
+//! something could bind. Both book the step through one function (`book`: per step `ΔE_x = P_x·Δt`
+//! for every ledger channel, the statistics, `SOC` by coulomb counting), so their figures are the
+//! same bit for bit (tests/fast_kernel.rs).
 
 use super::fast_step::{Booked, fast_step};
 use super::ledger::EnergyLedger;
@@ -370,7 +379,8 @@ fn book<const LEAN: bool>(
     let next = veh.battery.advance(&s.battery, sol.current_a, dt_s);
     // (A pack held at its voltage floor is not empty: it falls behind the trace, flagged as
     // a battery limit, and may recover when the demand drops.)
-    let empty = (!LEAN && sol.limit == Some(BatteryLimit::Depleted)) || (sol.current_a > 0.0 && next.soc < 0.0);
+    let empty =
+        (!LEAN && sol.limit == Some(BatteryLimit::Depleted)) || (sol.current_a > 0.0 && next.soc < 0.0);
     if empty {
         s.stats.battery_empty_at_s.get_or_insert(s.time_s);
         return false;
