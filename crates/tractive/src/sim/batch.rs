@@ -7,7 +7,8 @@
 //! wait for each other, so stepping [`LANES`] of them through sample `k` together gives the core
 //! independent work to overlap. Each vehicle's arithmetic is exactly that of its own run, so a
 //! batch's summaries equal [`super::run_quasi_static`]'s bit for bit (tested in
-//! `tests/batch.rs`). Nothing is allocated per step; a chunk's simulations are built once.
+//! `tests/batch.rs`). Nothing is allocated per step; a chunk's simulations are built once. Each
+//! step is [`QuasiStatic::advance_unrecorded`]: the lean kernel where nothing binds (`fast_step.rs`).
 
 use rayon::prelude::*;
 
