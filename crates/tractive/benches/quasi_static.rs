@@ -3,14 +3,15 @@
 //! `examples/vehicles/bmw-i3-dense-map.toml`), and a batch of 1000 runs with varied mass and drag
 //! on all cores — one simulation per rayon task, and through `sim::QuasiStaticBatch` (chunks
 //! stepped side by side). The simulations are built once and `reset` between runs, as a sweep
-//! would. Goals (issue 13): a UDDS run ≤ 40 µs on `bmw-i3`, ≤ 60 µs on the dense map; ≥ 3 M runs
+//! would; `udds_bmw_i3_reference_kernel` is the first run through the reference step at every
+//! step (`Kernel::Reference`), against the lean kernel a run without a recorder takes. Goals (issue 13): a UDDS run ≤ 40 µs on `bmw-i3`, ≤ 60 µs on the dense map; ≥ 3 M runs
 //! per minute on 2 cores (the 1000-run batch ≤ 20 ms).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rayon::prelude::*;
 use std::hint::black_box;
 use tractive::cycle::DriveCycle;
-use tractive::sim::{QuasiStatic, QuasiStaticBatch, TimeSeries};
+use tractive::sim::{Kernel, QuasiStatic, QuasiStaticBatch, QuasiStaticOptions, TimeSeries};
 use tractive::vehicle::keys::{Integers, Template};
 use tractive::vehicle::{RoadLoadConfig, Vehicle};
 
@@ -34,6 +35,17 @@ fn benches(c: &mut Criterion) {
             reused.reset(None).expect("valid SOC");
             reused.run(black_box(&udds), &mut ());
             black_box(reused.state().battery.soc)
+        })
+    });
+    // The same run through the reference step at every step (`Kernel::Reference`, what a recorded
+    // run takes), to compare with the lean kernel above in one bench run.
+    let mut reference = fresh.clone();
+    reference.set_options(QuasiStaticOptions { kernel: Kernel::Reference });
+    c.bench_function("udds_bmw_i3_reference_kernel", |b| {
+        b.iter(|| {
+            reference.reset(None).expect("valid SOC");
+            reference.run(black_box(&udds), &mut ());
+            black_box(reference.state().battery.soc)
         })
     });
     let dense =
