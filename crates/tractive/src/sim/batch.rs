@@ -7,7 +7,8 @@
 //! wait for each other, so stepping [`LANES`] of them through sample `k` together gives the core
 //! independent work to overlap. Each vehicle's arithmetic is exactly that of its own run, so a
 //! batch's summaries equal [`super::run_quasi_static`]'s bit for bit (tested in
-//! `tests/batch.rs`). Nothing is allocated per step; a chunk's simulations are built once.
+//! `tests/batch.rs`). Nothing is allocated per step; a chunk's simulations are built once. Each
+//! step is [`QuasiStatic::advance_unrecorded`]: the lean kernel where nothing binds (`fast_step.rs`).
 
 use rayon::prelude::*;
 
@@ -39,7 +40,7 @@ pub fn run_side_by_side(sims: &mut [QuasiStatic], cycle: &DriveCycle) {
         }
         let (v1, grade, dt) = (v[k + 1], 0.5 * (g[k] + g[k + 1]), t[k + 1] - t[k]);
         for sim in sims.iter_mut().filter(|s| !s.state().stats.battery_stopped()) {
-            sim.advance(v1, grade, dt);
+            sim.advance_unrecorded(v1, grade, dt);
             if sim.state().stats.battery_stopped() {
                 running -= 1;
             }
