@@ -19,7 +19,11 @@
 //!   full-throttle launch the pack gave 554.6 A against its 300 A limit, unflagged (regression test
 //!   `muev_launch_holds_the_packs_current_limit_and_flags_it` in `tests/dynamic.rs`). Either
 //!   back-off (references to the bus power, duties to the bus current) flags `Limits::BATTERY`.
-//!   The charge current of a regenerating armature is bounded by the power limit only.
+//!   The charge current of a regenerating armature is held to the pack's charge limit too: the
+//!   references keep the back-EMF at the bus and short of the most-regeneration point, and the
+//!   duties meet the limit one step ahead and at the step's start (see `control`'s charge side;
+//!   `docs/machines-dc.md`); what no duty can hold the simulation reports apart
+//!   (`Limits::BATTERY_EXCEEDED`).
 //! - **000's Alltrax DC-X** (`[motor_controller.alltrax]`, [`crate::control::alltrax`]): armature
 //!   duty from the throttle look-up (000 Table 5), field duty from the armature-current polynomial
 //!   of the throttle band (000 Table 6), both lowered every step by the controller's current-limit
@@ -78,7 +82,8 @@ const BACK_OFF_STEPS: usize = 16;
 
 /// The share of the pack's charge current limit the charge-side limiter aims at (the bus power
 /// limits carry the same 0.1 % margin): its one-step-ahead prediction holds V_bus, E and R_a(i_a)
-/// over the step, and without it `muev` on UDDS returned 44.065 A against 44 A for 1.6 ms.
+/// over the step (aimed at the limit itself, a variant of this limiter returned 44.065 A against
+/// `muev`'s 44 A for 1.6 ms on UDDS).
 const CHARGE_CURRENT_MARGIN: f64 = 0.999;
 
 /// What a DC drive's controller adds to the machine's limits (from `[motor_controller]`).
