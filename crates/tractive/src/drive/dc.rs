@@ -696,3 +696,39 @@ pub fn recommended_dt_s(q: &DcQuasiStatic, c: &DcController) -> f64 {
     let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * c.current_loop_bandwidth_hz);
     (tau / 5.0).min(loop_dt).clamp(1e-6, 0.01)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::machines::dc::DcPowerBalance;
+
+    /// A steady regenerating point with back-EMF `e` V, armature resistance `r` Ω and current
+    /// `i` A (< 0): `V_a = E + R·i`, copper loss `R·i²`.
+    fn point(e: f64, r: f64, i: f64) -> DcOperatingPoint {
+        DcOperatingPoint {
+            armature_voltage_v: e + r * i,
+            armature_current_a: i,
+            power: DcPowerBalance { armature_copper_loss_w: r * i * i, ..DcPowerBalance::default() },
+            ..DcOperatingPoint::default()
+        }
+    }
+
+    #[test]
+    fn regeneration_stays_a_tenth_of_the_slope_short_of_its_most() {
+        // E = 15 V, R_a = 0.026 Ω: the return E·|i| − R·i² is most at |i| = E/2R = 288.5 A; the
+        // margin E + 2R·i ≥ 0.1·E keeps |i| ≤ 0.9·E/2R = 259.6 A, where the return is
+        // 0.2475·E²/R = 2142 W against the most, 0.25·E²/R = 2163 W (1 % short).
+        let (e, r) = (15.0, 0.026);
+        let edge = 0.9 * e / (2.0 * r);
+        assert!(short_of_most_regeneration(&point(e, r, -(edge - 0.01))));
+        assert!(!short_of_most_regeneration(&point(e, r, -(edge + 0.01))));
+        assert!(!short_of_most_regeneration(&point(e, r, -e / (2.0 * r))));
+        let ret = |i: f64| e * i - r * i * i;
+        assert!((ret(edge) / ret(e / (2.0 * r)) - 0.99).abs() < 1e-12);
+        // Motoring points are never held back by it.
+        assert!(short_of_most_regeneration(&DcOperatingPoint {
+            armature_current_a: 50.0,
+            ..point(e, r, -1.0)
+        }));
+    }
+}
