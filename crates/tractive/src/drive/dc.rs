@@ -19,11 +19,7 @@
 //!   full-throttle launch the pack gave 554.6 A against its 300 A limit, unflagged (regression test
 //!   `muev_launch_holds_the_packs_current_limit_and_flags_it` in `tests/dynamic.rs`). Either
 //!   back-off (references to the bus power, duties to the bus current) flags `Limits::BATTERY`.
-//!   The charge current of a regenerating armature is held to the pack's charge limit too: the
-//!   references keep the back-EMF at the bus and short of the most-regeneration point, and the
-//!   duties meet the limit one step ahead and at the step's start (see `control`'s charge side;
-//!   `docs/machines-dc.md`); what no duty can hold the simulation reports apart
-//!   (`Limits::BATTERY_EXCEEDED`).
+//!   The charge current of a regenerating armature is bounded by the power limit only.
 //! - **000's Alltrax DC-X** (`[motor_controller.alltrax]`, [`crate::control::alltrax`]): armature
 //!   duty from the throttle look-up (000 Table 5), field duty from the armature-current polynomial
 //!   of the throttle band (000 Table 6), both lowered every step by the controller's current-limit
@@ -73,18 +69,12 @@ use crate::machines::dc::{
     SeriesState,
 };
 use crate::power::current_limit::CurrentLimit;
-use crate::power::{Chopper, Converter, Topology};
+use crate::power::{Chopper, Converter};
 use crate::sim::step::Limits;
 
 /// Resolution of the torque back-off: 2⁻¹⁶ of the request. (2⁻¹² is visible: the references
 /// then step by the resolution each millisecond and the duties wiggle — `tests/drives.rs`.)
 const BACK_OFF_STEPS: usize = 16;
-
-/// The share of the pack's charge current limit the charge-side limiter aims at (the bus power
-/// limits carry the same 0.1 % margin): its one-step-ahead prediction holds V_bus, E and R_a(i_a)
-/// over the step (aimed at the limit itself, a variant of this limiter returned 44.065 A against
-/// `muev`'s 44 A for 1.6 ms on UDDS).
-const CHARGE_CURRENT_MARGIN: f64 = 0.999;
 
 /// What a DC drive's controller adds to the machine's limits (from `[motor_controller]`).
 #[derive(Debug, Clone, PartialEq)]
@@ -180,32 +170,6 @@ pub fn allowed_armature_current_a(d: &DcDrive<'_>, s: &DriveControlState) -> f64
     d.controller.current_limit.map_or(max, |l| l.allowed_current_a(&s.current_limit).min(max))
 }
 
-/// How far short of the most-regeneration point a regenerating reference stays: `E + 2·R_a·i_a ≥
-/// m·E` (`P = E·i + R_a·i²` returns the most at `i = −E/2R_a`, where it is flat in the current).
-/// At m = 0.1 the return is at most 1 % below the most (`P(−0.45·E/R_a) = 0.2475·E²/R_a`
-/// against `0.25·E²/R_a`); at the top itself a bus-voltage ripple of 0.5 % left
-/// the current between the two currents that return the pack's limit, where no duty meets it
-/// while the current moves (`muev`, UDDS 392.5 s and NEDC 1156.1 s: 44.5 A and 45.8 A).
-const REGEN_SLOPE_MARGIN: f64 = 0.1;
-
-/// A back-off to [`REGEN_SLOPE_MARGIN`] is the battery's (flagged `Limits::BATTERY`) where the
-/// return is within 2 % of the pack's charge power limit: there the flat top of `P(i_a)` is what
-/// the limit meets.
-const REGEN_MARGIN_NEAR_LIMIT: f64 = 0.98;
-
-/// Whether a steady operating point that returns current is short of the most-regeneration point
-/// by [`REGEN_SLOPE_MARGIN`]; a motoring point always is.
-fn short_of_most_regeneration(o: &DcOperatingPoint) -> bool {
-    let i = o.armature_current_a;
-    if i >= 0.0 {
-        return true;
-    }
-    // R_a·i_a and E from the point's armature drop.
-    let ri = o.power.armature_copper_loss_w / i;
-    let e = o.armature_voltage_v - ri;
-    e + 2.0 * ri >= REGEN_SLOPE_MARGIN * e
-}
-
 #[allow(clippy::too_many_arguments)]
 /// Current references `(i_ref, v_ff, torque)` for torque `t` at ω, bus voltage `v_ref`, armature
 /// current limit `i_max` and the bus power limits, and whether those limits backed it off (the
@@ -224,25 +188,9 @@ fn references(
     let mut limits = d.q.limits;
     limits.max_voltage_v = v_ref;
     limits.max_armature_current_a = i_max;
-    // Regeneration: the back-EMF held at the bus voltage, `K(i_f)·ω ≤ V_ref` (the base speed
-    // lowered to `V_ref/K_max`), so the armature chopper keeps `R_a·|i_a|` of headroom below
-    // full duty and can hold the current; the strongest field meeting `V_a ≤ V_ref` alone put
-    // the EMF `R_a·|i_a|` above the bus, at full duty, where the current flows back through the
-    // free-wheel diode, set by `(V_bus − E)/R_a` and the field's lag, not by the chopper.
-    if t < 0.0
-        && let DcMachine::SeparatelyExcited(m) = &d.q.machine
-    {
-        let k_full = m.flux().k(limits.max_field_current_a.min(v_ref / m.field_resistance_ohm()));
-        if k_full > 0.0 {
-            limits.base_speed_radps = limits.base_speed_radps.min(v_ref / k_full);
-        }
-    }
     let w = w.max(1e-3);
-    let op_within_machine = |t: f64| d.q.machine.operating_point_for_torque(t, w, &limits);
+    let op = |t: f64| d.q.machine.operating_point_for_torque(t, w, &limits);
     let p_dc = |o: &DcOperatingPoint| d.converter.dc_power_w(o.power.electrical_input_w);
-    // Regeneration stays short of the most-regeneration point (`REGEN_SLOPE_MARGIN`).
-    let kept = |o: &DcOperatingPoint, t: f64| t >= 0.0 || short_of_most_regeneration(o);
-    let op = |t: f64| op_within_machine(t).filter(|o| kept(o, t));
     let refs = |o: DcOperatingPoint, t: f64| {
         ([o.armature_current_a, o.field_current_a], [o.armature_voltage_v, o.field_voltage_v], t)
     };
@@ -283,12 +231,9 @@ fn references(
     };
     // Bus-limited when a little more torque (1 % of the request) is within the machine's reach
     // but not the bus's.
-    let more = (f + 0.01).min(1.0) * t;
     let bus_limited = f < 1.0
-        && op_within_machine(more).is_some_and(|o| {
-            !super::within_bus_limits(p_dc(&o), dc_power_limits_w)
-                || (!kept(&o, more) && -p_dc(&o) >= REGEN_MARGIN_NEAR_LIMIT * dc_power_limits_w.1)
-        });
+        && op((f + 0.01).min(1.0) * t)
+            .is_some_and(|o| !super::within_bus_limits(p_dc(&o), dc_power_limits_w));
     (r, bus_limited)
 }
 
@@ -491,39 +436,10 @@ pub fn control(
     // whose holding duty returns the charge limit `min(I_chg, P_chg/V_bus)` — the choppers'
     // `Σ D·i ≥ −I/η_c` through the converter, the field's draw counted —
     // (`WindingPrediction::charge_limited_current_a`): its duty raised to reach no further.
-    // Held at or above that current, the return is within the limit at the step's start too
-    // (`D·|i(0)| ≤ D_hold·|i_min|`) — while the field's draw it counted stays.
-    //
-    // On the discharge side the limiter's lever (a lower armature duty) lowers the bus current
-    // at once, so a field duty its loop raised is met in the same step; on the charge side the
-    // lever (a higher duty) returns more of the present current now and brings it back only over
-    // the step. A field duty its loop lowered took the counted draw off the bus at once and left
-    // no armature duty that met the limit both now and at the step's end (`muev`, UDDS, RK4 at
-    // 0.1 ms: the field duty 0.77 → 0 with the armature at its hold, −52.5 A against 44 A; the
-    // field's loop chatters between 0 and 1 where K(i_f) is flat, 11–14 A). So the draw counted
-    // is the one the field keeps without rising — at the duty that holds its present current —
-    // and the field's duty is held up, to at most that duty, while the armature's return needs
-    // it (a field raised further to draw more raises the EMF and the return with it: tried,
-    // −93 A). What neither lever can hold is measured and reported by the simulation
-    // (`Limits::BATTERY_EXCEEDED`, `sim/dynamic`).
     if d.armature_chopper.topology.reverses() {
-        // The current limit with the power limits' 0.1 % margin (`sim/dynamic`): the bus
-        // voltage, the EMF and R_a(i_a) move within the step the prediction holds them over.
-        let max_charge_a = (CHARGE_CURRENT_MARGIN * bus.current_a.1).min(dc_power_limits_w.1 / v_bus)
-            / d.converter.efficiency;
-        let field = winding(1, 0.0);
-        let field_chopped = loops == 2 && d.field_chopper.topology != Topology::Linear && xc[1] > 0.0;
-        // The field's duty that holds its present current over the step (within its limit).
-        let field_hold = if field_chopped {
-            field.max_duty_for_current(xc[1].min(q.controller.max_field_current_a), v_bus, dt_s)
-        } else {
-            0.0
-        };
-        let field_bus_a = match (loops, field_chopped) {
-            (2, true) => field_hold * xc[1],
-            (2, false) => field.bus_current_after(duty[1], v_bus, dt_s),
-            _ => 0.0,
-        };
+        let max_charge_a = bus.current_a.1.min(dc_power_limits_w.1 / v_bus) / d.converter.efficiency;
+        let field_bus_a =
+            if loops == 2 { winding(1, 0.0).bus_current_after(duty[1], v_bus, dt_s) } else { 0.0 };
         let arm = winding(0, emf);
         if let Some(i_min) = arm.charge_limited_current_a(max_charge_a + field_bus_a, v_bus)
             && arm.current_after(duty[0], v_bus, dt_s) < i_min
@@ -534,35 +450,6 @@ pub fn control(
             // step instead of asking for its own again (which alternated the duty step by step).
             next.integral[0] = held * v_bus - v_ff[0] - l[0] * wc * err[0];
             duty[0] = held;
-        }
-        if field_chopped {
-            let armature_now_a = d.armature_chopper.topology.bus_ratio(duty[0]) * xc[0];
-            let needed = ((-max_charge_a - armature_now_a) / xc[1]).min(field_hold);
-            if needed > duty[1] {
-                flags |= Limits::BATTERY;
-                // A loop held above its duty by the battery does not integrate further down.
-                if err[1] < 0.0 && next.integral[1] < s.integral[1] {
-                    next.integral[1] = s.integral[1];
-                }
-                duty[1] = needed;
-            }
-        }
-        // And the armature's duty (its loop's, or the hold's raise) lowered to what the pack takes
-        // now — while that duty still brings the current back (at or above the duty that holds
-        // it, the current does not grow): a reference dropped at once from heavy regeneration
-        // had the loop's duty return 49.9 A of −204.6 A (`muev`, WLTC 3b 1793.34 s). Below it
-        // (the holding return itself beyond the limit, near the most-regeneration point) the
-        // current must leave, and no duty meets the limit on the way: measured and reported.
-        if xc[0] < 0.0 {
-            let field_now_a =
-                if loops == 2 { d.field_chopper.topology.bus_ratio(duty[1]) * xc[1] } else { 0.0 };
-            let start_max = (max_charge_a + field_now_a) / -xc[0];
-            let hold = arm.max_duty_for_current(xc[0], v_bus, dt_s);
-            if duty[0] > start_max && start_max >= hold {
-                flags |= Limits::BATTERY;
-                next.integral[0] = start_max * v_bus - v_ff[0] - l[0] * wc * err[0];
-                duty[0] = start_max;
-            }
         }
     }
     (next, DriveCommand { torque_nm: next.reference_torque_nm, duty, limits: flags, ..base })
@@ -695,40 +582,4 @@ pub fn recommended_dt_s(q: &DcQuasiStatic, c: &DcController) -> f64 {
     let tau = (l[0] / r[0]).min(if has_field_supply(&q.machine) { l[1] / r[1] } else { f64::INFINITY });
     let loop_dt = 0.2 / (2.0 * std::f64::consts::PI * c.current_loop_bandwidth_hz);
     (tau / 5.0).min(loop_dt).clamp(1e-6, 0.01)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::machines::dc::DcPowerBalance;
-
-    /// A steady regenerating point with back-EMF `e` V, armature resistance `r` Ω and current
-    /// `i` A (< 0): `V_a = E + R·i`, copper loss `R·i²`.
-    fn point(e: f64, r: f64, i: f64) -> DcOperatingPoint {
-        DcOperatingPoint {
-            armature_voltage_v: e + r * i,
-            armature_current_a: i,
-            power: DcPowerBalance { armature_copper_loss_w: r * i * i, ..DcPowerBalance::default() },
-            ..DcOperatingPoint::default()
-        }
-    }
-
-    #[test]
-    fn regeneration_stays_a_tenth_of_the_slope_short_of_its_most() {
-        // E = 15 V, R_a = 0.026 Ω: the return E·|i| − R·i² is most at |i| = E/2R = 288.5 A; the
-        // margin E + 2R·i ≥ 0.1·E keeps |i| ≤ 0.9·E/2R = 259.6 A, where the return is
-        // 0.2475·E²/R = 2142 W against the most, 0.25·E²/R = 2163 W (1 % short).
-        let (e, r) = (15.0, 0.026);
-        let edge = 0.9 * e / (2.0 * r);
-        assert!(short_of_most_regeneration(&point(e, r, -(edge - 0.01))));
-        assert!(!short_of_most_regeneration(&point(e, r, -(edge + 0.01))));
-        assert!(!short_of_most_regeneration(&point(e, r, -e / (2.0 * r))));
-        let ret = |i: f64| e * i - r * i * i;
-        assert!((ret(edge) / ret(e / (2.0 * r)) - 0.99).abs() < 1e-12);
-        // Motoring points are never held back by it.
-        assert!(short_of_most_regeneration(&DcOperatingPoint {
-            armature_current_a: 50.0,
-            ..point(e, r, -1.0)
-        }));
-    }
 }

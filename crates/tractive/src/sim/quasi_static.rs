@@ -47,15 +47,6 @@ pub struct RunStats {
     pub peak_discharge_current_a: f64,
     /// Peak charge current (magnitude), A.
     pub peak_charge_current_a: f64,
-    /// Time with the pack's charge current beyond `battery.max_charge_current_a`, s (the dynamic
-    /// mode; [`Limits::BATTERY_EXCEEDED`]).
-    pub charge_limit_exceeded_s: f64,
-    /// Largest charge current beyond `battery.max_charge_current_a`, A (0: never beyond).
-    pub peak_charge_current_excess_a: f64,
-    /// Time with the pack's discharge current beyond `battery.max_discharge_current_a`, s.
-    pub discharge_limit_exceeded_s: f64,
-    /// Largest discharge current beyond `battery.max_discharge_current_a`, A (0: never beyond).
-    pub peak_discharge_current_excess_a: f64,
     /// Peak battery discharge power, W.
     pub peak_discharge_power_w: f64,
     /// Peak battery charge power (magnitude), W.

@@ -46,12 +46,6 @@ impl Limits {
     pub const BREAKAWAY: Limits = Limits(32);
     /// The driven wheels' adhesion limit (`[adhesion]`, `vehicle/adhesion.rs`).
     pub const ADHESION: Limits = Limits(64);
-    /// The pack's current beyond its rated limit (`battery.max_discharge_current_a`,
-    /// `battery.max_charge_current_a`): what the drive could not hold (dynamic mode; e.g. a DC
-    /// machine's current returning faster than its chopper can bring it back, `drive/dc.rs`).
-    /// Measured at the step's start, reported apart from [`Self::BATTERY`] (which says a limit
-    /// bound, and held).
-    pub const BATTERY_EXCEEDED: Limits = Limits(128);
 
     /// The raw bits.
     pub fn bits(self) -> u8 {

@@ -146,22 +146,6 @@ pub struct Summary {
     pub peak_discharge_current_a: f64,
     /// Peak battery charge current, A.
     pub peak_charge_current_a: f64,
-    /// Time the pack's charge current was beyond `battery.max_charge_current_a`, s: what the
-    /// drive could not hold (dynamic mode, `Limits::BATTERY_EXCEEDED`; absent: never beyond).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub charge_limit_exceeded_s: Option<f64>,
-    /// The most the charge current was beyond `battery.max_charge_current_a`, A (absent with
-    /// `charge_limit_exceeded_s`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub peak_charge_current_excess_a: Option<f64>,
-    /// Time the pack's discharge current was beyond `battery.max_discharge_current_a`, s
-    /// (absent: never beyond).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub discharge_limit_exceeded_s: Option<f64>,
-    /// The most the discharge current was beyond `battery.max_discharge_current_a`, A (absent
-    /// with `discharge_limit_exceeded_s`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub peak_discharge_current_excess_a: Option<f64>,
     /// Peak battery discharge power, kW.
     pub peak_discharge_power_kw: f64,
     /// Peak battery charge power, kW.
@@ -325,13 +309,6 @@ impl Summary {
             motor_limited_s: st.motor_limited_s,
             peak_discharge_current_a: st.peak_discharge_current_a,
             peak_charge_current_a: st.peak_charge_current_a,
-            charge_limit_exceeded_s: (st.charge_limit_exceeded_s > 0.0).then_some(st.charge_limit_exceeded_s),
-            peak_charge_current_excess_a: (st.charge_limit_exceeded_s > 0.0)
-                .then_some(st.peak_charge_current_excess_a),
-            discharge_limit_exceeded_s: (st.discharge_limit_exceeded_s > 0.0)
-                .then_some(st.discharge_limit_exceeded_s),
-            peak_discharge_current_excess_a: (st.discharge_limit_exceeded_s > 0.0)
-                .then_some(st.peak_discharge_current_excess_a),
             peak_discharge_power_kw: st.peak_discharge_power_w / 1000.0,
             peak_charge_power_kw: st.peak_charge_power_w / 1000.0,
             peak_motor_power_kw: st.peak_motor_power_w / 1000.0,

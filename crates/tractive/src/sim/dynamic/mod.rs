@@ -47,10 +47,6 @@ pub const DYNAMIC_TRACE_TOLERANCE_MPS: f64 = 0.5;
 /// the drive's current loops run every step.
 pub const VEHICLE_CONTROL_PERIOD_S: f64 = 1e-3;
 
-/// A pack current counts as beyond its rated limit above `limit·(1 + EXCEEDED_ROUNDING)`
-/// (rounding of the bus solve, not a tolerance the limiters are given).
-const EXCEEDED_ROUNDING: f64 = 1e-9;
-
 /// Options of a dynamic run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DynamicOptions {
@@ -556,21 +552,6 @@ impl Dynamic {
         let p = i * start.bus.voltage_v;
         st.peak_discharge_current_a = st.peak_discharge_current_a.max(i);
         st.peak_charge_current_a = st.peak_charge_current_a.max(-i);
-        // Beyond the pack's rated current (to rounding): never silent, and apart from BATTERY
-        // (held at a limit) — what the drive's limiters could not hold.
-        let battery = &self.vehicle.battery;
-        let (excess_dis, excess_chg) =
-            (i - battery.max_discharge_current_a(), -i - battery.max_charge_current_a());
-        if excess_chg > EXCEEDED_ROUNDING * battery.max_charge_current_a() {
-            limits |= Limits::BATTERY_EXCEEDED;
-            st.charge_limit_exceeded_s += dt_s;
-            st.peak_charge_current_excess_a = st.peak_charge_current_excess_a.max(excess_chg);
-        }
-        if excess_dis > EXCEEDED_ROUNDING * battery.max_discharge_current_a() {
-            limits |= Limits::BATTERY_EXCEEDED;
-            st.discharge_limit_exceeded_s += dt_s;
-            st.peak_discharge_current_excess_a = st.peak_discharge_current_excess_a.max(excess_dis);
-        }
         st.peak_discharge_power_w = st.peak_discharge_power_w.max(p);
         st.peak_charge_power_w = st.peak_charge_power_w.max(-p);
         let shaft_w = start.drive[0].shaft_torque_nm * start.shaft_speed_radps[0];
